@@ -40,6 +40,7 @@ find_package(Threads REQUIRED)
 # ---- the library: core + parser + verifier ----------------------------------
 add_library(ivmotion_lib
   core/interval.cpp
+  core/constraint.cpp
   core/elementary.cpp
   core/projections.cpp
   core/format.cpp

@@ -42,7 +42,8 @@ Interval slice_enclosure(const Problem& p, const Constraint& c, Box box, Workspa
   forward_gradient(p.dag, box, ws, nodes, vars);
   Interval e = ws.values[c.expr];
   std::vector<Interval> g(vars.size());
-  for (std::size_t j = 0; j < vars.size(); ++j) g[j] = ws.grad[static_cast<std::size_t>(c.expr) * vars.size() + j];
+  const Interval* row = gradient_row(ws, c.expr, vars.size());
+  for (std::size_t j = 0; j < vars.size(); ++j) g[j] = row[j];
   if (!ws.continuous) return e;
   Box m(box.size());
   for (std::size_t i = 0; i < box.size(); ++i) m[i] = Interval(box[i].mid());

@@ -135,9 +135,17 @@ struct Workspace {
   // Set by forward(): false when an operation may be discontinuous on the box
   // (sign around 0, a pole, a branch cut). Implied by !domain_ok.
   bool continuous = true;
-  // Gradients (forward mode): grad[node * num_vars + var], filled by
-  // forward_gradient().
+  // Set by forward(): true when some node's value is empty, i.e. some
+  // sub-expression is certainly undefined at every point of the box (IEEE 1788
+  // set semantics: an operation yields the empty set only when its argument
+  // lies wholly outside its domain). Implies !domain_ok.
+  bool some_empty = false;
+  // Gradients (forward mode), filled by forward_gradient(): the row of node
+  // `id` starts at grad[grad_row[id] * vars] (see gradient_row()). Rows are
+  // numbered along the cone that was differentiated, so memory grows with the
+  // cone, not with the whole Dag.
   std::vector<Interval> grad;
+  std::vector<std::uint32_t> grad_row;
   std::vector<double> point;  // forward_point values, one per node
   std::vector<double> point_aux;  // forward_point's Solve results
   std::vector<char> live;     // scratch for contract()
@@ -159,14 +167,21 @@ std::vector<NodeId> cone(const Dag& dag, std::span<const NodeId> roots);
 void forward(const Dag& dag, const Box& box, Workspace& ws, std::span<const NodeId> nodes);
 
 // Values and interval gradients of every node over `box` (guarded).
-// ws.grad[node * num_vars + var].
+// gradient_row(ws, node, num_vars)[var].
 void forward_gradient(const Dag& dag, const Box& box, Workspace& ws);
 
 // Values and interval gradients of the nodes of `nodes` (a cone) with respect
-// to the variables `vars` only: ws.grad[node * vars.size() + j] is the
-// derivative with respect to vars[j] (guarded).
+// to the variables `vars` only: gradient_row(ws, node, vars.size())[j] is the
+// derivative with respect to vars[j] (guarded). Memory: nodes.size() x
+// vars.size() intervals.
 void forward_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<const NodeId> nodes,
                       std::span<const std::uint32_t> vars);
+
+// The gradient row of `node` after forward_gradient with `num_vars` variables
+// (the node must be in the cone that was differentiated).
+inline const Interval* gradient_row(const Workspace& ws, NodeId node, std::size_t num_vars) {
+  return ws.grad.data() + static_cast<std::size_t>(ws.grad_row[node]) * num_vars;
+}
 
 // HC4Revise: contracts `box` to (a superset of) the points of `box` where
 // node `root` takes a value in `target`. Returns false if that set is proven

@@ -101,12 +101,14 @@ void forward(const Dag& dag, const Box& box, Workspace& ws) {
   RoundingUpward up;
   ws.domain_ok = true;
   ws.continuous = true;
+  ws.some_empty = false;
   const auto nodes = dag.nodes();
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     Interval r = eval_node(dag, nodes[i], box, ws);
-    if (r.is_empty()) ws.domain_ok = false;
+    if (r.is_empty()) ws.some_empty = true;
     ws.values[i] = r;
   }
+  if (ws.some_empty) ws.domain_ok = false;
   if (!ws.domain_ok) ws.continuous = false;
 }
 
@@ -115,11 +117,13 @@ void forward(const Dag& dag, const Box& box, Workspace& ws, std::span<const Node
   RoundingUpward up;
   ws.domain_ok = true;
   ws.continuous = true;
+  ws.some_empty = false;
   for (NodeId id : ids) {
     Interval r = eval_node(dag, dag.node(id), box, ws);
-    if (r.is_empty()) ws.domain_ok = false;
+    if (r.is_empty()) ws.some_empty = true;
     ws.values[id] = r;
   }
+  if (ws.some_empty) ws.domain_ok = false;
   if (!ws.domain_ok) ws.continuous = false;
 }
 
@@ -330,11 +334,14 @@ void forward_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
                       std::span<const std::uint32_t> vars) {
   forward(dag, box, ws, ids);
   const std::size_t nv = vars.size();
+  // Rows along the cone: memory is cone x variables, whatever the Dag's size.
+  if (ws.grad_row.size() < dag.size()) ws.grad_row.resize(dag.size());
+  for (std::size_t r = 0; r < ids.size(); ++r) ws.grad_row[ids[r]] = static_cast<std::uint32_t>(r);
   if (nv == 0) return;  // a constant: nothing to differentiate
+  if (ws.grad.size() < ids.size() * nv) ws.grad.resize(ids.size() * nv);
   RoundingUpward up;
-  if (ws.grad.size() < dag.size() * nv) ws.grad.resize(dag.size() * nv);
   const std::vector<Interval>& v = ws.values;
-  auto g = [&](NodeId id) { return &ws.grad[static_cast<std::size_t>(id) * nv]; };
+  auto g = [&](NodeId id) { return &ws.grad[static_cast<std::size_t>(ws.grad_row[id]) * nv]; };
   const Interval one(1.0), zero(0.0);
   for (NodeId i : ids) {
     const Node& n = dag.node(i);

@@ -52,6 +52,42 @@ struct Constraint {
   std::string expr_text;
 };
 
+// ---- the meaning of a constraint, in one place ------------------------------
+// Every decision step of the verifier asks these; none re-encodes a side or a
+// strictness. `e`, `L`, `H` enclose the expression and its two bounds over a
+// box (L, H are ignored when the constraint has no such bound).
+
+enum class Judgement {
+  Satisfied,  // holds at every point of the box
+  Violated,   // fails at every point of the box
+  Undecided,
+};
+
+// The side of a bound: +1 the upper one (expr <= hi), -1 the lower one.
+enum class Side { Lower = -1, Upper = +1 };
+
+// Does the upper (lower) side certainly hold / certainly fail over the box?
+// A missing bound always holds and never fails. Empty enclosures decide
+// nothing (the caller deals with undefined expressions).
+bool side_holds(const Constraint& c, Side side, const Interval& e, const Interval& bound) noexcept;
+bool side_fails(const Constraint& c, Side side, const Interval& e, const Interval& bound) noexcept;
+bool has_side(const Constraint& c, Side side) noexcept;
+
+// Satisfied / violated / undecided for the whole constraint (both sides, or
+// `!= 0`).
+Judgement judge(const Constraint& c, const Interval& e, const Interval& L, const Interval& H) noexcept;
+
+// The values of the expression where the constraint may fail, as one
+// interval, given the sides that are not yet proven; Interval::entire() when
+// that set is not an interval (both sides open) or not worth contracting on.
+// HC4 on this target removes only points where the constraint holds.
+Interval negated_target(const Constraint& c, const Interval& e, const Interval& L, const Interval& H) noexcept;
+
+// A certified lower bound (rounded downward) of how far `e` lies beyond the
+// bound of `side` it fails: e - H for the upper side, L - e for the lower.
+// Guarded.
+double certified_excess(Side side, const Interval& e, const Interval& bound) noexcept;
+
 struct Objective {
   NodeId expr = kNoNode;  // scalar to minimise
   std::string text;

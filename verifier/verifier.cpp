@@ -10,14 +10,15 @@
 // sequential, so every --threads N gives the same verdicts and witnesses.
 #include "verifier/verifier.hpp"
 
-#include "core/linalg.hpp"
+#include "verifier/steps.hpp"
 
 #include <nlopt.hpp>
 
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -41,13 +42,9 @@ constexpr int kMaxUncertainSplits = 24;  // per path: beyond that, tolerances st
 constexpr double kUncertainMinShare = 1.0 / 4096;  // of the domain width
 constexpr double kMappingBoxes = 1000;  // per slice after its first witness, for a leg-sized constraint
 
-// What one constraint needs, computed once.
-struct ConstraintModel {
-  const Constraint* c = nullptr;
-  std::vector<NodeId> cone;        // expr, lo and hi
-  std::vector<NodeId> expr_cone;   // expr only (HC4 root)
-  std::vector<std::uint32_t> vars; // variables the constraint depends on
-  int det_n = 0;                   // expr is det of an n x n matrix (for != 0)
+// A constraint's model and the box budgets of its searches.
+struct ConstraintPlan {
+  steps::ConstraintModel model;
   std::size_t slice_budget = 0;    // boxes one time slice may process
   std::size_t mapping_budget = 0;  // further boxes once the slice holds a witness
 };
@@ -116,7 +113,7 @@ void merge_ranges(std::vector<TimeRange>& v) {
   v = std::move(out);
 }
 
-struct Node_ {
+struct Cell {
   Box box;
   int uncertain_splits = 0;
   double weight = 1;  // share of the run's (constraint x box) volume, for progress
@@ -125,16 +122,16 @@ struct Node_ {
 // The search of one constraint over one time slice.
 class Search {
  public:
-  Search(RunState& run, const ConstraintModel& model, Workspace& ws)
-      : run_(run), p_(run.problem), m_(model), c_(*model.c), ws_(ws) {}
+  Search(RunState& run, const ConstraintPlan& plan, Workspace& ws)
+      : run_(run), p_(run.problem), plan_(plan), m_(plan.model), c_(*plan.model.c), ws_(ws) {}
 
   SliceResult run(const Box& root) {
-    std::vector<Node_> stack;
+    std::vector<Cell> stack;
     stack.push_back({root, 0, 1.0 / (kTimeSlices * static_cast<double>(p_.constraints.size()))});
-    std::size_t budget = m_.slice_budget;
+    std::size_t budget = plan_.slice_budget;
     bool mapping = false;
     while (!stack.empty()) {
-      Node_ node = std::move(stack.back());
+      Cell cell = std::move(stack.back());
       stack.pop_back();
       // The box budget is per task (constraint x slice), so that where it
       // runs out never depends on the other threads. Once the slice holds a
@@ -143,26 +140,26 @@ class Search {
       const bool over_budget = result_.boxes >= budget;
       if (over_budget) result_.budget_exhausted = true;
       if (over_budget || run_.should_stop()) {
-        leave_undecided(node.box, false);
+        leave_unevaluated(cell.box);
         while (!stack.empty()) {
-          leave_undecided(stack.back().box, false);
+          leave_unevaluated(stack.back().box);
           stack.pop_back();
         }
         break;
       }
       if (result_.witness && !mapping) {
         mapping = true;
-        budget = std::min(budget, result_.boxes + m_.mapping_budget);
+        budget = std::min(budget, result_.boxes + plan_.mapping_budget);
       }
       ++result_.boxes;
       run_.total_boxes.fetch_add(1, std::memory_order_relaxed);
-      Node_ left, right;
-      const Outcome o = decide(node, left, right);
+      Cell left, right;
+      const Outcome o = decide(cell, left, right);
       if (o == Outcome::Split) {
         stack.push_back(std::move(right));  // the earlier half first: depth-first in time order
         stack.push_back(std::move(left));
       } else {
-        run_.add_decided(node.weight);
+        run_.add_decided(cell.weight);
       }
     }
     return std::move(result_);
@@ -170,25 +167,9 @@ class Search {
 
  private:
   enum class Outcome { Settled, Split };
+  static constexpr int kRounds = 4;  // decide again after a contraction, at most this often
 
-  const Interval& val(NodeId id) const { return ws_.values[id]; }
-
-  // Bounds of the constraint from the current ws.values.
-  bool has_lo() const { return c_.lo != kNoNode; }
-  bool has_hi() const { return c_.hi != kNoNode; }
-
-  bool upper_holds(const Interval& e, const Interval& H) const {
-    return !has_hi() || (c_.hi_strict ? e.hi() < H.lo() : e.hi() <= H.lo());
-  }
-  bool lower_holds(const Interval& e, const Interval& L) const {
-    return !has_lo() || (c_.lo_strict ? e.lo() > L.hi() : e.lo() >= L.hi());
-  }
-  bool upper_broken(const Interval& e, const Interval& H) const {
-    return has_hi() && (c_.hi_strict ? e.lo() >= H.hi() : e.lo() > H.hi());
-  }
-  bool lower_broken(const Interval& e, const Interval& L) const {
-    return has_lo() && (c_.lo_strict ? e.hi() <= L.lo() : e.hi() < L.lo());
-  }
+  std::size_t time_var() const { return p_.time_var; }
 
   // A variable's coordinate in a witness box: the point clamped into the
   // inner domain; the outer enclosure for a single real that is no double.
@@ -204,81 +185,58 @@ class Search {
     return w;
   }
 
-  // Certified evaluation at a point. Returns the expression's enclosure and
-  // fills the bounds' enclosures.
-  Interval eval_at(const Box& w, Interval& L, Interval& H) {
-    forward(p_.dag, w, ws_, m_.cone);
-    L = has_lo() ? val(c_.lo) : Interval::entire();
-    H = has_hi() ? val(c_.hi) : Interval::entire();
-    return val(c_.expr);
+  // The inner time domain (where a witness may be placed).
+  Interval time_domain() const {
+    const Variable& t = p_.vars[time_var()];
+    return t.inner.is_empty() ? t.outer : t.inner;
   }
 
-  // Tries a candidate point; records a witness if it is certified. For
-  // `!= 0`, reports the sign of a certified non-zero value via `sign`.
-  bool try_witness(const std::vector<double>& x, const Box& box, int* sign = nullptr,
-                   Box* where = nullptr, Interval* value = nullptr) {
+  // Certifies the point x; a counterexample is recorded for the time range
+  // [tlo, thi] that holds it. For `!= 0`, `out` receives the point's value.
+  bool try_witness(const std::vector<double>& x, double tlo, double thi, steps::PointValue* out = nullptr,
+                   Box* where = nullptr) {
     const Box w = witness_box(x);
-    Interval L, H;
-    const Interval e = eval_at(w, L, H);
-    const double tlo = box[p_.time_var].lo(), thi = box[p_.time_var].hi();
-    if (e.is_empty()) {  // certainly undefined at a real point of the domain
-      record_witness(w, e, true, 0, Interval::inf(), tlo, thi);
-      return true;
+    const steps::PointValue v = steps::evaluate_point(p_, m_, w, ws_);
+    if (out) *out = v;
+    if (where) *where = w;
+    if (v.judgement != Judgement::Violated) return false;
+    if (v.undefined) {
+      record_witness(Witness{w, v.at.expr, true, std::nullopt, Interval()}, 0, Interval::inf(), tlo, thi);
+    } else if (c_.kind == Constraint::Kind::NotZero) {
+      record_witness(Witness{w, v.at.expr, false, std::nullopt, Interval()}, 0, 0.0, tlo, thi);
+    } else {
+      const Side side = side_fails(c_, Side::Upper, v.at.expr, v.at.hi) ? Side::Upper : Side::Lower;
+      const Interval& bound = side == Side::Upper ? v.at.hi : v.at.lo;
+      record_witness(Witness{w, v.at.expr, false, std::nullopt, Interval()}, static_cast<int>(side),
+                     certified_excess(side, v.at.expr, bound), tlo, thi);
     }
-    if (c_.kind == Constraint::Kind::NotZero) {
-      if (e.lo() == 0.0 && e.hi() == 0.0) {
-        record_witness(w, e, false, 0, 0.0, tlo, thi);
-        return true;
-      }
-      if (sign) *sign = e.lo() > 0 ? 1 : e.hi() < 0 ? -1 : 0;
-      if (where) *where = w;
-      if (value) *value = e;
-      return false;
-    }
-    if (upper_broken(e, H)) {
-      record_witness(w, e, false, +1, e.lo() - H.hi(), tlo, thi);
-      return true;
-    }
-    if (lower_broken(e, L)) {
-      record_witness(w, e, false, -1, L.lo() - e.hi(), tlo, thi);
-      return true;
-    }
-    return false;
+    return true;
   }
 
-  void record_witness(const Box& w, const Interval& e, bool undefined, int broken, double excess,
-                      double tlo, double thi) {
+  void record_witness(Witness w, int broken, double excess, double tlo, double thi) {
     add_range(result_.violated, tlo, thi);
     if (!result_.witness || excess > result_.excess) {
-      result_.witness = Witness{w, e, undefined, std::nullopt, Interval()};
+      result_.witness = std::move(w);
       result_.excess = excess;
       result_.broken = broken;
     }
   }
 
-  void leave_undecided(const Box& box, bool evaluated) {
-    if (!evaluated) {
-      forward(p_.dag, box, ws_, m_.cone);
-      result_.range = hull(result_.range, val(c_.expr));
-    }
-    add_range(result_.unknown, box[p_.time_var].lo(), box[p_.time_var].hi());
+  void leave_unevaluated(const Box& box) {
+    const steps::Enclosure e = steps::natural(p_, m_, box, ws_);
+    result_.range = hull(result_.range, e.expr);
+    add_range(result_.unknown, box[time_var()].lo(), box[time_var()].hi());
   }
 
-  std::vector<double> midpoint(const Box& box) const {
-    std::vector<double> x(box.size());
-    for (std::size_t i = 0; i < box.size(); ++i) x[i] = box[i].mid();
-    return x;
-  }
-
-  // The corner of `box` where the expression is largest (dir = +1) or
-  // smallest (dir = -1) to first order; time stays at the midpoint unless
-  // `move_time` (an end of the time range can be the only violating instant).
-  std::vector<double> corner(const Box& box, const std::vector<Interval>& g, int dir,
-                             bool move_time = false) const {
-    std::vector<double> x = midpoint(box);
-    for (std::size_t j = 0; j < m_.vars.size(); ++j) {
+  // The corner of `box` where the expression is largest (Upper) or smallest
+  // (Lower) to first order; time stays at the midpoint unless `move_time`
+  // (an end of the time range can be the only violating instant).
+  std::vector<double> corner(const Box& box, const std::vector<Interval>& g, Side side, bool move_time) const {
+    std::vector<double> x = steps::midpoint(box);
+    const double dir = side == Side::Upper ? 1.0 : -1.0;
+    for (std::size_t j = 0; j < m_.vars.size() && j < g.size(); ++j) {
       const std::uint32_t v = m_.vars[j];
-      if (v == p_.time_var && !move_time) continue;
+      if (v == time_var() && !move_time) continue;
       const double s = g[j].is_empty() || !g[j].is_bounded() ? 0.0 : g[j].mid() * dir;
       if (s > 0) x[v] = box[v].hi();
       else if (s < 0) x[v] = box[v].lo();
@@ -286,120 +244,79 @@ class Search {
     return x;
   }
 
-  // Mean-value enclosure f(m) + g . (box - m), intersected with `natural`.
-  Interval mean_value(const Box& box, const std::vector<double>& m, const std::vector<Interval>& g,
-                      const Interval& natural) {
-    Interval L, H;
-    const Interval fm = eval_at(witness_box_exact(m), L, H);
-    if (fm.is_empty()) return natural;
-    RoundingUpward up;
-    Interval acc = fm;
-    for (std::size_t j = 0; j < m_.vars.size(); ++j) {
-      const std::uint32_t v = m_.vars[j];
-      acc += g[j] * (box[v] - Interval(m[v]));
-    }
-    const Interval r = intersect(acc, natural);
-    return r.is_empty() ? natural : r;
+  // A box where some sub-expression has no value at any point violates the
+  // constraint at each of its points: certify one.
+  bool witness_nowhere_defined(const Box& box) {
+    const double tlo = box[time_var()].lo(), thi = box[time_var()].hi();
+    return try_witness(steps::midpoint(box), tlo, thi);
   }
 
-  // The degenerate box at m (no clamping: m is inside the current box).
-  static Box witness_box_exact(const std::vector<double>& m) {
-    Box b(m.size());
-    for (std::size_t i = 0; i < m.size(); ++i) b[i] = Interval(m[i]);
-    return b;
-  }
-
-  // Upper (dir = +1) or lower (dir = -1) bound of the expression over `box`,
-  // using monotonicity: each variable whose partial derivative has a constant
-  // sign is pinned to the end where the expression is largest (smallest).
-  Interval monotone_bound(const Box& box, const std::vector<Interval>& g, int dir) {
-    Box reduced = box;
-    bool pinned = false;
-    for (std::size_t j = 0; j < m_.vars.size(); ++j) {
-      const std::uint32_t v = m_.vars[j];
-      if (g[j].is_empty() || box[v].is_degenerate()) continue;
-      if (g[j].lo() * dir >= 0) { reduced[v] = Interval(dir > 0 ? box[v].hi() : box[v].lo()); pinned = true; }
-      else if (g[j].hi() * dir <= 0) { reduced[v] = Interval(dir > 0 ? box[v].lo() : box[v].hi()); pinned = true; }
-    }
-    if (!pinned) return Interval::entire();
-    Interval L, H;
-    const Interval natural = eval_at(reduced, L, H);
-    if (!ws_.domain_ok) return Interval::entire();
-    return mean_value(reduced, midpoint(reduced), g, natural);
-  }
-
-  // Gradient of the expression w.r.t. m_.vars over `box` (reverse mode: one
-  // sweep whatever the number of tolerances), and the values.
-  std::vector<Interval> gradient(const Box& box) {
-    std::vector<Interval> g;
-    reverse_gradient(p_.dag, box, ws_, m_.cone, c_.expr, m_.vars, g);
-    return g;
-  }
-
-  Outcome decide(Node_& node, Node_& left, Node_& right) {
-    for (int round = 0; round < 4; ++round) {
-      Box& box = node.box;
+  Outcome decide(Cell& cell, Cell& left, Cell& right) {
+    // `cover` encloses the expression over the cell as it came in: it joins
+    // the reported range unless the children of a plain split do.
+    Interval cover = Interval::empty();
+    bool contracted = false;
+    auto settled = [&] {
+      result_.range = hull(result_.range, cover);
+      return Outcome::Settled;
+    };
+    for (int round = 0; round < kRounds; ++round) {
+      Box& box = cell.box;
       // 1. Natural enclosure: the cheapest proof, tried first.
-      forward(p_.dag, box, ws_, m_.cone);
-      if (ws_.domain_ok) {
-        const Interval L0 = has_lo() ? val(c_.lo) : Interval::entire();
-        const Interval H0 = has_hi() ? val(c_.hi) : Interval::entire();
-        if (settled_by(val(c_.expr), L0, H0, box)) return Outcome::Settled;
-      }
-      // Then the derivatives (their pass recomputes the same values).
-      const std::vector<Interval> g = gradient(box);
-      const bool defined = ws_.domain_ok;
-      const bool continuous = ws_.continuous;
-      Interval e = val(c_.expr);
-      const Interval L = has_lo() ? val(c_.lo) : Interval::entire();
-      const Interval H = has_hi() ? val(c_.hi) : Interval::entire();
+      const steps::Enclosure nat = steps::natural(p_, m_, box, ws_);
+      if (round == 0) cover = nat.expr;
+      if (nat.undefined && witness_nowhere_defined(box)) return settled();
+      if (nat.defined && judge(c_, nat.expr, nat.lo, nat.hi) == Judgement::Satisfied) return settled();
 
-      // 2. Mean-value form (needs continuity), then monotonicity.
-      const std::vector<double> mid = midpoint(box);
-      if (defined && continuous) {
-        e = mean_value(box, mid, g, e);
-        if (m_.det_n > 0 && centred_regular(box, mid, g)) {
-          result_.range = hull(result_.range, e);
-          return Outcome::Settled;
-        }
-        if (settled_by(e, L, H, box)) return Outcome::Settled;
+      // 2. Derivatives: mean-value form, centred regularity, monotonicity.
+      std::vector<Interval> g;
+      steps::Enclosure en = steps::natural_with_gradient(p_, m_, box, ws_, g);
+      const std::vector<double> mid = steps::midpoint(box);
+      if (en.continuous) {
+        en.expr = steps::mean_value(p_, m_, box, mid, g, en.expr, ws_);
+        if (round == 0) cover = en.expr;
+        if (steps::centred_regular(p_, m_, box, ws_)) return settled();
+        if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return settled();
         if (c_.kind == Constraint::Kind::Bounds) {
-          Interval e2 = e;
-          if (has_hi() && !upper_holds(e2, H)) e2 = Interval(e2.lo(), std::min(e2.hi(), monotone_bound(box, g, +1).hi()));
-          if (has_lo() && !lower_holds(e2, L)) e2 = Interval(std::max(e2.lo(), monotone_bound(box, g, -1).lo()), e2.hi());
-          e = e2;
-          if (settled_by(e, L, H, box)) return Outcome::Settled;
+          for (Side side : {Side::Upper, Side::Lower}) {
+            const Interval& bound = side == Side::Upper ? en.hi : en.lo;
+            if (side_holds(c_, side, en.expr, bound)) continue;
+            const Interval sharp = intersect(en.expr, steps::monotone(p_, m_, box, g, side, ws_));
+            if (!sharp.is_empty()) en.expr = sharp;
+          }
+          if (round == 0) cover = en.expr;
+          if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return settled();
         }
       }
-      result_.range = hull(result_.range, e);
 
-      // 3. Witness search at the midpoint and the worst corners.
-      if (search_witness(box, mid, g, defined && continuous, e, L, H)) return Outcome::Settled;
+      // 3. Witness search at the midpoint, the worst corners, the time ends.
+      if (search_witness(box, mid, g, en)) return settled();
 
       // 4. HC4 on the negated constraint: what it removes is proven to hold.
-      if (defined) {
-        Interval target = Interval::entire();
-        const bool hi_open = has_hi() && !upper_holds(e, H);
-        const bool lo_open = has_lo() && !lower_holds(e, L);
-        if (c_.kind == Constraint::Kind::NotZero) target = Interval(0.0);
-        else if (hi_open && !lo_open) target = Interval(H.lo(), Interval::inf());
-        else if (lo_open && !hi_open) target = Interval(-Interval::inf(), L.hi());
-        if (target.lo() != -Interval::inf() || target.hi() != Interval::inf()) {
-          Box contracted = box;
-          if (!contract(p_.dag, c_.expr, target, contracted, ws_, m_.expr_cone)) return Outcome::Settled;
-          if (shrunk(box, contracted)) {
-            box = std::move(contracted);
+      // Only on a box where every operation is defined: an undefined point
+      // violates the constraint, and the projections would drop it.
+      if (en.defined) {
+        const Interval target = negated_target(c_, en.expr, en.lo, en.hi);
+        if (std::isfinite(target.lo()) || std::isfinite(target.hi())) {
+          Box reduced = box;
+          if (!contract(p_.dag, c_.expr, target, reduced, ws_, m_.expr_cone)) return settled();
+          if (shrunk(box, reduced)) {
+            box = std::move(reduced);
+            contracted = true;
             continue;  // decide again on what is left
           }
         }
       }
-
       // 5. Bisect, or leave undecided at the resolution.
-      return split_or_leave(node, g, left, right);
+      const Outcome o = split_or_leave(cell, g, left, right);
+      if (o == Outcome::Settled || contracted) result_.range = hull(result_.range, cover);
+      return o;
     }
-    std::vector<Interval> g = gradient(node.box);
-    result_.range = hull(result_.range, val(c_.expr));
-    return split_or_leave(node, g, left, right);
+    std::vector<Interval> g;
+    steps::natural_with_gradient(p_, m_, cell.box, ws_, g);
+    const Outcome o = split_or_leave(cell, g, left, right);
+    result_.range = hull(result_.range, cover);  // the contractions removed part of the cell
+    return o;
   }
 
   static bool shrunk(const Box& before, const Box& after) {
@@ -410,84 +327,84 @@ class Search {
     return false;
   }
 
-  // Does the enclosure `e` prove the constraint over the box?
-  bool settled_by(const Interval& e, const Interval& L, const Interval& H, const Box& box) {
-    bool proven = false;
-    if (c_.kind == Constraint::Kind::NotZero) proven = !e.contains_zero() && !e.is_empty();
-    else proven = upper_holds(e, H) && lower_holds(e, L);
-    if (proven) result_.range = hull(result_.range, e);
-    return proven;
-  }
-
-  // det(K(p)) != 0 over the box by the regularity of the centred,
-  // preconditioned parametric matrix (seed paper, section 5).
-  bool centred_regular(const Box& box, const std::vector<double>& mid, const std::vector<Interval>&) {
-    const Node& n = p_.dag.node(c_.expr);
-    const int k = n.k;
-    const auto args = p_.dag.args(n);
-    const std::size_t nv = m_.vars.size();
-    // The entries' own gradients over the box: forward mode.
-    forward_gradient(p_.dag, box, ws_, m_.cone, m_.vars);
-    std::vector<IMatrix> dK(nv, IMatrix(k, k));
-    for (std::size_t j = 0; j < nv; ++j)
-      for (int r = 0; r < k; ++r)
-        for (int s = 0; s < k; ++s) dK[j](r, s) = ws_.grad[static_cast<std::size_t>(args[r * k + s]) * nv + j];
-    Interval L, H;
-    eval_at(witness_box_exact(mid), L, H);
-    IMatrix Km(k, k);
-    for (int r = 0; r < k; ++r)
-      for (int s = 0; s < k; ++s) Km(r, s) = val(args[r * k + s]);
-    std::vector<Interval> dev(nv);
-    {
-      RoundingUpward up;
-      for (std::size_t j = 0; j < nv; ++j) dev[j] = box[m_.vars[j]] - Interval(mid[m_.vars[j]]);
-      return is_regular_centered(Km, dK, dev);
-    }
-  }
-
   bool search_witness(const Box& box, const std::vector<double>& mid, const std::vector<Interval>& g,
-                      bool continuous, const Interval& e, const Interval& L, const Interval& H) {
+                      const steps::Enclosure& en) {
+    const double tlo = box[time_var()].lo(), thi = box[time_var()].hi();
+    std::vector<double> t_lo = mid, t_hi = mid;
+    t_lo[time_var()] = tlo;
+    t_hi[time_var()] = thi;
     if (c_.kind == Constraint::Kind::NotZero) {
       // Candidates: the midpoint, both ends of the time range, and the
       // first-order extreme corners.
-      std::vector<std::vector<double>> candidates{mid};
-      std::vector<double> t_lo = mid, t_hi = mid;
-      t_lo[p_.time_var] = box[p_.time_var].lo();
-      t_hi[p_.time_var] = box[p_.time_var].hi();
-      candidates.push_back(t_lo);
-      candidates.push_back(t_hi);
-      candidates.push_back(corner(box, g, +1, true));
-      candidates.push_back(corner(box, g, -1, true));
-      std::vector<int> signs(candidates.size(), 0);
+      const std::vector<std::vector<double>> candidates{mid, t_lo, t_hi, corner(box, g, Side::Upper, true),
+                                                        corner(box, g, Side::Lower, true)};
+      std::vector<steps::PointValue> value(candidates.size());
       std::vector<Box> where(candidates.size());
-      std::vector<Interval> value(candidates.size());
       for (std::size_t i = 0; i < candidates.size(); ++i)
-        if (try_witness(candidates[i], box, &signs[i], &where[i], &value[i])) return true;
+        if (try_witness(candidates[i], tlo, thi, &value[i], &where[i])) return true;
       // A certified sign change on a box where the expression is continuous
       // proves a zero (intermediate value theorem on the segment).
-      if (!continuous) return false;
+      if (!en.continuous) return false;
       for (std::size_t i = 0; i < candidates.size(); ++i)
         for (std::size_t j = i + 1; j < candidates.size(); ++j)
-          if (signs[i] * signs[j] < 0) {
-            const double tlo = box[p_.time_var].lo(), thi = box[p_.time_var].hi();
-            add_range(result_.violated, tlo, thi);
-            if (!result_.witness) {
-              result_.witness = Witness{where[i], value[i], false, where[j], value[j]};
-              result_.excess = 0;
-              result_.broken = 0;
-            }
+          if (value[i].sign * value[j].sign < 0) {
+            record_witness(Witness{where[i], value[i].at.expr, false, where[j], value[j].at.expr}, 0, 0.0, tlo, thi);
             return true;
           }
       return false;
     }
-    const bool up_possible = has_hi() && !upper_holds(e, H);
-    const bool lo_possible = has_lo() && !lower_holds(e, L);
-    if (!up_possible && !lo_possible) return false;
-    if (try_witness(mid, box)) return true;
-    if (up_possible && try_witness(corner(box, g, +1), box)) return true;
-    if (lo_possible && try_witness(corner(box, g, -1), box)) return true;
-    if (up_possible && try_witness(corner(box, g, +1, true), box)) return true;
-    if (lo_possible && try_witness(corner(box, g, -1, true), box)) return true;
+    const bool upper_open = !side_holds(c_, Side::Upper, en.expr, en.hi);
+    const bool lower_open = !side_holds(c_, Side::Lower, en.expr, en.lo);
+    // Where some operation may be undefined, an undefined point is a
+    // counterexample too: the ends of the box are where poles and domain
+    // edges usually sit (log(T) at T = 0).
+    if (!en.defined) {
+      std::vector<double> all_lo = mid, all_hi = mid;
+      for (std::uint32_t v : m_.vars) {
+        all_lo[v] = box[v].lo();
+        all_hi[v] = box[v].hi();
+      }
+      for (const std::vector<double>* x : std::initializer_list<const std::vector<double>*>{&mid, &t_lo, &t_hi, &all_lo, &all_hi})
+        if (try_witness(*x, tlo, thi)) return true;
+    }
+    if (!upper_open && !lower_open) return false;
+    if (try_witness(mid, tlo, thi)) return true;
+    if (upper_open && try_witness(corner(box, g, Side::Upper, false), tlo, thi)) return true;
+    if (lower_open && try_witness(corner(box, g, Side::Lower, false), tlo, thi)) return true;
+    if (upper_open && try_witness(corner(box, g, Side::Upper, true), tlo, thi)) return true;
+    if (lower_open && try_witness(corner(box, g, Side::Lower, true), tlo, thi)) return true;
+    return false;
+  }
+
+  // `!= 0` on a box left at the resolution: its zero may sit exactly on one
+  // of its time ends (a bisection point, a slice boundary), where no sign can
+  // be certified. Widen the box in time beyond both ends; a sign change
+  // between the ends of the widened box, on which the expression is proven
+  // continuous, proves a zero inside it.
+  bool sign_change_across(const Box& box) {
+    if (c_.kind != Constraint::Kind::NotZero) return false;
+    const Interval dom = time_domain();
+    const Interval t = box[time_var()];
+    double w = t.width();
+    if (!(w > 0)) w = run_.resolution;
+    const std::vector<double> mid = steps::midpoint(box);
+    for (double k : {1.0, 4.0}) {
+      const double a = std::max(dom.lo(), t.lo() - k * w), b = std::min(dom.hi(), t.hi() + k * w);
+      if (!(a < b)) continue;
+      Box wide = box;
+      wide[time_var()] = Interval(a, b);
+      if (!steps::natural(p_, m_, wide, ws_).continuous) continue;
+      std::vector<double> xa = mid, xb = mid;
+      xa[time_var()] = a;
+      xb[time_var()] = b;
+      steps::PointValue va, vb;
+      Box wa, wb;
+      if (try_witness(xa, a, b, &va, &wa) || try_witness(xb, a, b, &vb, &wb)) return true;
+      if (va.sign * vb.sign < 0) {
+        record_witness(Witness{wa, va.at.expr, false, wb, vb.at.expr}, 0, 0.0, a, b);
+        return true;
+      }
+    }
     return false;
   }
 
@@ -495,10 +412,9 @@ class Search {
   // box, then certification by interval evaluation at that point.
   bool refine_witness(const Box& box, const std::vector<Interval>& g) {
     if (c_.kind == Constraint::Kind::NotZero) return false;
-    for (int dir : {+1, -1}) {
-      if (dir > 0 && !has_hi()) continue;
-      if (dir < 0 && !has_lo()) continue;
-      std::vector<double> full = corner(box, g, dir);
+    for (Side side : {Side::Upper, Side::Lower}) {
+      if (!has_side(c_, side)) continue;
+      std::vector<double> full = corner(box, g, side, false);
       // Only the variables with room to move are optimised: COBYLA is not
       // dependable on zero-width bounds.
       std::vector<std::uint32_t> moving;
@@ -516,17 +432,21 @@ class Search {
         step.push_back(0.25 * (b.hi() - b.lo()));
       }
       if (moving.empty()) continue;
+      const NodeId bound_node = side == Side::Upper ? c_.hi : c_.lo;
+      // How far the point lies beyond the bound (positive: violated), in
+      // doubles: only a guide for the search.
       auto objective = [&](const double* y) {
         for (std::size_t j = 0; j < moving.size(); ++j) full[moving[j]] = y[j];
         forward_point(p_.dag, full, ws_, m_.cone);
         const double e = ws_.point[c_.expr];
-        const double bound = dir > 0 ? ws_.point[c_.hi] : ws_.point[c_.lo];
-        const double r = dir > 0 ? e - bound : bound - e;
+        const double bound = ws_.point[bound_node];
+        const double r = side == Side::Upper ? e - bound : bound - e;
         return std::isfinite(r) ? r : -1e300;
       };
       run_cobyla(objective, lb, ub, step, z);
       for (std::size_t j = 0; j < moving.size(); ++j) full[moving[j]] = z[j];
-      if (try_witness(full, box)) return true;
+      const double tlo = box[time_var()].lo(), thi = box[time_var()].hi();
+      if (try_witness(full, tlo, thi)) return true;
     }
     return false;
   }
@@ -554,8 +474,8 @@ class Search {
     }
   }
 
-  Outcome split_or_leave(Node_& node, const std::vector<Interval>& g, Node_& left, Node_& right) {
-    const Box& box = node.box;
+  Outcome split_or_leave(Cell& cell, const std::vector<Interval>& g, Cell& left, Cell& right) {
+    const Box& box = cell.box;
     // Choose the variable whose contribution to the enclosure (smear:
     // |derivative| x width) is largest; time is eligible down to the
     // resolution, tolerances down to a share of their domain.
@@ -568,33 +488,34 @@ class Search {
       // A range of two adjacent doubles cannot be split.
       const double cut = box[v].mid();
       if (w <= 0 || !(box[v].lo() < cut && cut < box[v].hi())) continue;
-      if (v == p_.time_var) {
+      if (v == time_var()) {
         if (w <= run_.resolution) continue;
       } else {
-        if (node.uncertain_splits >= kMaxUncertainSplits || w <= dom * kUncertainMinShare) continue;
+        if (cell.uncertain_splits >= kMaxUncertainSplits || w <= dom * kUncertainMinShare) continue;
       }
       // Without a derivative, time goes first (along it the constraint
       // changes most; tolerances are small perturbations), then the
       // relatively widest range.
       double score = g.size() == m_.vars.size() && g[j].is_bounded() ? g[j].mag() * w : Interval::inf();
-      if (!std::isfinite(score)) score = v == p_.time_var ? 1e307 : 1e300 * (dom > 0 ? w / dom : 1.0);
+      if (!std::isfinite(score)) score = v == time_var() ? 1e307 : 1e300 * (dom > 0 && std::isfinite(dom) ? w / dom : 1.0);
       if (score > best_score) {
         best_score = score;
         best = static_cast<int>(v);
       }
     }
     if (best < 0) {
-      if (!refine_witness(box, g)) leave_undecided(box, true);
+      if (!refine_witness(box, g) && !sign_change_across(box))
+        add_range(result_.unknown, box[time_var()].lo(), box[time_var()].hi());
       return Outcome::Settled;
     }
     const Interval b = box[best];
     const double cut = b.mid();
-    left = node;
-    right = node;
-    left.weight = right.weight = node.weight / 2;
+    left = cell;
+    right = cell;
+    left.weight = right.weight = cell.weight / 2;
     left.box[best] = Interval(b.lo(), cut);
     right.box[best] = Interval(cut, b.hi());
-    if (static_cast<std::size_t>(best) != p_.time_var) {
+    if (static_cast<std::size_t>(best) != time_var()) {
       ++left.uncertain_splits;
       ++right.uncertain_splits;
     }
@@ -603,33 +524,27 @@ class Search {
 
   RunState& run_;
   const Problem& p_;
-  const ConstraintModel& m_;
+  const ConstraintPlan& plan_;
+  const steps::ConstraintModel& m_;
   const Constraint& c_;
   Workspace& ws_;
   SliceResult result_;
 };
 
-ConstraintModel make_model(const Problem& p, const Constraint& c, const VerifyOptions& o) {
-  ConstraintModel m;
-  m.c = &c;
-  std::vector<NodeId> roots{c.expr};
-  if (c.lo != kNoNode) roots.push_back(c.lo);
-  if (c.hi != kNoNode) roots.push_back(c.hi);
-  m.cone = cone(p.dag, roots);
-  m.expr_cone = cone(p.dag, std::span<const NodeId>(&c.expr, 1));
-  for (NodeId id : m.cone)
-    if (p.dag.node(id).op == Op::Var) m.vars.push_back(static_cast<std::uint32_t>(p.dag.node(id).k));
-  std::sort(m.vars.begin(), m.vars.end());
-  if (c.kind == Constraint::Kind::NotZero && p.dag.node(c.expr).op == Op::Det) m.det_n = p.dag.node(c.expr).k;
-  // The budget is set in boxes for a leg-sized constraint (about 100 nodes,
-  // 10 variables) and shrinks with the cost of a box: a 6x6 determinant over
-  // 40 tolerances costs fifty times more per box.
+// A constraint's model and its box budgets. The budget is set in boxes for a
+// leg-sized constraint (about 100 nodes, 10 variables) and shrinks with the
+// cost of a box: a 6x6 determinant over 40 tolerances costs fifty times more
+// per box.
+ConstraintPlan make_plan(const Problem& p, const Constraint& c, const VerifyOptions& o) {
+  ConstraintPlan plan;
+  plan.model = steps::make_model(p, c);
+  const steps::ConstraintModel& m = plan.model;
   const double per_box = static_cast<double>(m.cone.size()) * static_cast<double>(m.vars.size() + 1);
   const double scale = std::min(1.0, 1000.0 / std::max(per_box, 1.0));
-  m.slice_budget = std::max<std::size_t>(
+  plan.slice_budget = std::max<std::size_t>(
       1000, static_cast<std::size_t>(static_cast<double>(o.max_boxes_per_constraint) * scale / kTimeSlices));
-  m.mapping_budget = std::max<std::size_t>(64, static_cast<std::size_t>(kMappingBoxes * scale));
-  return m;
+  plan.mapping_budget = std::max<std::size_t>(64, static_cast<std::size_t>(kMappingBoxes * scale));
+  return plan;
 }
 
 }  // namespace
@@ -649,6 +564,41 @@ void fix_variable(Problem& problem, const std::string& name, const std::string& 
   v.inner = x.is_degenerate() ? x : Interval::empty();
 }
 
+namespace {
+
+// The fixed time slices of [lo, hi]: interpolated as lo (1 - f) + hi f, which
+// cannot overflow however wide the range, kept inside it and increasing.
+std::vector<Interval> time_slices(const Interval& time) {
+  std::vector<double> cuts{time.lo()};
+  for (int s = 1; s < kTimeSlices; ++s) {
+    const double f = static_cast<double>(s) / kTimeSlices;
+    const double x = std::clamp(time.lo() * (1 - f) + time.hi() * f, time.lo(), time.hi());
+    if (x > cuts.back() && x < time.hi()) cuts.push_back(x);
+  }
+  cuts.push_back(time.hi());
+  std::vector<Interval> slices;
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) slices.emplace_back(cuts[i], cuts[i + 1]);
+  return slices;
+}
+
+// Joins a thread when the scope ends, however it ends (an exception must
+// not destroy a joinable std::thread: that aborts the process).
+class JoinGuard {
+ public:
+  explicit JoinGuard(std::vector<std::thread>& threads) : threads_(threads) {}
+  ~JoinGuard() {
+    for (auto& t : threads_)
+      if (t.joinable()) t.join();
+  }
+  JoinGuard(const JoinGuard&) = delete;
+  JoinGuard& operator=(const JoinGuard&) = delete;
+
+ private:
+  std::vector<std::thread>& threads_;
+};
+
+}  // namespace
+
 VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   RunState run(problem, options);
   run.start = Clock::now();
@@ -658,93 +608,122 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
                                    std::chrono::duration<double>(options.time_limit));
   }
   const Interval time = problem.vars[problem.time_var].outer;
-  run.resolution = options.resolution > 0 ? options.resolution : 1e-6 * time.width();
+  // 1e-6 of the width, computed without overflow for the widest ranges.
+  run.resolution = options.resolution > 0 ? options.resolution : 1e-6 * time.hi() - 1e-6 * time.lo();
 
-  std::vector<ConstraintModel> models;
-  models.reserve(problem.constraints.size());
-  for (const auto& c : problem.constraints) models.push_back(make_model(problem, c, options));
+  std::vector<ConstraintPlan> plans;
+  plans.reserve(problem.constraints.size());
+  for (const auto& c : problem.constraints) plans.push_back(make_plan(problem, c, options));
 
   // Fixed time slices: the same tasks whatever the thread count.
-  std::vector<Interval> slices;
-  for (int s = 0; s < kTimeSlices; ++s) {
-    const double lo = s == 0 ? time.lo() : time.lo() + time.width() * s / kTimeSlices;
-    const double hi = s == kTimeSlices - 1 ? time.hi() : time.lo() + time.width() * (s + 1) / kTimeSlices;
-    slices.emplace_back(lo, hi);
-  }
-  const std::size_t n_tasks = models.size() * slices.size();
+  const std::vector<Interval> slices = time_slices(time);
+  const std::size_t n_tasks = plans.size() * slices.size();
   std::vector<SliceResult> results(n_tasks);
   const Box domain = problem.domain();
 
   unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+
+  // The first exception of any worker stops the run and is rethrown once
+  // every thread has been joined.
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto fail = [&](std::exception_ptr e) {
+    {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = e;
+    }
+    run.request_stop("internal error");
+  };
+
   // The monitor sleeps on a condition variable, so that a short run does not
   // wait for its next tick to end.
   bool monitoring = true;
   std::mutex monitor_mutex;
   std::condition_variable monitor_wake;
-  std::thread monitor;
-  if (options.progress) {
-    monitor = std::thread([&] {
-      std::unique_lock<std::mutex> lock(monitor_mutex);
-      while (monitoring) {
-        monitor_wake.wait_for(lock, std::chrono::milliseconds(200));
-        if (!monitoring) break;
-        VerifyProgress pr;
-        pr.fraction_done = run.decided.load();
-        pr.boxes = run.total_boxes.load();
-        pr.seconds = std::chrono::duration<double>(Clock::now() - run.start).count();
-        options.progress(pr);
-      }
-    });
-  }
-
-  // Tasks are claimed from a shared counter in the order of the spec file
-  // (an interrupted run has proven the first constraints). The calling
-  // thread starts at once; the other workers are started only if the run
-  // outlasts 1 ms, so a small question pays no thread start-up. Which thread
-  // runs a task, and when, never changes its result.
-  std::atomic<std::size_t> next_task{0};
-  auto run_task = [&](std::size_t t, Workspace& ws) {
-    const std::size_t ci = t / slices.size(), si = t % slices.size();
-    Box root = domain;
-    root[problem.time_var] = slices[si];
-    Search search(run, models[ci], ws);
-    results[t] = search.run(root);
-  };
-  auto drain = [&](Workspace& ws) {
-    for (std::size_t k; (k = next_task.fetch_add(1)) < n_tasks;) run_task(k, ws);
-  };
-  {
-    Workspace ws(problem.dag);
-    std::vector<std::thread> workers;
-    for (std::size_t k; (k = next_task.load()) < n_tasks;) {
-      if (threads > 1 && workers.empty() && Clock::now() - run.start > std::chrono::milliseconds(1)) {
-        for (unsigned w = 1; w < threads; ++w)
-          workers.emplace_back([&] {
-            Workspace mine(problem.dag);
-            drain(mine);
-          });
-      }
-      if (!workers.empty()) {
-        drain(ws);
-      } else if (next_task.compare_exchange_strong(k, k + 1)) {
-        run_task(k, ws);  // one task at a time until the workers exist
-      }
+  std::vector<std::thread> monitor;
+  auto stop_monitor = [&] {
+    {
+      std::lock_guard<std::mutex> lock(monitor_mutex);
+      monitoring = false;
     }
-    for (auto& w : workers) w.join();
-  }
+    monitor_wake.notify_all();
+  };
   {
-    std::lock_guard<std::mutex> lock(monitor_mutex);
-    monitoring = false;
-  }
-  monitor_wake.notify_all();
-  if (monitor.joinable()) monitor.join();
+    JoinGuard join_monitor(monitor);
+    if (options.progress) {
+      monitor.emplace_back([&] {
+        try {
+          std::unique_lock<std::mutex> lock(monitor_mutex);
+          while (monitoring) {
+            monitor_wake.wait_for(lock, std::chrono::milliseconds(200));
+            if (!monitoring) break;
+            VerifyProgress pr;
+            pr.fraction_done = run.decided.load();
+            pr.boxes = run.total_boxes.load();
+            pr.seconds = std::chrono::duration<double>(Clock::now() - run.start).count();
+            options.progress(pr);
+          }
+        } catch (...) {
+          fail(std::current_exception());
+        }
+      });
+    }
+
+    // Tasks are claimed from a shared counter in the order of the spec file
+    // (an interrupted run has proven the first constraints). The calling
+    // thread starts at once; the other workers are started only if the run
+    // outlasts 1 ms, so a small question pays no thread start-up. Which
+    // thread runs a task, and when, never changes its result.
+    std::atomic<std::size_t> next_task{0};
+    auto run_task = [&](std::size_t t, Workspace& ws) {
+      const std::size_t ci = t / slices.size(), si = t % slices.size();
+      Box root = domain;
+      root[problem.time_var] = slices[si];
+      Search search(run, plans[ci], ws);
+      results[t] = search.run(root);
+    };
+    auto drain = [&](Workspace& ws) {
+      for (std::size_t k; (k = next_task.fetch_add(1)) < n_tasks;) run_task(k, ws);
+    };
+    {
+    std::vector<std::thread> workers;
+    JoinGuard join_workers(workers);  // after the catch below has stopped the run
+    try {
+      Workspace ws(problem.dag);
+      for (std::size_t k; (k = next_task.load()) < n_tasks;) {
+        if (threads > 1 && workers.empty() && Clock::now() - run.start > std::chrono::milliseconds(1)) {
+          for (unsigned w = 1; w < threads; ++w)
+            workers.emplace_back([&] {
+              try {
+                Workspace mine(problem.dag);
+                drain(mine);
+              } catch (...) {
+                fail(std::current_exception());
+                next_task.store(n_tasks);
+              }
+            });
+        }
+        if (!workers.empty()) {
+          drain(ws);
+        } else if (next_task.compare_exchange_strong(k, k + 1)) {
+          run_task(k, ws);  // one task at a time until the workers exist
+        }
+      }
+    } catch (...) {
+      next_task.store(n_tasks);
+      fail(std::current_exception());
+    }
+    }  // joins the workers
+    stop_monitor();
+  }  // joins the monitor
+  if (failure) std::rethrow_exception(failure);
 
   VerifyReport report;
   bool any_violated = false, any_unknown = false;
-  for (std::size_t ci = 0; ci < models.size(); ++ci) {
+  for (std::size_t ci = 0; ci < plans.size(); ++ci) {
     ConstraintReport cr;
     cr.name = problem.constraints[ci].name;
-    cr.vars = models[ci].vars;
+    cr.vars = plans[ci].model.vars;
     double best = -Interval::inf();
     for (std::size_t si = 0; si < slices.size(); ++si) {
       SliceResult& r = results[ci * slices.size() + si];

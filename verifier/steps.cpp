@@ -1,0 +1,152 @@
+#include "verifier/steps.hpp"
+
+#include "core/linalg.hpp"
+
+#include <algorithm>
+#include <span>
+
+namespace ivm::steps {
+
+ConstraintModel make_model(const Problem& p, const Constraint& c) {
+  ConstraintModel m;
+  m.c = &c;
+  std::vector<NodeId> roots{c.expr};
+  if (c.lo != kNoNode) roots.push_back(c.lo);
+  if (c.hi != kNoNode) roots.push_back(c.hi);
+  m.cone = cone(p.dag, roots);
+  m.expr_cone = cone(p.dag, std::span<const NodeId>(&c.expr, 1));
+  for (NodeId id : m.cone)
+    if (p.dag.node(id).op == Op::Var) m.vars.push_back(static_cast<std::uint32_t>(p.dag.node(id).k));
+  std::sort(m.vars.begin(), m.vars.end());
+  if (c.kind == Constraint::Kind::NotZero && p.dag.node(c.expr).op == Op::Det) m.det_n = p.dag.node(c.expr).k;
+  return m;
+}
+
+namespace {
+
+// Reads the enclosures and flags that the last forward pass over m.cone left
+// in the workspace: copied out at once, so that no later pass can change them.
+Enclosure read_enclosure(const ConstraintModel& m, const Workspace& ws) {
+  const Constraint& c = *m.c;
+  Enclosure e;
+  e.expr = ws.values[c.expr];
+  e.lo = c.lo != kNoNode ? ws.values[c.lo] : Interval::entire();
+  e.hi = c.hi != kNoNode ? ws.values[c.hi] : Interval::entire();
+  e.undefined = ws.some_empty;
+  e.defined = ws.domain_ok && !ws.some_empty;
+  e.continuous = e.defined && ws.continuous;
+  return e;
+}
+
+Box degenerate(const std::vector<double>& x) {
+  Box b(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) b[i] = Interval(x[i]);
+  return b;
+}
+
+}  // namespace
+
+Enclosure natural(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws) {
+  forward(p.dag, box, ws, m.cone);
+  return read_enclosure(m, ws);
+}
+
+Enclosure natural_with_gradient(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws,
+                                std::vector<Interval>& gradient) {
+  reverse_gradient(p.dag, box, ws, m.cone, m.c->expr, m.vars, gradient);
+  return read_enclosure(m, ws);
+}
+
+std::vector<double> midpoint(const Box& box) {
+  std::vector<double> x(box.size());
+  for (std::size_t i = 0; i < box.size(); ++i) x[i] = box[i].mid();
+  return x;
+}
+
+Interval mean_value(const Problem& p, const ConstraintModel& m, const Box& box, const std::vector<double>& c,
+                    const std::vector<Interval>& gradient, const Interval& natural_enclosure, Workspace& ws) {
+  forward(p.dag, degenerate(c), ws, m.expr_cone);
+  const Interval fc = ws.values[m.c->expr];
+  if (fc.is_empty() || !ws.domain_ok || gradient.size() != m.vars.size()) return natural_enclosure;
+  Interval acc = fc;
+  {
+    RoundingUpward up;
+    for (std::size_t j = 0; j < m.vars.size(); ++j) {
+      const std::uint32_t v = m.vars[j];
+      acc += gradient[j] * (box[v] - Interval(c[v]));
+    }
+  }
+  const Interval r = intersect(acc, natural_enclosure);
+  return r.is_empty() ? natural_enclosure : r;
+}
+
+Interval monotone(const Problem& p, const ConstraintModel& m, const Box& box, const std::vector<Interval>& gradient,
+                  Side side, Workspace& ws) {
+  if (gradient.size() != m.vars.size()) return Interval::entire();
+  Box reduced = box;
+  bool pinned = false;
+  for (std::size_t j = 0; j < m.vars.size(); ++j) {
+    const std::uint32_t v = m.vars[j];
+    const Interval& g = gradient[j];
+    if (g.is_empty() || box[v].is_degenerate()) continue;
+    const bool increasing = g.lo() >= 0.0;  // non-decreasing in v over the box
+    const bool decreasing = g.hi() <= 0.0;
+    if (!increasing && !decreasing) continue;
+    // The largest value lies at the upper end of v when the expression grows
+    // with v; the smallest at its lower end. Mirror both when it decreases.
+    const bool at_upper_end = (side == Side::Upper) == increasing;
+    reduced[v] = Interval(at_upper_end ? box[v].hi() : box[v].lo());
+    pinned = true;
+  }
+  if (!pinned) return Interval::entire();
+  const Enclosure on_face = natural(p, m, reduced, ws);
+  if (!on_face.defined) return Interval::entire();
+  const Interval r = mean_value(p, m, reduced, midpoint(reduced), gradient, on_face.expr, ws);
+  if (r.is_empty()) return Interval::entire();
+  return side == Side::Upper ? Interval(-Interval::inf(), r.hi()) : Interval(r.lo(), Interval::inf());
+}
+
+bool centred_regular(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws) {
+  if (m.det_n <= 0) return false;
+  const Node& n = p.dag.node(m.c->expr);
+  const int k = n.k;
+  const auto args = p.dag.args(n);
+  const std::size_t nv = m.vars.size();
+  // The entries' own gradients over the box: forward mode over the cone.
+  forward_gradient(p.dag, box, ws, m.cone, m.vars);
+  if (!ws.domain_ok || !ws.continuous) return false;
+  std::vector<IMatrix> dK(nv, IMatrix(k, k));
+  for (int r = 0; r < k; ++r)
+    for (int s = 0; s < k; ++s) {
+      const Interval* row = gradient_row(ws, args[r * k + s], nv);
+      for (std::size_t j = 0; j < nv; ++j) dK[j](r, s) = row[j];
+    }
+  const std::vector<double> mid = midpoint(box);
+  forward(p.dag, degenerate(mid), ws, m.cone);
+  if (!ws.domain_ok) return false;
+  IMatrix Km(k, k);
+  for (int r = 0; r < k; ++r)
+    for (int s = 0; s < k; ++s) Km(r, s) = ws.values[args[r * k + s]];
+  std::vector<Interval> dev(nv);
+  RoundingUpward up;
+  for (std::size_t j = 0; j < nv; ++j) dev[j] = box[m.vars[j]] - Interval(mid[m.vars[j]]);
+  return is_regular_centered(Km, dK, dev);
+}
+
+PointValue evaluate_point(const Problem& p, const ConstraintModel& m, const Box& point, Workspace& ws) {
+  PointValue v;
+  v.at = natural(p, m, point, ws);
+  const Constraint& c = *m.c;
+  if (v.at.undefined) {
+    // Some sub-expression's value set is empty at this point: no real value.
+    v.undefined = true;
+    v.judgement = Judgement::Violated;
+    return v;
+  }
+  v.judgement = judge(c, v.at.expr, v.at.lo, v.at.hi);
+  if (c.kind == Constraint::Kind::NotZero && !v.at.expr.is_empty())
+    v.sign = v.at.expr.lo() > 0 ? 1 : v.at.expr.hi() < 0 ? -1 : 0;
+  return v;
+}
+
+}  // namespace ivm::steps
