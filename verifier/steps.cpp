@@ -18,7 +18,13 @@ ConstraintModel make_model(const Problem& p, const Constraint& c) {
   for (NodeId id : m.cone)
     if (p.dag.node(id).op == Op::Var) m.vars.push_back(static_cast<std::uint32_t>(p.dag.node(id).k));
   std::sort(m.vars.begin(), m.vars.end());
-  if (c.kind == Constraint::Kind::NotZero && p.dag.node(c.expr).op == Op::Det) m.det_n = p.dag.node(c.expr).k;
+  const Node& top = p.dag.node(c.expr);
+  if (top.op == Op::Det) {
+    m.det = c.expr;
+  } else if ((top.op == Op::Abs || top.op == Op::Neg) && p.dag.node(top.a).op == Op::Det) {
+    m.det = top.a;
+    m.det_wrap = top.op;
+  }
   return m;
 }
 
@@ -106,31 +112,64 @@ Interval monotone(const Problem& p, const ConstraintModel& m, const Box& box, co
   return side == Side::Upper ? Interval(-Interval::inf(), r.hi()) : Interval(r.lo(), Interval::inf());
 }
 
-bool centred_regular(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws) {
-  if (m.det_n <= 0) return false;
-  const Node& n = p.dag.node(m.c->expr);
+namespace {
+
+// The parametric matrix K of the det node over the box, in the centred form
+// of core/linalg.hpp: K at the midpoint, dK/dx_v over the box, x_v - mid_v.
+struct CentredMatrix {
+  IMatrix at_mid;
+  std::vector<IMatrix> dK;
+  std::vector<Interval> dev;
+};
+
+bool centred_matrix(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws, CentredMatrix& out) {
+  if (m.det == kNoNode) return false;
+  const Node& n = p.dag.node(m.det);
   const int k = n.k;
   const auto args = p.dag.args(n);
   const std::size_t nv = m.vars.size();
   // The entries' own gradients over the box: forward mode over the cone.
   forward_gradient(p.dag, box, ws, m.cone, m.vars);
   if (!ws.domain_ok || !ws.continuous) return false;
-  std::vector<IMatrix> dK(nv, IMatrix(k, k));
+  out.dK.assign(nv, IMatrix(k, k));
   for (int r = 0; r < k; ++r)
     for (int s = 0; s < k; ++s) {
       const Interval* row = gradient_row(ws, args[r * k + s], nv);
-      for (std::size_t j = 0; j < nv; ++j) dK[j](r, s) = row[j];
+      for (std::size_t j = 0; j < nv; ++j) out.dK[j](r, s) = row[j];
     }
   const std::vector<double> mid = midpoint(box);
   forward(p.dag, degenerate(mid), ws, m.cone);
   if (!ws.domain_ok) return false;
-  IMatrix Km(k, k);
+  out.at_mid.resize(k, k);
   for (int r = 0; r < k; ++r)
-    for (int s = 0; s < k; ++s) Km(r, s) = ws.values[args[r * k + s]];
-  std::vector<Interval> dev(nv);
+    for (int s = 0; s < k; ++s) out.at_mid(r, s) = ws.values[args[r * k + s]];
+  out.dev.resize(nv);
   RoundingUpward up;
-  for (std::size_t j = 0; j < nv; ++j) dev[j] = box[m.vars[j]] - Interval(mid[m.vars[j]]);
-  return is_regular_centered(Km, dK, dev);
+  for (std::size_t j = 0; j < nv; ++j) out.dev[j] = box[m.vars[j]] - Interval(mid[m.vars[j]]);
+  return true;
+}
+
+}  // namespace
+
+bool centred_regular(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws) {
+  if (m.c->kind != Constraint::Kind::NotZero || m.det != m.c->expr) return false;
+  CentredMatrix K;
+  if (!centred_matrix(p, m, box, ws, K)) return false;
+  return is_regular_centered(K.at_mid, K.dK, K.dev);
+}
+
+Interval centred_det(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws) {
+  CentredMatrix K;
+  if (!centred_matrix(p, m, box, ws, K)) return Interval::entire();
+  Interval d;
+  {
+    RoundingUpward up;
+    d = enclose_det_centered(K.at_mid, K.dK, K.dev);
+    if (d.is_empty()) return Interval::entire();
+    if (m.det_wrap == Op::Abs) d = abs(d);
+    else if (m.det_wrap == Op::Neg) d = -d;
+  }
+  return d;
 }
 
 PointValue evaluate_point(const Problem& p, const ConstraintModel& m, const Box& point, Workspace& ws) {

@@ -21,7 +21,10 @@ struct ConstraintModel {
   std::vector<NodeId> cone;         // expr, lo and hi
   std::vector<NodeId> expr_cone;    // expr only (HC4 root)
   std::vector<std::uint32_t> vars;  // variables the constraint depends on, sorted
-  int det_n = 0;                    // expr is det of an n x n matrix (for != 0)
+  // When the expression is det(K), abs(det(K)) or -det(K): the det node and
+  // the operation around it (Op::Const for none), for the centred bounders.
+  NodeId det = kNoNode;
+  Op det_wrap = Op::Const;
 };
 
 ConstraintModel make_model(const Problem& p, const Constraint& c);
@@ -71,6 +74,11 @@ Interval monotone(const Problem& p, const ConstraintModel& m, const Box& box, co
 // preconditioned parametric matrix (seed paper, section 5). True proves that
 // det(K(x)) has a constant non-zero sign for every x in the box.
 bool centred_regular(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws);
+
+// An enclosure of the expression over the box when it is det(K), abs(det(K))
+// or -det(K): det(K) by the same centred preconditioning (det(C K) / det(C)),
+// then the wrapping operation. Entire for other expressions.
+Interval centred_det(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws);
 
 // Certified evaluation at a point: `point` must be a degenerate box (a
 // variable whose real domain is a single non-double keeps its enclosure).

@@ -275,7 +275,13 @@ class Search {
       if (en.continuous) {
         en.expr = steps::mean_value(p_, m_, box, mid, g, en.expr, ws_);
         if (round == 0) cover = en.expr;
-        if (steps::centred_regular(p_, m_, box, ws_)) return settled();
+        if (m_.det != kNoNode) {
+          const Interval sharp = intersect(en.expr, steps::centred_det(p_, m_, box, ws_));
+          if (!sharp.is_empty()) en.expr = sharp;
+          if (round == 0) cover = en.expr;
+          if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return settled();
+          if (steps::centred_regular(p_, m_, box, ws_)) return settled();
+        }
         if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return settled();
         if (c_.kind == Constraint::Kind::Bounds) {
           for (Side side : {Side::Upper, Side::Lower}) {
