@@ -24,11 +24,38 @@ struct Mp {
   ~Mp() { mpfr_clear(v); }
 };
 
-// The decimal text as a real, rounded in direction `rnd` to 256 bits.
+// The decimal text as a real, rounded in direction `rnd` to 256 bits. The
+// text must be a finite decimal number, all of it: something was read, the
+// whole string was read, and the result is neither NaN nor an infinity
+// (mpfr_strtofr also accepts "nan" and "inf", and reads "" as nothing).
 void parse(Mp& m, const std::string& s, mpfr_rnd_t rnd) {
   char* end = nullptr;
-  ASSERT_EQ(mpfr_strtofr(m.v, s.c_str(), &end, 10, rnd), mpfr_strtofr(m.v, s.c_str(), &end, 10, rnd));
+  const int ternary = mpfr_strtofr(m.v, s.c_str(), &end, 10, rnd);
+  ASSERT_NE(end, s.c_str()) << "not a number: \"" << s << '"';
   ASSERT_EQ(*end, '\0') << "not fully parsed: " << s;
+  ASSERT_TRUE(mpfr_number_p(m.v)) << "not a finite number: " << s;
+  // MPFR rounded the way it was asked to (the ternary value is the sign of
+  // rounded - exact), so the comparisons below are against a true bound.
+  if (rnd == MPFR_RNDU) {
+    ASSERT_GE(ternary, 0) << s;
+  } else if (rnd == MPFR_RNDD) {
+    ASSERT_LE(ternary, 0) << s;
+  }
+}
+
+// Significant digits of a decimal printed by %g: the digits of the mantissa
+// without the leading zeros (and without the exponent).
+int significant_digits(const std::string& s) {
+  int n = 0;
+  bool leading = true;
+  for (const char c : s) {
+    if (c == 'e' || c == 'E') break;
+    if (c < '0' || c > '9') continue;
+    if (leading && c == '0') continue;
+    leading = false;
+    ++n;
+  }
+  return n;
 }
 
 std::mt19937_64& rng() {
@@ -55,16 +82,32 @@ double random_double() {
 }  // namespace
 
 TEST(Format, PrintingNeverShrinks) {
-  int checked = 0;
+  // How many samples could not be printed exactly in `digits` digits, i.e.
+  // where the direction of the rounding really mattered (the printed lower
+  // bound lies strictly below x and the upper one strictly above).
+  int inexact = 0;
   for (int i = 0; i < 20000; ++i) {
     const double x = random_double();
     const int digits = 1 + static_cast<int>(rng()() % 17);
     const std::string lo = format_lower(x, digits), hi = format_upper(x, digits);
+    // `digits` significant digits at most: printing more would make the
+    // checks below easy (every double has an exact, long decimal expansion).
+    EXPECT_LE(significant_digits(lo), digits) << "format_lower(" << x << ", " << digits << ") = " << lo;
+    EXPECT_LE(significant_digits(hi), digits) << "format_upper(" << x << ", " << digits << ") = " << hi;
     Mp m;
     parse(m, lo, MPFR_RNDU);  // an upper bound of the printed value
-    EXPECT_LE(mpfr_cmp_d(m.v, x), 0) << "format_lower(" << x << ", " << digits << ") = " << lo;
+    const int lo_cmp = mpfr_cmp_d(m.v, x);
+    EXPECT_LE(lo_cmp, 0) << "format_lower(" << x << ", " << digits << ") = " << lo;
     parse(m, hi, MPFR_RNDD);
-    EXPECT_GE(mpfr_cmp_d(m.v, x), 0) << "format_upper(" << x << ", " << digits << ") = " << hi;
+    const int hi_cmp = mpfr_cmp_d(m.v, x);
+    EXPECT_GE(hi_cmp, 0) << "format_upper(" << x << ", " << digits << ") = " << hi;
+    if (lo_cmp < 0 && hi_cmp > 0) {
+      ++inexact;
+    } else {
+      // One side printed x exactly: then the other side must print it too
+      // (the same decimal, when it is representable in `digits` digits).
+      EXPECT_EQ(lo, hi) << x << " with " << digits << " digits";
+    }
     // Not loose: |printed - x| <= 10^(1-digits) |x| (one unit of the last digit),
     // or an exact zero.
     if (x != 0) {
@@ -75,9 +118,11 @@ TEST(Format, PrintingNeverShrinks) {
       mpfr_abs(d.v, d.v, MPFR_RNDN);
       EXPECT_LE(mpfr_get_d(d.v, MPFR_RNDN), std::pow(10.0, 1 - digits) * 1.0000001) << lo << " for " << x;
     }
-    ++checked;
   }
-  EXPECT_EQ(checked, 20000);
+  // The samples did exercise the directed roundings, in quantity: most random
+  // doubles need more than `digits` digits (over 9 in 10 of them here).
+  EXPECT_GT(inexact, 10000);
+  EXPECT_LT(inexact, 20000);  // and the exactly printable ones were met too
 }
 
 TEST(Format, SeventeenDigitsAreTightAndSpecialValues) {
