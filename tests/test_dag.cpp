@@ -1,10 +1,32 @@
 #include "core/dag.hpp"
+#include "support/mpfr_reference.hpp"
 
 #include <gtest/gtest.h>
+#include <mpfr.h>
 
 #include <cmath>
 
 using namespace ivm;
+
+namespace {
+
+// The doubles just below and above the real a / b (MPFR, directed roundings).
+void bracket_quotient(double a, double b, double& lo, double& hi) {
+  ASSERT_TRUE(test::mpfr_bracket([](mpfr_ptr r, mpfr_srcptr x, mpfr_srcptr y, mpfr_rnd_t rnd) { return mpfr_div(r, x, y, rnd); },
+                                 a, b, lo, hi));
+}
+
+// The doubles just below and above the real c + sqrt(a).
+void bracket_c_plus_sqrt(double c, double a, double& lo, double& hi) {
+  ASSERT_TRUE(test::mpfr_bracket(
+      [](mpfr_ptr r, mpfr_srcptr x, mpfr_srcptr y, mpfr_rnd_t rnd) {
+        mpfr_sqrt(r, x, rnd);  // both roundings in the same direction: still a bound
+        return mpfr_add(r, r, y, rnd);
+      },
+      a, c, lo, hi));
+}
+
+}  // namespace
 
 TEST(Dag, HashConsingSharesIdenticalSubexpressions) {
   DagBuilder b(2);
@@ -27,13 +49,24 @@ TEST(Dag, ConstantsFoldIntoEnclosures) {
   const NodeId p = b.binary(Op::Mul, tenth, three);
   Dag d = b.finish();
   ASSERT_NE(d.constant(p), nullptr);
-  EXPECT_TRUE(d.constant(p)->contains(0.30000000000000004) || d.constant(p)->lo() < 0.3);
-  EXPECT_LT(d.constant(p)->lo(), d.constant(p)->hi());
+  const Interval v = *d.constant(p);
+  // 3 * (the real one tenth) is the real 3/10, which no double equals: the
+  // folded enclosure must contain it, i.e. reach the doubles on both sides.
+  double below = 0, above = 0;
+  bracket_quotient(3.0, 10.0, below, above);
+  ASSERT_LT(below, above);
+  EXPECT_LE(v.lo(), below) << format_interval(v);
+  EXPECT_GE(v.hi(), above) << format_interval(v);
+  // And tightly: the enclosure of 0.1 is one ulp wide, so a few ulps of 0.3.
+  EXPECT_LE(v.hi() - v.lo(), 4 * (above - below)) << format_interval(v);
 }
 
 TEST(Dag, ForwardEnclosesAndContractNarrows) {
-  // (x-1)^2 + (y-4)^2 = 10 on x in [3, 5], y in [3, 5]: seed paper 3.1 (z
-  // dropped): x <= 1 + 3 = 4.
+  // (x-1)^2 + (y-4)^2 = 10 on x in [3, 5], y in [3, 5] (seed paper 3.1 with z
+  // dropped). (y-4)^2 lies in [0, 1], so (x-1)^2 in [9, 10]: the solutions
+  // have x in [4, 1 + sqrt 10] = [4, 4.1623], both ends reached (x = 4 at
+  // y = 3 or 5, x = 1 + sqrt 10 at y = 4), and every y in [3, 5] is reached.
+  // One HC4Revise pass gets exactly there: x from [3, 5] to [4, 1 + sqrt 10].
   DagBuilder b(2);
   const NodeId x = b.variable(0), y = b.variable(1);
   const NodeId one = b.constant(Interval(1.0)), four = b.constant(Interval(4.0));
@@ -45,8 +78,20 @@ TEST(Dag, ForwardEnclosesAndContractNarrows) {
   forward(d, box, ws);
   EXPECT_TRUE(ws.values[f].contains(4.0));
   EXPECT_TRUE(ws.domain_ok);
+  ASSERT_EQ(box[0], Interval(3.0, 5.0));  // before
   ASSERT_TRUE(contract(d, f, Interval(10.0), box, ws));
-  EXPECT_LE(box[0].hi(), 5.0);
+  // After: the lower end rose from 3 to 4 (1 + 3, both doubles), and not
+  // beyond, since x = 4 is a solution.
+  EXPECT_LE(box[0].lo(), 4.0) << format_interval(box[0]);
+  EXPECT_GE(box[0].lo(), 4.0 - 1e-12) << format_interval(box[0]);
+  // The upper end came down from 5 to 1 + sqrt 10 (not a double): it must
+  // still contain the real 1 + sqrt 10 (a solution), and be within 1e-12 of it.
+  double s_lo = 0, s_hi = 0;
+  bracket_c_plus_sqrt(1.0, 10.0, s_lo, s_hi);
+  EXPECT_GE(box[0].hi(), s_hi) << format_interval(box[0]);
+  EXPECT_LE(box[0].hi(), s_hi + 1e-12) << format_interval(box[0]);
+  // y: nothing to remove, and nothing removed.
+  EXPECT_EQ(box[1], Interval(3.0, 5.0)) << format_interval(box[1]);
 }
 
 TEST(Dag, ReverseAndForwardGradientsEncloseTheDerivative) {
