@@ -1,6 +1,7 @@
 // Meaning of compiled specs: constraints, domains, decimal enclosures,
 // hash-consing, vector / matrix semantics, includes (parser/compiler.cpp).
 #include "parser/spec.hpp"
+#include "support/mpfr_reference.hpp"
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -56,6 +57,20 @@ std::vector<Interval> eval_exprs(const Problem& p, const Box& box) {
   return out;
 }
 
+// Whether `x` contains the real a / b (MPFR gives the doubles just below
+// and above it), and is at most `ulps` of those spacings wide.
+::testing::AssertionResult encloses_quotient(const Interval& x, double a, double b, int ulps = 4) {
+  double lo = 0, hi = 0;
+  const bool ok = test::mpfr_bracket(
+      [](mpfr_ptr r, mpfr_srcptr p, mpfr_srcptr q, mpfr_rnd_t rnd) { return mpfr_div(r, p, q, rnd); }, a, b, lo, hi);
+  if (!ok || x.is_empty()) return ::testing::AssertionFailure() << "no value";
+  if (x.lo() > lo || x.hi() < hi)
+    return ::testing::AssertionFailure() << format_interval(x) << " does not contain " << a << "/" << b;
+  if (x.hi() - x.lo() > ulps * (hi - lo))
+    return ::testing::AssertionFailure() << format_interval(x) << " is too wide for " << a << "/" << b;
+  return ::testing::AssertionSuccess();
+}
+
 bool near(const Interval& x, double v, double tol = 1e-12) {
   return !x.is_empty() && x.lo() >= v - tol && x.hi() <= v + tol;
 }
@@ -92,9 +107,10 @@ TEST(Compile, SpecExample) {
   EXPECT_EQ(leg1.text, "rho_min^2 <= rho1_sq <= rho_max^2");
   EXPECT_EQ(leg1.where.line, 20);
   EXPECT_EQ(leg1.where.column, 3);
-  EXPECT_TRUE(konst(p, leg1.lo).contains(0.3025) || konst(p, leg1.lo).lo() < 0.3025);
-  EXPECT_LT(konst(p, leg1.lo).lo(), konst(p, leg1.lo).hi());
-  EXPECT_TRUE(konst(p, leg1.hi).lo() <= 0.9025 && konst(p, leg1.hi).hi() >= 0.9025);
+  // rho_min^2 = 0.55^2 is the real 0.3025 = 121/400 (not a double), rho_max^2
+  // = 0.95^2 the real 0.9025 = 361/400: enclosed, tightly.
+  EXPECT_TRUE(encloses_quotient(konst(p, leg1.lo), 121, 400));
+  EXPECT_TRUE(encloses_quotient(konst(p, leg1.hi), 361, 400));
   EXPECT_FALSE(leg1.lo_strict || leg1.hi_strict);
   // The same rho1_sq node everywhere (the let name is shared).
   EXPECT_EQ(leg1_max.expr, leg1.expr);
