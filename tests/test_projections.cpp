@@ -289,12 +289,25 @@ TEST(Projections, SeedPaperSection31Filter) {
   Workspace ws(dag);
   Box box{Interval(3.0, 4.0), Interval(1.0, 2.0), Interval(1.0, 2.0)};
   for (int i = 0; i < 4; ++i) ASSERT_TRUE(contract(dag, f, Interval(10.0), box, ws));
-  const double xs = 1 + std::sqrt(5.0), zs = std::sqrt(2.0);
+  // x = 1 + sqrt 5 (at y = 2, z = 1) and z = sqrt 2 (at x = 3, y = 2) are
+  // solutions, and neither is a double: the contracted box must reach the
+  // double just above each real (MPFR, rounded upwards), not merely come
+  // close to it. Within 1e-12 above it: the filter does reduce.
+  double xs_lo = 0, xs = 0, zs_lo = 0, zs = 0;
+  ASSERT_TRUE(bracket([](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr b, mpfr_rnd_t rnd) {
+                        mpfr_sqrt(r, a, rnd);  // both roundings upwards (resp. downwards): still a bound
+                        return mpfr_add(r, r, b, rnd);
+                      },
+                      5.0, 1.0, xs_lo, xs));
+  ASSERT_TRUE(bracket([](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr, mpfr_rnd_t rnd) { return mpfr_sqrt(r, a, rnd); }, 2.0,
+                      0.0, zs_lo, zs));
+  ASSERT_LT(xs_lo, xs);
+  ASSERT_LT(zs_lo, zs);
   EXPECT_EQ(box[0].lo(), 3.0);
-  EXPECT_GE(box[0].hi(), xs - 1e-15);  // must contain 1 + sqrt 5 (double rounding aside)
+  EXPECT_GE(box[0].hi(), xs) << format_interval(box[0]);  // contains the real 1 + sqrt 5
   EXPECT_LE(box[0].hi(), xs + 1e-12);
   EXPECT_EQ(box[2].lo(), 1.0);
-  EXPECT_GE(box[2].hi(), zs - 1e-15);
+  EXPECT_GE(box[2].hi(), zs) << format_interval(box[2]);  // contains the real sqrt 2
   EXPECT_LE(box[2].hi(), zs + 1e-12);
   // And a target out of reach is refuted.
   Box far{Interval(3.0, 4.0), Interval(1.0, 2.0), Interval(1.0, 2.0)};
