@@ -9,8 +9,14 @@
 
 #include <sys/wait.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <regex>
 #include <string>
+#include <vector>
 
 using ivm::test::run_ivmotion;
 using ivm::test::write_temp;
@@ -192,10 +198,48 @@ TEST(VerifyE2E, FixMakesAFreeVariableAPoint) {
 }
 
 TEST(VerifyE2E, TimeLimitReportsWhatIsProvenSoFar) {
-  // A problem that needs many boxes (a near touch) stopped almost at once.
-  const json j = verify_json(write_temp("limit.ivm", "time T in [0, 1];\nuncertain a in [0, 1e-3];\nconstraints\n  h: T*(1 - T) - a*a*sin(T) <= 0.25;\n"),
-                             "--time-limit 0.000001");
-  EXPECT_NE(j["verdict"], "safe");
+  // -(T - a)^2 written as a product touches 0 along the whole diagonal T = a
+  // of the (T, a) box: it is never violated, and no box that meets the
+  // diagonal can be proven, so the boxes along it never run out before the
+  // resolution (1e-300: the spacing of the doubles) does. Without a limit
+  // this runs for years; only the time limit can end it.
+  const std::string path = write_temp("limit.ivm",
+      "time T in [0, 1];\nuncertain a in [0, 1];\nconstraints\n  easy: T <= 2;\n  touch: (T - a)*(a - T) <= 0;\n");
+  // No timing in this first check: 20000 boxes are not enough to decide it.
+  const json budget = verify_json(path, "--max-boxes 20000");
+  ASSERT_EQ(budget["exit_code"], 2) << budget.dump(1);
+  EXPECT_EQ(budget["constraints"][1]["verdict"], "unknown");
+  EXPECT_EQ(budget["constraints"][1].value("budget_exhausted", false), true) << budget.dump(1);
+  EXPECT_FALSE(budget.contains("stopped")) << budget.dump(1);
+
+  // With --time-limit 0.5 it stops, says why, and exits 2. (The watchdog,
+  // 120 times the limit, only keeps a broken limit from hanging the test: it
+  // sends SIGINT, which reports "interrupted", not the time limit.)
+  const std::string out = ivm::test::temp_dir() + "/limit.json", text = ivm::test::temp_dir() + "/limit.txt";
+  const std::string cmd = "timeout -s INT 60 '" + std::string(IVM_BINARY) + "' verify '" + path +
+                          "' --resolution 1e-300 --max-boxes 1000000000000 --time-limit 0.5 --json '" + out + "' >'" +
+                          text + "' 2>/dev/null";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const json j = json::parse(ivm::test::read_file(out), nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << ivm::test::read_file(out);
+  EXPECT_EQ(j["stopped"], "time limit reached") << j.dump(1);
+  EXPECT_EQ(j["verdict"], "unknown");
+  // What is reported is what was proven so far: never a violation (there is
+  // none), and the touching constraint undecided around the diagonal, not
+  // for lack of boxes.
+  ASSERT_EQ(j["constraints"].size(), 2u);
+  EXPECT_NE(j["constraints"][0]["verdict"], "violated");
+  const json& touch = j["constraints"][1];
+  EXPECT_EQ(touch["verdict"], "unknown");
+  EXPECT_FALSE(touch.value("budget_exhausted", false)) << touch.dump(1);
+  ASSERT_TRUE(touch.contains("unknown"));
+  EXPECT_GE(touch["unknown"].size(), 1u);
+  // The text summary says so too.
+  const std::string summary = ivm::test::read_file(text);
+  EXPECT_NE(summary.find("verdict: unknown"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("(stopped: time limit reached)"), std::string::npos) << summary;
 }
 
 TEST(VerifyE2E, OutputFilesAreWrittenWhole) {
@@ -207,6 +251,51 @@ TEST(VerifyE2E, OutputFilesAreWrittenWhole) {
   const json j = json::parse(ivm::test::read_file(out), nullptr, false);
   ASSERT_FALSE(j.is_discarded());
   EXPECT_EQ(j["verdict"], "safe");
+
+  // A write that fails (the file size limit is 0, even for root; SIGXFSZ
+  // ignored so that the write returns EFBIG) must leave the previous file as
+  // it was, and no temporary file beside it.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(ivm::test::temp_dir()) / "failed_writes";
+  fs::create_directories(dir);
+  const std::string old_text = "the previous content, which must survive\n";
+  for (const std::string name : {"old.json", "old.svg", "old.png"}) {
+    const fs::path target = dir / name;
+    {
+      std::FILE* f = std::fopen(target.c_str(), "wb");
+      ASSERT_NE(f, nullptr);
+      std::fputs(old_text.c_str(), f);
+      std::fclose(f);
+    }
+    const std::string opt = name == "old.json" ? "--json" : "--plot";
+    // stderr and the exit code through a pipe: a file would be under the
+    // size limit too (the limit is set inside the inner shell only).
+    const std::string cmd = "{ sh -c \"trap '' XFSZ; ulimit -f 0; exec '" + std::string(IVM_BINARY) + "' verify '" +
+                            path + "' " + opt + " '" + target.string() + "'\" 2>&1 >/dev/null; echo \"exit=$?\"; }";
+    std::FILE* pipe = popen(cmd.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    std::string err;
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, pipe)) err += buf;
+    pclose(pipe);
+    const std::size_t at = err.rfind("exit=");
+    ASSERT_NE(at, std::string::npos) << err;
+    const int code = std::stoi(err.substr(at + 5));
+    err.resize(at);
+    // A failed write is an error, never a verdict.
+    if (name == "old.json") {
+      EXPECT_EQ(code, 3) << err;
+      EXPECT_NE(err.find("cannot write"), std::string::npos) << err;
+    } else {
+      EXPECT_TRUE(code == 3 || code == 4) << name << ": exit " << code << "\n" << err;
+    }
+    EXPECT_FALSE(err.empty()) << name;
+    EXPECT_EQ(ivm::test::read_file(target.string()), old_text) << name;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string file = e.path().filename().string();
+      EXPECT_EQ(file.find(".tmp."), std::string::npos) << "left behind: " << file;
+    }
+  }
 }
 
 TEST(VerifyE2E, PlotIsDrawnByGnuplot) {
