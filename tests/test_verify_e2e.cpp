@@ -563,25 +563,55 @@ TEST(VerifyE2E, InterruptReportsWhatIsProvenSoFar) {
 
 // The bundled trajectories: each file states its verdict and why, computed
 // independently (bench/tools/reference_extremes.py); the command must agree.
+// Every witness is checked here, in long double on the SeedGough model: it
+// lies in the domain and really breaks its constraint.
 TEST(VerifyE2E, BundledTrajectoriesHaveTheirDocumentedVerdicts) {
+  enum class Pose { None, SeedCircle, SingularTwist };
   struct Case {
     const char* file;
     const char* verdict;
     std::vector<std::string> not_safe;  // the constraints that are not safe
+    Pose pose = Pose::None;             // how to re-evaluate a witness
+    long double rho_max = 0;            // the file's leg stroke
   };
   const std::vector<Case> cases = {
       {"trajectories/seed_circle.ivm", "safe", {}},
       {"trajectories/seed_circle_tight.ivm", "safe", {}},
-      {"trajectories/seed_circle_tight_violated.ivm", "violated", {"leg4", "leg5"}},
-      {"trajectories/seed_circle_tolerance.ivm", "violated", {"leg1", "leg2", "leg3", "leg4", "leg5", "leg6"}},
+      {"trajectories/seed_circle_tight_violated.ivm", "violated", {"leg4", "leg5"}, Pose::SeedCircle, 0.763006783L},
+      {"trajectories/seed_circle_tolerance.ivm", "violated", {"leg1", "leg2", "leg3", "leg4", "leg5", "leg6"},
+       Pose::SeedCircle, 0.76285L},
       {"trajectories/seed_helix.ivm", "safe", {}},
       {"trajectories/seed_line_twist.ivm", "safe", {}},
       {"trajectories/seed_near_singular_twist.ivm", "safe", {}},
-      {"trajectories/seed_singular_twist.ivm", "violated", {"regular", "det_margin"}},
+      {"trajectories/seed_singular_twist.ivm", "violated", {"regular", "det_margin"}, Pose::SingularTwist, 0.95L},
       {"trajectories/tilted_5axis.ivm", "safe", {}},
       {"trajectories/linuxcnc_circle.ivm", "safe", {}},
       {"trajectories/nategh_circle_tilt.ivm", "safe", {}},
   };
+  const long double pi = SeedGough::kPi, rho_min = 0.55L, det_eps = 1e-5L;
+  // The robot at a witness point, as the file describes it.
+  const auto robot = [&](Pose pose, const json& w) {
+    EXPECT_TRUE(w.contains("T") && w.contains("dx") && w.contains("dy") && w.contains("dz")) << w.dump();
+    const long double T = w.value("T", 0.0), dx = w.value("dx", 0.0), dy = w.value("dy", 0.0), dz = w.value("dz", 0.0);
+    // In the domain: T in [0, 1], control errors within 1e-5, joint errors within 1e-4.
+    EXPECT_TRUE(0 <= T && T <= 1) << T;
+    for (const auto& [name, v] : w.items()) {
+      if (name == "T") continue;
+      const long double tol = name[0] == 'd' ? 1e-5L : 1e-4L;
+      EXPECT_LE(std::fabs(static_cast<long double>(v.get<double>())), tol) << name << " = " << v;
+    }
+    EXPECT_EQ(w.size(), 40u) << "T, 3 control and 36 joint errors";
+    if (pose == Pose::SeedCircle)
+      return SeedGough({0.1L * std::cos(2 * pi * T) + dx, 0.1L * std::sin(2 * pi * T) + dy, 0.7L + dz}, 0, 0, 0, w);
+    return SeedGough({dx, dy, 0.7L + dz}, 95 * pi / 180 * T, 0, 0, w);
+  };
+  // Does the enclosure the tool reports at the witness hold our value?
+  const auto near_reported = [](const json& range, long double v) {
+    if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number()) return false;
+    const long double lo = range[0].get<double>(), hi = range[1].get<double>();
+    return lo - 1e-15L <= v && v <= hi + 1e-15L;
+  };
+  int witnesses = 0;
   for (const Case& c : cases) {
     const json j = verify_json(ivm::test::source_path(c.file));
     EXPECT_EQ(j["verdict"], c.verdict) << c.file;
@@ -589,7 +619,41 @@ TEST(VerifyE2E, BundledTrajectoriesHaveTheirDocumentedVerdicts) {
     for (const auto& k : j["constraints"])
       if (k["verdict"] != "safe") not_safe.push_back(k["name"].get<std::string>());
     EXPECT_EQ(not_safe, c.not_safe) << c.file;
-    for (const auto& k : j["constraints"])
-      if (k["verdict"] == "violated") EXPECT_TRUE(k.contains("witness")) << c.file << " " << k["name"];
+    for (const auto& k : j["constraints"]) {
+      if (k["verdict"] != "violated") continue;
+      const std::string name = k["name"].get<std::string>();
+      ASSERT_TRUE(k.contains("witness")) << c.file << " " << name;
+      ASSERT_NE(c.pose, Pose::None) << c.file << ": no model to check " << name;
+      const json& w = k["witness"];
+      const SeedGough g = robot(c.pose, w);
+      ++witnesses;
+      if (name.rfind("leg", 0) == 0 && name.size() == 4) {
+        const int i = name[3] - '1';
+        const long double rho = g.length(i);
+        EXPECT_TRUE(rho < rho_min || rho > c.rho_max)
+            << c.file << " " << name << ": rho = " << fmt17(rho) << " at the witness is within the stroke";
+        EXPECT_TRUE(near_reported(k["witness_value"], rho)) << c.file << " " << name << " " << fmt17(rho);
+      } else if (name == "regular") {  // det(Jinv) != 0
+        const long double d = g.det_jinv();
+        EXPECT_TRUE(near_reported(k["witness_value"], d)) << c.file << " " << name << " " << fmt17(d);
+        if (k.contains("witness_other")) {  // a sign change between two points
+          const long double d2 = robot(c.pose, k["witness_other"]).det_jinv();
+          EXPECT_TRUE((d < 0 && d2 > 0) || (d > 0 && d2 < 0))
+              << c.file << ": det(Jinv) = " << fmt17(d) << " and " << fmt17(d2) << " have the same sign";
+          EXPECT_GT(std::fabs(d), 1e-15L);  // far beyond the rounding of this evaluation
+          EXPECT_GT(std::fabs(d2), 1e-15L);
+          EXPECT_TRUE(near_reported(k["witness_other_value"], d2)) << c.file << " " << fmt17(d2);
+        } else {  // a zero at a point (long double can only see that it is tiny)
+          EXPECT_LE(std::fabs(d), 1e-15L) << c.file << ": det(Jinv) = " << fmt17(d) << " at the witness";
+        }
+      } else if (name == "det_margin") {  // |det(Jinv)| >= det_eps
+        const long double d = std::fabs(g.det_jinv());
+        EXPECT_LT(d, det_eps) << c.file << ": |det(Jinv)| = " << fmt17(d) << " at the witness";
+        EXPECT_TRUE(near_reported(k["witness_value"], d)) << c.file << " " << name << " " << fmt17(d);
+      } else {
+        ADD_FAILURE() << c.file << ": no independent check for the constraint " << name;
+      }
+    }
   }
+  EXPECT_EQ(witnesses, 2 + 6 + 2);
 }
