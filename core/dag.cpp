@@ -63,8 +63,8 @@ std::size_t DagBuilder::KeyHash::operator()(const Key& k) const noexcept {
   mix(k.a);
   mix(k.b);
   mix(static_cast<std::uint32_t>(k.k));
-  mix(std::bit_cast<std::uint64_t>(k.lo));
-  mix(std::bit_cast<std::uint64_t>(k.hi));
+  mix(k.lo);
+  mix(k.hi);
   for (NodeId a : k.args) mix(a);
   return h;
 }
@@ -77,13 +77,15 @@ DagBuilder::DagBuilder(std::size_t num_vars) {
 
 NodeId DagBuilder::intern(Node n, std::span<const NodeId> args) {
   ++dag_.requested_;
-  Key key{n.op, n.a, n.b, n.k, 0.0, 0.0, std::vector<NodeId>(args.begin(), args.end())};
+  Key key{n.op, n.a, n.b, n.k, 0, 0, std::vector<NodeId>(args.begin(), args.end())};
   if (n.op == Op::Const) {
-    // Empty constants compare by their NaN bit pattern, which is stable.
-    key.lo = n.value.lo();
-    key.hi = n.value.hi();
+    // By bit pattern: every empty constant is the same [NaN, NaN] value, and
+    // NaN == NaN would be false.
+    key.lo = std::bit_cast<std::uint64_t>(n.value.lo());
+    key.hi = std::bit_cast<std::uint64_t>(n.value.hi());
   }
   if (auto it = index_.find(key); it != index_.end()) return it->second;
+  if (dag_.nodes_.size() >= max_nodes_) throw NodeLimitError(max_nodes_);
 
   const NodeId id = static_cast<NodeId>(dag_.nodes_.size());
   if (!args.empty()) {
@@ -113,6 +115,13 @@ NodeId DagBuilder::intern(Node n, std::span<const NodeId> args) {
 
   index_.emplace(std::move(key), id);
   return id;
+}
+
+bool DagBuilder::depends_on_variables(NodeId id) const noexcept {
+  const std::size_t w = dag_.words_per_node_;
+  for (std::size_t i = 0; i < w; ++i)
+    if (dag_.deps_[id * w + i] != 0) return true;
+  return false;
 }
 
 NodeId DagBuilder::constant(const Interval& value) {
@@ -162,18 +171,45 @@ Interval fold_binary(Op op, const Interval& x, const Interval& y) {
     default: return Interval::entire();
   }
 }
+// Does the natural domain of `op` contain all of its (non-empty) arguments?
+// The same predicates as the evaluator's domain flags (core/evaluate.cpp).
+bool inside_unary(Op op, const Interval& x) {
+  switch (op) {
+    case Op::Sqrt: return inside_domain_sqrt(x);
+    case Op::Log: return inside_domain_log(x);
+    case Op::Asin:
+    case Op::Acos: return inside_domain_asin(x);
+    case Op::Tan: return inside_domain_tan(x);
+    default: return true;  // neg sqr exp sin cos atan abs sign: defined everywhere
+  }
+}
+bool inside_binary(Op op, const Interval& x, const Interval& y) {
+  switch (op) {
+    case Op::Div: return inside_domain_div(y);
+    case Op::Atan2: return !(x.contains_zero() && y.contains_zero());  // atan2(0, 0) is undefined
+    case Op::Pow: return inside_domain_pow(x, y);
+    default: return true;  // + - * min max: defined everywhere
+  }
+}
 }  // namespace
 
+// Folding on constant arguments (see the class comment): an empty argument or
+// an empty result (arguments entirely outside the domain) gives the empty
+// constant; arguments entirely inside give the folded enclosure; otherwise
+// the node is kept.
 NodeId DagBuilder::unary(Op op, NodeId a) {
   if (op_arity(op) != 1 || op == Op::Pown || op == Op::Pick)
     throw std::invalid_argument("DagBuilder::unary: not a unary operation");
   if (const Node& x = node(a); x.op == Op::Const) {
+    const Interval xv = x.value;
+    if (xv.is_empty()) return a;
     Interval v;
     {
       RoundingUpward up;
-      v = fold_unary(op, x.value);
+      v = fold_unary(op, xv);
     }
-    return constant(v);
+    if (v.is_empty()) return constant(Interval::empty());
+    if (inside_unary(op, xv)) return constant(v);
   }
   Node n;
   n.op = op;
@@ -183,15 +219,20 @@ NodeId DagBuilder::unary(Op op, NodeId a) {
 
 NodeId DagBuilder::binary(Op op, NodeId a, NodeId b) {
   if (op_arity(op) != 2) throw std::invalid_argument("DagBuilder::binary: not a binary operation");
+  // An empty operand makes the result empty whatever the other one is.
+  if (is_empty_constant(a)) return a;
+  if (is_empty_constant(b)) return b;
   const Node& x = node(a);
   const Node& y = node(b);
   if (x.op == Op::Const && y.op == Op::Const) {
+    const Interval xv = x.value, yv = y.value;
     Interval v;
     {
       RoundingUpward up;
-      v = fold_binary(op, x.value, y.value);
+      v = fold_binary(op, xv, yv);
     }
-    return constant(v);
+    if (v.is_empty()) return constant(Interval::empty());
+    if (inside_binary(op, xv, yv)) return constant(v);
   }
   Node n;
   n.op = op;
@@ -202,12 +243,16 @@ NodeId DagBuilder::binary(Op op, NodeId a, NodeId b) {
 
 NodeId DagBuilder::pown(NodeId a, int k) {
   if (const Node& x = node(a); x.op == Op::Const) {
+    const Interval xv = x.value;
+    if (xv.is_empty()) return a;
     Interval v;
     {
       RoundingUpward up;
-      v = ivm::pown(x.value, k);
+      v = ivm::pown(xv, k);
     }
-    return constant(v);
+    if (v.is_empty()) return constant(Interval::empty());
+    // x^k for k < 0 is 1 / x^-k: undefined at 0.
+    if (k >= 0 || inside_domain_div(xv)) return constant(v);
   }
   Node n;
   n.op = Op::Pown;
@@ -219,6 +264,8 @@ NodeId DagBuilder::pown(NodeId a, int k) {
 NodeId DagBuilder::det(std::span<const NodeId> entries, int n) {
   if (n <= 0 || entries.size() != static_cast<std::size_t>(n) * n)
     throw std::invalid_argument("DagBuilder::det: need n*n entries");
+  for (NodeId e : entries)
+    if (is_empty_constant(e)) return e;  // a certainly undefined entry
   Node node;
   node.op = Op::Det;
   node.k = n;
@@ -230,6 +277,8 @@ std::vector<NodeId> DagBuilder::solve(std::span<const NodeId> matrix, std::span<
     throw std::invalid_argument("DagBuilder::solve: need n*n matrix entries and n right-hand sides");
   std::vector<NodeId> args(matrix.begin(), matrix.end());
   args.insert(args.end(), rhs.begin(), rhs.end());
+  for (NodeId e : args)
+    if (is_empty_constant(e)) return std::vector<NodeId>(static_cast<std::size_t>(n), e);  // certainly undefined
   Node s;
   s.op = Op::Solve;
   s.k = n;

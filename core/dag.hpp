@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -84,13 +85,47 @@ class Dag {
   std::size_t requested_ = 0;
 };
 
+// Thrown by DagBuilder when creating one more node would exceed its node
+// limit (set_max_nodes): bounds the memory a hostile spec can take.
+class NodeLimitError : public std::length_error {
+ public:
+  explicit NodeLimitError(std::size_t limit)
+      : std::length_error("expression graph node limit reached"), limit_(limit) {}
+  std::size_t limit() const noexcept { return limit_; }
+
+ private:
+  std::size_t limit_;
+};
+
 // Builds a Dag. Every call returns the id of an existing identical node when
 // there is one (hash-consing), and folds operations on constants into a
 // constant enclosure. Builder methods are guarded (they take their own
 // rounding guard for constant folding).
+//
+// Folding keeps domain information (IEEE 1788 set semantics): an operation on
+// constants is folded only when its arguments lie entirely inside its natural
+// domain. When they lie entirely outside, the sub-expression is certainly
+// undefined and becomes an empty constant (empty propagates through every
+// operation, so the whole expression is then empty). When they lie partly
+// inside (the enclosure of the real argument straddles a domain boundary), the
+// operation node is kept over the constant, so that evaluation flags
+// Workspace::domain_ok = false and nothing can be proven from it.
 class DagBuilder {
  public:
   explicit DagBuilder(std::size_t num_vars);
+
+  // At most this many distinct nodes (default: no limit); creating one more
+  // throws NodeLimitError and leaves the builder unchanged.
+  void set_max_nodes(std::size_t n) noexcept { max_nodes_ = n; }
+  std::size_t max_nodes() const noexcept { return max_nodes_; }
+  std::size_t num_vars() const noexcept { return dag_.num_vars_; }
+  // Does node `id` depend on some variable? (Its dependency bitset is not
+  // empty.) A node that does not is a constant expression, folded or not.
+  bool depends_on_variables(NodeId id) const noexcept;
+  // An empty Const node: a certainly undefined constant expression.
+  bool is_empty_constant(NodeId id) const noexcept {
+    return node(id).op == Op::Const && node(id).value.is_empty();
+  }
 
   NodeId constant(const Interval& value);
   NodeId variable(std::size_t index);
@@ -102,7 +137,7 @@ class DagBuilder {
   // The n components of the solution x of M x = b (M by rows).
   std::vector<NodeId> solve(std::span<const NodeId> matrix, std::span<const NodeId> rhs, int n);
 
-  const Node& node(NodeId id) const { return dag_.nodes_[id]; }
+  const Node& node(NodeId id) const noexcept { return dag_.nodes_[id]; }
   std::size_t size() const noexcept { return dag_.nodes_.size(); }
   std::size_t requested() const noexcept { return dag_.requested_; }
 
@@ -111,13 +146,16 @@ class DagBuilder {
 
  private:
   NodeId intern(Node n, std::span<const NodeId> args = {});
+  // A constant's bounds are keyed by their bit patterns, so that equal empty
+  // constants (NaN bounds) are one node too.
   struct Key {
-    Op op; NodeId a, b; std::int32_t k; double lo, hi; std::vector<NodeId> args;
+    Op op; NodeId a, b; std::int32_t k; std::uint64_t lo, hi; std::vector<NodeId> args;
     bool operator==(const Key&) const = default;
   };
   struct KeyHash { std::size_t operator()(const Key&) const noexcept; };
   Dag dag_;
   std::unordered_map<Key, NodeId, KeyHash> index_;
+  std::size_t max_nodes_ = static_cast<std::size_t>(-1);
 };
 
 // A box: one interval per variable of the Dag.

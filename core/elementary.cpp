@@ -308,7 +308,11 @@ Interval pow(const Interval& x, const Interval& y) noexcept {
   return Interval(std::max(lo, 0.0), hi);
 }
 
-bool inside_domain_pow(const Interval& x, const Interval&) noexcept { return x.lo() > 0; }
+// The domain pow implements: x > 0, or x = 0 with y > 0 (0^y = 0).
+bool inside_domain_pow(const Interval& x, const Interval& y) noexcept {
+  if (x.is_empty() || y.is_empty()) return false;
+  return x.lo() > 0 || (x.lo() >= 0 && y.lo() > 0);
+}
 
 Interval pown(const Interval& x, int n) noexcept {
   if (x.is_empty()) return x;

@@ -181,7 +181,7 @@ bool inside_domain_log(const Interval& x) noexcept;    // x > 0
 bool inside_domain_asin(const Interval& x) noexcept;   // -1 <= x <= 1 (acos too)
 bool inside_domain_div(const Interval& den) noexcept;  // 0 not in den
 bool inside_domain_tan(const Interval& x) noexcept;    // no pole of tan in x
-bool inside_domain_pow(const Interval& x, const Interval& y) noexcept;  // x > 0 (or y integer... conservative: x > 0)
+bool inside_domain_pow(const Interval& x, const Interval& y) noexcept;  // x > 0, or x >= 0 and y > 0 (pow's domain)
 
 // ---- constants -------------------------------------------------------------
 Interval pi() noexcept;  // the two doubles around pi
