@@ -33,22 +33,33 @@ Interval mul_rev(const Interval& b, const Interval& y, const Interval& a) {
 
 // Lower / upper bounds of the m-th root of t >= 0 (m >= 1), each checked by
 // a directed power so that a libm estimate never decides soundness.
-double pow_up_d(double x, int m) {
-  double r = 1.0;
-  for (int i = 0; i < m; ++i) r = r * x;
+// x^m for x >= 0 by binary powering (O(log m) products), rounded up / down:
+// every partial product is non-negative, so rounding each one in the same
+// direction bounds the exact power (as pown in elementary.cpp).
+double pow_up_d(double x, unsigned m) {
+  double r = 1.0, b = x;
+  for (unsigned n = m; n != 0;) {
+    if (n & 1u) r = r * b;
+    n >>= 1;
+    if (n) b = b * b;
+  }
   return r;
 }
-double pow_dn_d(double x, int m) {
-  double r = 1.0;
-  for (int i = 0; i < m; ++i) r = -((-r) * x);
+double pow_dn_d(double x, unsigned m) {
+  double r = 1.0, b = x;
+  for (unsigned n = m; n != 0;) {
+    if (n & 1u) r = -((-r) * b);
+    n >>= 1;
+    if (n) b = -((-b) * b);
+  }
   return r;
 }
-double root_estimate(double t, int m) {
+double root_estimate(double t, unsigned m) {
   RoundingNearest n;
-  volatile double r = std::pow(t, 1.0 / m);
+  volatile double r = std::pow(t, 1.0 / static_cast<double>(m));
   return r;
 }
-double root_dn(double t, int m) {
+double root_dn(double t, unsigned m) {
   if (t <= 0) return 0.0;
   if (t == kInf) return kInf;
   double r = root_estimate(t, m), step = std::max(std::fabs(r) * 0x1p-50, 0x1p-1074);
@@ -60,7 +71,7 @@ double root_dn(double t, int m) {
   }
   return 0.0;
 }
-double root_up(double t, int m) {
+double root_up(double t, unsigned m) {
   if (t <= 0) return 0.0;
   if (t == kInf) return kInf;
   double r = root_estimate(t, m), step = std::max(std::fabs(r) * 0x1p-50, 0x1p-1074);
@@ -74,7 +85,7 @@ double root_up(double t, int m) {
 }
 
 // a ∩ { t : t^m in y } for m >= 1 (both branches when m is even).
-Interval pown_rev_pos(const Interval& y, const Interval& a, int m) {
+Interval pown_rev_pos(const Interval& y, const Interval& a, unsigned m) {
   if (m == 1) return intersect(a, y);
   if (m % 2 == 0) {
     const Interval yy = intersect(y, Interval(0.0, kInf));
@@ -153,11 +164,11 @@ bool bwd_pown(const Interval& y, Interval& a, int n) noexcept {
     return keep(a);
   }
   if (n > 0) {
-    a = pown_rev_pos(y, a, n);
+    a = pown_rev_pos(y, a, static_cast<unsigned>(n));
     return keep(a);
   }
   // a^n = 1 / a^m: a^m lies in { z : z * y = 1 }, up to two pieces.
-  const int m = -n;
+  const unsigned m = 0u - static_cast<unsigned>(n);  // |n|, also for INT_MIN
   const Interval one(1.0);
   Interval r = Interval::empty();
   if (!y.contains_zero()) {

@@ -134,7 +134,8 @@ std::vector<Op> operations() {
       {"max", 2, [](auto& a, auto& b) { return max(a, b); }, bin(mpfr_max), always},
       {"pow", 2, [](auto& a, auto& b) { return pow(a, b); }, bin(mpfr_pow), [](double a, double b) { return a > 0 || (a == 0 && b > 0); }},
   };
-  for (int n : {-4, -3, -2, -1, 0, 2, 3, 5, 6}) {
+  // Huge exponents too: binary powering must stay an enclosure (and fast).
+  for (int n : {-4, -3, -2, -1, 0, 2, 3, 5, 6, 999999, -1000000}) {
     ops.push_back({"pown" + std::to_string(n), 1, [n](auto& a, auto&) { return pown(a, n); },
                    [n](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr, mpfr_rnd_t d) { return mpfr_pow_si(r, a, n, d); },
                    [n](double a, double) { return n >= 0 || a != 0; }});

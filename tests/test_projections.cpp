@@ -139,7 +139,8 @@ std::vector<Proj> projections() {
       {"max", 2, [](const I& y, I& a, I& b) { return bwd_max(y, a, b); }, bin(mpfr_max)},
       {"pow", 2, [](const I& y, I& a, I& b) { return bwd_pow(y, a, b); }, bin(mp_pow)},
   };
-  for (int n : {-3, -2, -1, 0, 1, 2, 3, 4, 5}) {
+  // Huge exponents too: the roots are checked by binary powering (O(log n)).
+  for (int n : {-3, -2, -1, 0, 1, 2, 3, 4, 5, 1000000, -999999}) {
     p.push_back({"pown" + std::to_string(n), 1, [n](const I& y, I& a, I&) { return bwd_pown(y, a, n); },
                  [n](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr, mpfr_rnd_t d) {
                    if (n < 0 && mpfr_zero_p(a)) { mpfr_set_nan(r); return 0; }
