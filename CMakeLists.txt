@@ -46,6 +46,7 @@ add_library(ivmotion_lib
   core/dag.cpp
   core/evaluate.cpp
   core/linalg.cpp
+  core/problem.cpp
   parser/grammar.cpp
   parser/compiler.cpp
   parser/source.cpp

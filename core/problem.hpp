@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ivm {
@@ -26,6 +27,15 @@ struct Variable {
   // when a bound is a decimal or an expression that is not a double.
   Interval outer;
   Interval inner;
+  // The two bounds of the real domain: their enclosures (outer = [lo_bound.lo,
+  // hi_bound.hi], inner = [lo_bound.hi, hi_bound.lo]) and, when the bound is
+  // known exactly (a decimal literal, a constant defined by one, a double, or
+  // their sum / difference for `= v +- tol`), its exact decimal spelling;
+  // "" when it is not (an expression such as pi/4). fix_variable compares a
+  // fixed value with these.
+  // (Empty when not filled in: then outer and inner stand for them.)
+  Interval lo_bound = Interval::empty(), hi_bound = Interval::empty();
+  std::string lo_exact, hi_exact;
   SourceLoc where;
   // Informative unit from `unit "..."` (docs/language.md), "" when none.
   std::string unit;
@@ -80,5 +90,32 @@ struct Problem {
     return -1;
   }
 };
+
+// Replaces the domain of variable `name` by the single real spelled by the
+// decimal `value` (SPEC: --fix NAME=VALUE). Throws std::invalid_argument with
+// a user-facing message when the name is unknown, is the time, the value is
+// not a finite decimal, or its real number lies outside the variable's real
+// domain. A bound known exactly is compared exactly with the value; for one
+// that is not, the value is accepted only if its enclosure lies inside the
+// inner enclosure of the domain (else: "cannot be shown to lie inside").
+void fix_variable(Problem& problem, const std::string& name, const std::string& value);
+
+// Exact arithmetic on decimal numbers written as the spec language's literals,
+// with an optional sign ("0.1", "-1e-4", "+.5", "3."): no rounding, no
+// external library. Numbers with an exponent beyond +-10^15 are not handled
+// (nullopt / false).
+namespace decimal {
+// Is `text` such a number (and its exponent in range)?
+bool valid(std::string_view text);
+// -1, 0 or 1 as a < b, a = b, a > b; nullopt if either is not valid.
+std::optional<int> compare(std::string_view a, std::string_view b);
+// a + b and a - b, exactly, as a valid decimal ("-123e-5"); nullopt if either
+// is not valid or the exact result would need more than 100000 digits.
+std::optional<std::string> add(std::string_view a, std::string_view b);
+std::optional<std::string> sub(std::string_view a, std::string_view b);
+// The exact decimal value of a finite double (every double is a decimal with
+// at most 767 significant digits); nullopt for inf / NaN. Guarded.
+std::optional<std::string> of_double(double x);
+}  // namespace decimal
 
 }  // namespace ivm

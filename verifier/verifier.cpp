@@ -634,21 +634,6 @@ ConstraintModel make_model(const Problem& p, const Constraint& c, const VerifyOp
 
 }  // namespace
 
-void fix_variable(Problem& problem, const std::string& name, const std::string& value) {
-  const int i = problem.find_var(name);
-  if (i < 0) throw std::invalid_argument("--fix " + name + "=" + value + ": no variable named '" + name + "'");
-  Variable& v = problem.vars[i];
-  if (v.kind == VarKind::Time)
-    throw std::invalid_argument("--fix " + name + "=" + value + ": '" + name + "' is the time parameter");
-  const Interval x = enclose_decimal(value);
-  if (x.is_empty() || !x.is_bounded())
-    throw std::invalid_argument("--fix " + name + "=" + value + ": '" + value + "' is not a finite decimal number");
-  if (intersect(x, v.outer).is_empty())
-    throw std::invalid_argument("--fix " + name + "=" + value + ": the value lies outside the domain of '" + name + "'");
-  v.outer = x;
-  v.inner = x.is_degenerate() ? x : Interval::empty();
-}
-
 VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   RunState run(problem, options);
   run.start = Clock::now();

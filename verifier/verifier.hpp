@@ -82,10 +82,4 @@ struct VerifyReport {
 
 VerifyReport verify(const Problem& problem, const VerifyOptions& options);
 
-// Replaces the domain of variable `name` by the single real spelled by the
-// decimal `value` (SPEC: --fix NAME=VALUE). Throws std::invalid_argument with
-// a user-facing message when the name is unknown, is the time, or the value
-// is not a decimal inside the domain.
-void fix_variable(Problem& problem, const std::string& name, const std::string& value);
-
 }  // namespace ivm
