@@ -53,6 +53,9 @@ namespace {
 struct Value {
   int rows = 1, cols = 1;
   std::vector<NodeId> v;
+  // A 1x1 value that is a vector of one component (what solve returns for
+  // n = 1): it can be indexed with [1] (or [1, 1]); otherwise a scalar.
+  bool vector1 = false;
   bool scalar() const { return rows == 1 && cols == 1; }
   bool vector() const { return cols == 1 && rows > 1; }
   NodeId at(int r, int c) const { return v[static_cast<std::size_t>(r) * cols + c]; }
@@ -60,7 +63,7 @@ struct Value {
 };
 
 std::string shape_name(const Value& x) {
-  if (x.scalar()) return "a scalar";
+  if (x.scalar()) return x.vector1 ? "a 1-vector" : "a scalar";
   if (x.vector()) return "a " + std::to_string(x.rows) + "-vector";
   return "a " + std::to_string(x.rows) + "x" + std::to_string(x.cols) + " matrix";
 }
@@ -77,7 +80,20 @@ bool is_function(std::string_view n) {
 // Limits that keep hostile input from exhausting memory or time.
 constexpr double kMaxComponents = 1e5;  // entries of one vector / matrix
 constexpr double kMaxWork = 1e6;        // multiply-adds of one matrix product
-constexpr std::size_t kMaxNodes = 30000000;  // requested Dag nodes
+constexpr std::size_t kMaxNodes = 30000000;  // requested Dag nodes (time)
+// Distinct Dag nodes (memory), checked by the builder as nodes are created.
+// Measured: about 146 bytes per node at the limit with one word of dependency
+// bits (Node 48 bytes, hash-consing entry about 90, dependency bits 8 per 64
+// variables, plus the vectors' spare capacity), i.e. under 600 MB at 4 million
+// nodes. The limit shrinks when there are many variables (the dependency bits
+// grow with them), so that memory at the limit stays under about 700 MB.
+constexpr std::size_t kMaxDagNodes = 4000000;
+constexpr double kMaxDagBytes = 7e8;
+std::size_t dag_node_limit(std::size_t num_vars) {
+  const double words = static_cast<double>((num_vars + 63) / 64);
+  const double per_node = 160.0 + 16.0 * words;  // with the dependency vector's spare capacity
+  return std::min(kMaxDagNodes, static_cast<std::size_t>(kMaxDagBytes / per_node));
+}
 constexpr int kMaxLinalg = 100;         // det / solve size
 
 struct Symbol {
@@ -85,11 +101,21 @@ struct Symbol {
   std::uint32_t file = 0, offset = 0;
   bool builtin = false;
   std::string unit;  // from `unit "..."`, "" when none
+  // A scalar constant known exactly: its decimal spelling (see exact_text).
+  std::string exact;
+};
+
+// The bounds of a domain: enclosures and exact spellings ("" when unknown).
+struct DomainBounds {
+  Interval lo, hi;
+  std::string lo_exact, hi_exact;
 };
 
 class Compiler {
  public:
-  Compiler(Ast& ast, std::vector<Stmt> stmts) : ast_(ast), stmts_(std::move(stmts)), b_(count_vars()) {}
+  Compiler(Ast& ast, std::vector<Stmt> stmts) : ast_(ast), stmts_(std::move(stmts)), b_(count_vars()) {
+    b_.set_max_nodes(dag_node_limit(b_.num_vars()));
+  }
 
   Problem run();
 
@@ -137,7 +163,9 @@ class Compiler {
     return b_.binary(Op::Mul, a, c);
   }
 
+  // eval_expr, with the builder's node limit reported at this expression.
   Value eval(std::uint32_t id);
+  Value eval_expr(std::uint32_t id);
   Value eval_call(const Expr& x);
   Value eval_index(const Expr& x);
   Value eval_list(const Expr& x);
@@ -155,6 +183,7 @@ class Compiler {
     if (a.rows != c.rows || a.cols != c.cols)
       error(at, "dimension mismatch: " + op + " of " + shape_name(a) + " and " + shape_name(c));
     Value r = a;
+    r.vector1 = a.vector1 || c.vector1;
     for (std::size_t i = 0; i < r.v.size(); ++i) r.v[i] = f(a.v[i], c.v[i]);
     return r;
   }
@@ -164,7 +193,12 @@ class Compiler {
 
   void define(const Stmt& s, Value v, std::string unit);
   std::string stmt_name(const Stmt& s) const { return std::string(ast_.text(s.file, s.name_begin, s.name_end)); }
-  std::pair<Interval, Interval> domain_bounds(const Stmt& s);
+  DomainBounds domain_bounds(const Stmt& s);
+  // The exact decimal spelling of the constant scalar expression `expr_id`
+  // compiled to node `n`, when known: a literal, a negated one, a constant
+  // defined by one, or a Const node that is a single double; else "".
+  std::string exact_text(std::uint32_t expr_id, NodeId n) const;
+  std::string exact_spelling(std::uint32_t expr_id) const;
   void add_constraint(const Stmt& s);
   std::string normalized_text(const Stmt& s) const;
   std::string unit_of(const Stmt& s) const {
@@ -214,7 +248,20 @@ std::size_t Compiler::count_vars() {
   return n;
 }
 
+std::string node_limit_message(std::size_t limit) {
+  return "the spec is too large (more than " + std::to_string(limit) + " distinct expression nodes)";
+}
+
 Value Compiler::eval(std::uint32_t id) {
+  try {
+    return eval_expr(id);
+  } catch (const NodeLimitError&) {
+    // The innermost expression being compiled when the limit was reached.
+    error(ast_.exprs[id], node_limit_message(b_.max_nodes()));
+  }
+}
+
+Value Compiler::eval_expr(std::uint32_t id) {
   const Expr& x = ast_.exprs[id];
   if (b_.requested() > kMaxNodes) error(x, "the spec is too large (more than 30 million expression nodes)");
   switch (x.kind) {
@@ -245,6 +292,7 @@ Value Compiler::eval(std::uint32_t id) {
         if (acc.rows != v.rows || acc.cols != v.cols)
           error(ast_.exprs[kid], std::string("dimension mismatch: ") + shape_name(acc) + " " + op + " " + shape_name(v));
         for (std::size_t i = 0; i < acc.v.size(); ++i) acc.v[i] = op == '+' ? add(acc.v[i], v.v[i]) : sub(acc.v[i], v.v[i]);
+        acc.vector1 = acc.vector1 || v.vector1;
       }
       return acc;
     }
@@ -308,7 +356,10 @@ NodeId Compiler::det(const Value& m) {
   const int n = m.rows;
   if (n == 1) return m.v[0];
   bool all_const = true;
-  for (NodeId e : m.v) all_const = all_const && is_const(e);
+  for (NodeId e : m.v) {
+    if (b_.is_empty_constant(e)) return e;  // a certainly undefined entry
+    all_const = all_const && is_const(e);
+  }
   if (all_const) {
     IMatrix M(n, n);
     for (int i = 0; i < n; ++i)
@@ -369,6 +420,12 @@ Value Compiler::eval_index(const Expr& x) {
         error_at(x.file, pos, std::string(what) + " " + std::to_string(i) + " out of range 1.." + std::to_string(n) +
                                   " (indexing " + shape_name(cur) + ")");
     };
+    if (cur.scalar() && cur.vector1) {  // a vector of one component
+      check(ig.i, 1, ig.i_pos, ig.n == 1 ? "index" : "row index");
+      if (ig.n != 1) check(ig.j, 1, ig.j_pos, "column index");
+      cur = Value::of(cur.v[0]);
+      continue;
+    }
     if (cur.scalar()) error_at(x.file, ig.begin, "indexing a scalar");
     if (ig.n == 1) {
       if (cur.vector()) {
@@ -478,7 +535,9 @@ Value Compiler::eval_call(const Expr& x) {
     if (rhs.cols != 1 || rhs.rows != m.rows)
       error(arg_expr(1), "solve(M, b): b must be a " + std::to_string(m.rows) + "-vector, got " + shape_name(rhs));
     const std::vector<NodeId> s = solve(m, rhs);
-    return Value{m.rows, 1, s};
+    Value r{m.rows, 1, s};
+    r.vector1 = m.rows == 1;  // a vector even when n = 1
+    return r;
   }
   if (f == "rotx" || f == "roty" || f == "rotz") {
     arity(1, 1);
@@ -532,31 +591,73 @@ void Compiler::define(const Stmt& s, Value v, std::string unit) {
   names_.emplace(n, std::move(sym));
 }
 
-std::pair<Interval, Interval> Compiler::domain_bounds(const Stmt& s) {
+std::string Compiler::exact_spelling(std::uint32_t expr_id) const {
+  const Expr& x = ast_.exprs[expr_id];
+  switch (x.kind) {
+    case ExprKind::Number: {
+      std::string t(ast_.text(x.file, x.begin, x.end));
+      return decimal::valid(t) ? t : std::string();
+    }
+    case ExprKind::Name: {
+      const auto it = names_.find(std::string(ast_.name_of(x)));
+      return it == names_.end() ? std::string() : it->second.exact;
+    }
+    case ExprKind::Neg: {
+      const std::string t = exact_spelling(ast_.kids[x.first]);
+      if (t.empty()) return t;
+      return decimal::sub("0", t).value_or(std::string());
+    }
+    default: return {};
+  }
+}
+
+std::string Compiler::exact_text(std::uint32_t expr_id, NodeId n) const {
+  const Node& node = b_.node(n);
+  if (node.op != Op::Const || node.value.is_empty()) return {};
+  std::string t = exact_spelling(expr_id);
+  if (t.empty() && node.value.is_degenerate()) t = decimal::of_double(node.value.lo()).value_or(std::string());
+  return t;
+}
+
+DomainBounds Compiler::domain_bounds(const Stmt& s) {
   NodeId lo, hi;
   const NodeId e0 = eval_scalar(s.exprs[0], s.dform == DomainForm::Range ? "a bound" : "a value");
   const NodeId e1 = eval_scalar(s.exprs[1], s.dform == DomainForm::Range ? "a bound" : "a tolerance");
   for (int k = 0; k < 2; ++k) {
     const NodeId n = k == 0 ? e0 : e1;
     const Expr& x = ast_.exprs[s.exprs[k]];
-    if (!is_const(n)) error(x, "a domain bound must be a constant expression (it depends on a variable)");
+    if (b_.depends_on_variables(n))
+      error(x, "a domain bound must be a constant expression (it depends on a variable)");
+    if (!is_const(n))
+      error(x, "this bound may be undefined: an operation in it is applied to a value that may lie outside its "
+               "domain (e.g. sqrt or log of a number that may be negative, a division by a number that may be 0)");
     const Interval v = b_.node(n).value;
     if (v.is_empty()) error(x, "this bound is undefined (its enclosure is empty)");
     if (!v.is_bounded()) error(x, "this bound is not finite");
   }
+  const std::string x0 = exact_text(s.exprs[0], e0), x1 = exact_text(s.exprs[1], e1);
+  DomainBounds d;
   if (s.dform == DomainForm::Range) {
     lo = e0;
     hi = e1;
+    d.lo_exact = x0;
+    d.hi_exact = x1;
   } else {
     if (b_.node(e1).value.hi() < 0.0) error(ast_.exprs[s.exprs[1]], "the tolerance must not be negative");
     lo = b_.binary(Op::Sub, e0, e1);
     hi = b_.binary(Op::Add, e0, e1);
+    if (!x0.empty() && !x1.empty()) {
+      d.lo_exact = decimal::sub(x0, x1).value_or(std::string());
+      d.hi_exact = decimal::add(x0, x1).value_or(std::string());
+    }
   }
   const Interval L = b_.node(lo).value, U = b_.node(hi).value;
   if (!L.is_bounded() || !U.is_bounded()) error_at(s.file, s.name_begin, "the domain is not finite");
   if (L.lo() > U.hi())
     error(ast_.exprs[s.exprs[0]], "empty range: the lower bound is greater than the upper bound");
-  return {L, U};
+  d.lo = L;
+  d.hi = U;
+  return d;
 }
 
 // Comments removed, whitespace collapsed.
@@ -759,6 +860,10 @@ Problem Compiler::run() {
     t.name = "T";
     t.kind = VarKind::Time;
     t.outer = t.inner = Interval(0.0, 1.0);
+    t.lo_bound = Interval(0.0);
+    t.hi_bound = Interval(1.0);
+    t.lo_exact = "0";
+    t.hi_exact = "1";
     t.where = SourceLoc{1, 1};
     Symbol ts;
     ts.value = Value::of(b_.variable(0));
@@ -768,26 +873,40 @@ Problem Compiler::run() {
   const Stmt* objective = nullptr;
   for (std::size_t i = 0; i < stmts_.size(); ++i) {
     const Stmt& s = stmts_[i];
+    try {
     switch (s.kind) {
       case StmtKind::Constant: {
         Value v = eval(s.exprs[0]);
         const Expr& x = ast_.exprs[s.exprs[0]];
-        for (NodeId n : v.v) {
-          if (!is_const(n))
+        for (std::size_t k = 0; k < v.v.size(); ++k) {
+          const NodeId n = v.v[k];
+          if (b_.depends_on_variables(n))
             error(x, "a constant must not depend on time, uncertain or free names (define it in 'let')");
+          // A constant expression that may be undefined (an operation on an
+          // enclosure that straddles its domain's boundary) stays unfolded:
+          // evaluation then flags it and nothing is proven from it.
+          if (!is_const(n)) continue;
+          const std::string which =
+              v.scalar() ? std::string() : " (component " + std::to_string(k + 1) + ")";
           const Interval& iv = b_.node(n).value;
-          if (iv.is_empty() || !iv.is_bounded())
-            error(x, "constant '" + stmt_name(s) + "' has no finite value (its enclosure is " +
-                         (iv.is_empty() ? std::string("empty") : std::string("unbounded")) + ")");
+          if (iv.is_empty())
+            error(x, "constant '" + stmt_name(s) + "' is undefined" + which +
+                         ": an operation in it is applied outside its domain (e.g. sqrt or log of a negative "
+                         "number, a division by 0)");
+          if (!iv.is_bounded())
+            error(x, "constant '" + stmt_name(s) + "' has no finite value" + which + " (its enclosure is unbounded)");
         }
+        const std::string exact = v.scalar() ? exact_text(s.exprs[0], v.v[0]) : std::string();
         define(s, std::move(v), unit_of(s));
+        names_[stmt_name(s)].exact = exact;
         break;
       }
       case StmtKind::Let: define(s, eval(s.exprs[0]), unit_of(s)); break;
       case StmtKind::Time:
       case StmtKind::Uncertain:
       case StmtKind::Free: {
-        const auto [L, U] = domain_bounds(s);
+        const DomainBounds d = domain_bounds(s);
+        const Interval L = d.lo, U = d.hi;
         if (s.kind == StmtKind::Time && !(U.lo() > L.hi()))
           error(ast_.exprs[s.exprs[0]], "the time domain must have positive width (lower < upper)");
         const std::size_t k = var_index_[i];
@@ -797,6 +916,10 @@ Problem Compiler::run() {
                                           : (s.kind == StmtKind::Free ? VarKind::Free : VarKind::Uncertain);
         v.outer = Interval(L.lo(), U.hi());
         v.inner = Interval(L.hi(), U.lo());  // empty when the bounds are not exact doubles and touch
+        v.lo_bound = L;
+        v.hi_bound = U;
+        v.lo_exact = d.lo_exact;
+        v.hi_exact = d.hi_exact;
         v.where = locate(ast_.files[s.file], s.name_begin);
         v.unit = s.has_unit ? unit_of(s) : bounds_unit(s, {0, 1});
         define(s, Value::of(b_.variable(k)), v.unit);
@@ -820,6 +943,9 @@ Problem Compiler::run() {
         break;
       }
       case StmtKind::Include: break;  // resolved before compilation
+    }
+    } catch (const NodeLimitError&) {  // a node made outside any expression (a constraint's a - b, ...)
+      error_at(s.file, s.begin, node_limit_message(b_.max_nodes()));
     }
   }
   if (p_.constraints.empty()) {
