@@ -201,6 +201,10 @@ class Evaluator {
     for (std::size_t i = 0; i < n_; ++i) node(i, point);
   }
   const IV& value(int id) const { return v_[id]; }
+  // Evaluates at the point of a jump: a sign() or atan2 branch-cut argument
+  // that straddles 0 is taken to be 0 (its value at the point where a
+  // continuous argument crosses 0).
+  void set_limit_mode(bool on) { limit_ = on; }
 
  private:
   mpfr_ptr L(std::size_t i) { return v_[i].lo.v; }
@@ -346,7 +350,7 @@ class Evaluator {
     const bool ycz = y.contains_zero(), xcz = x.contains_zero();
     if (ycz && xcz) { r.def = Def::Maybe; return; }  // the origin may be in the box
     if (ycz && mpfr_sgn(x.hi.v) < 0) {                // on the branch cut
-      if (y0) {
+      if (y0 || limit_) {
         mpfr_const_pi(r.lo.v, MPFR_RNDD);
         mpfr_const_pi(r.hi.v, MPFR_RNDU);
         return;
@@ -450,7 +454,12 @@ class Evaluator {
         const int lo = sl > 0 ? 1 : (sl < 0 ? -1 : 0), hi = sh < 0 ? -1 : (sh > 0 ? 1 : 0);
         mpfr_set_si(r.lo.v, lo, MPFR_RNDD);
         mpfr_set_si(r.hi.v, hi, MPFR_RNDU);
-        if (lo != hi) r.def = Def::Jump;
+        if (lo != hi && limit_) {
+          mpfr_set_zero(r.lo.v, 1);
+          mpfr_set_zero(r.hi.v, 1);
+        } else if (lo != hi) {
+          r.def = Def::Jump;
+        }
         break;
       }
     }
@@ -459,6 +468,7 @@ class Evaluator {
   const Arena& ar_;
   std::unique_ptr<IV[]> v_;
   std::size_t n_;
+  bool limit_ = false;
   Num t1_, t2_;
 };
 
@@ -771,7 +781,7 @@ class Generator {
   // Families with known extremes: at the ends, at a corner, at a peak inside.
   int family() {
     Arena& a = s_.ar;
-    switch (r_.pick(12)) {
+    switch (r_.pick(14)) {
       case 0: return rvar();                                      // a variable: extremes at its ends
       case 1: return affine();                                    // at corners
       case 2: return a.un(Fn::Exp, affine());                     // monotone
@@ -783,6 +793,9 @@ class Generator {
       case 8: return a.un(Fn::Sqr, affine());                     // minimum inside
       case 9: return a.neg(a.pown(a.bin(K::Sub, a.var(0), a.lit(fmt_g(r_.uniform(-0.5, 1.5), 3))), 2));
       case 10: return a.bin(K::Mul, a.var(0), a.bin(K::Sub, a.lit("1"), a.var(0)));
+      // Jumps: sign changes without a zero unless the value at the jump is 0.
+      case 11: return a.bin(K::Add, a.un(Fn::Sign, affine()), a.lit(fmt_g(r_.uniform(0, 1.5), 2)));
+      case 12: return a.bin(K::Atan2, affine(), a.neg(a.lit(fmt_g(r_.uniform(0.1, 2), 2))));
       default: return a.bin(K::Add, rvar(), a.bin(K::Mul, a.lit(fmt_g(r_.uniform(0.01, 1), 2)), rvar()));
     }
   }
@@ -922,9 +935,11 @@ struct Judge {
       if (sm == sa) std::swap(a, m);
       else std::swap(b, m);
     }
-    // The segment [a, b] is tiny: over its hull, a possibly undefined
-    // expression (a pole) explains the sign change; a defined one with
-    // values far from 0 at both ends jumps.
+    // The segment [a, b] is tiny. Over its hull, an expression that is
+    // defined and continuous (no sign() or atan2 cut straddled) has a zero
+    // by the intermediate value theorem; a possibly undefined one may have a
+    // pole there (undefined: a violation too). A jump is a zero only if the
+    // expression is 0 at the jump itself.
     for (std::size_t i = 0; i < n; ++i) {
       mpfr_min(ps.slot(i).lo.v, a[i]->v, b[i]->v, MPFR_RNDD);
       mpfr_max(ps.slot(i).hi.v, a[i]->v, b[i]->v, MPFR_RNDU);
@@ -932,17 +947,14 @@ struct Judge {
       ps.raw()[i] = &ps.slot(i);
     }
     ev.eval(ps.raw());
-    if (ev.value(q.atoms[0].a).def >= Def::Maybe) return "";
-    auto magnitude = [&](const std::vector<std::unique_ptr<Num>>& x) {
-      load(x);
-      ev.eval(ps.raw());
-      const IV& d = ev.value(q.atoms[0].a);
-      return std::min(std::fabs(mpfr_get_d(d.lo.v, MPFR_RNDN)), std::fabs(mpfr_get_d(d.hi.v, MPFR_RNDN)));
-    };
-    const double ma = magnitude(a), mb = magnitude(b);
-    if (ma > 1e-30 && mb > 1e-30)
-      return "the sign change is a jump of a defined expression, not a zero (values " + fmt_g(ma, 6) + " and " +
-             fmt_g(-mb, 6) + " within 2^-160 of each other)";
+    if (ev.value(q.atoms[0].a).def != Def::Jump) return "";
+    ev.set_limit_mode(true);
+    ev.eval(ps.raw());
+    ev.set_limit_mode(false);
+    const IV& d = ev.value(q.atoms[0].a);
+    if (d.def != Def::Yes || d.contains_zero()) return "";
+    return "the sign change is a jump of a defined expression, not a zero (at the jump, within 2^-160, the value is " +
+           fmt_g(d.mid_d(), 6) + ")";
     return "";
   }
 };
