@@ -107,6 +107,7 @@ std::string summary_line(const Problem& p, const Constraint& c, const Constraint
                      upper ? "upper" : "lower", num(upper ? bound.hi() : bound.lo()), cu,
                      format_lower(r.excess, 4), cu, num(t), tu);
   }
+  if (w.maybe_undefined) s += " (or undefined there)";
   s += "\n" + fmt::format("  {:<14} {:<9} violations for T in {}{}", "", "", time_ranges(r.violated), tu);
   const std::string at = describe_point(p, w.point, r.vars);
   if (!at.empty()) s += "\n" + fmt::format("  {:<14} {:<9} witness: {}", "", "", at);
@@ -165,6 +166,7 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
       jc["witness"] = point_json(problem, r.witness->point);
       jc["witness_value"] = range_json(r.witness->value);
       if (r.witness->undefined) jc["undefined"] = true;
+      if (r.witness->maybe_undefined) jc["maybe_undefined"] = true;
       if (r.witness->other) {
         jc["witness_other"] = point_json(problem, *r.witness->other);
         jc["witness_other_value"] = range_json(r.witness->other_value);

@@ -117,12 +117,13 @@ NodeId DagBuilder::intern(Node n, std::span<const NodeId> args) {
   return id;
 }
 
-bool DagBuilder::depends_on_variables(NodeId id) const noexcept {
-  const std::size_t w = dag_.words_per_node_;
-  for (std::size_t i = 0; i < w; ++i)
-    if (dag_.deps_[id * w + i] != 0) return true;
+bool Dag::depends_on_variables(NodeId id) const noexcept {
+  for (std::size_t i = 0; i < words_per_node_; ++i)
+    if (deps_[id * words_per_node_ + i] != 0) return true;
   return false;
 }
+
+bool DagBuilder::depends_on_variables(NodeId id) const noexcept { return dag_.depends_on_variables(id); }
 
 NodeId DagBuilder::constant(const Interval& value) {
   Node n;

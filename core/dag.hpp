@@ -70,8 +70,11 @@ class Dag {
   }
   // Does node `id` depend on variable `var`? (computed once at build time)
   bool depends_on(NodeId id, std::size_t var) const noexcept;
-  // Does node `id` depend on any variable?
+  // Is node `id` a Const node (a folded constant)?
   bool is_constant(NodeId id) const noexcept { return nodes_[id].op == Op::Const; }
+  // Does node `id` depend on some variable? A node that does not and is no
+  // Const is a constant expression left unfolded because it may be undefined.
+  bool depends_on_variables(NodeId id) const noexcept;
 
  private:
   friend class DagBuilder;

@@ -2,9 +2,8 @@ find_package(GTest REQUIRED)
 find_library(MPFR_LIBRARY mpfr REQUIRED)
 find_library(GMP_LIBRARY gmp REQUIRED)
 
-# Where the shared test data (ITF1788 vectors) and the repository live.
+# Where the repository lives.
 set(IVM_SOURCE_DIR ${PROJECT_SOURCE_DIR})
-get_filename_component(IVM_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
 # The ITF1788 vectors are vendored under tests/data (Apache 2.0, see NOTICE).
 set(IVM_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 

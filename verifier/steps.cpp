@@ -18,6 +18,8 @@ ConstraintModel make_model(const Problem& p, const Constraint& c) {
   for (NodeId id : m.cone)
     if (p.dag.node(id).op == Op::Var) m.vars.push_back(static_cast<std::uint32_t>(p.dag.node(id).k));
   std::sort(m.vars.begin(), m.vars.end());
+  for (NodeId id : m.cone)
+    if (!p.dag.is_constant(id) && !p.dag.depends_on_variables(id)) m.maybe_undefined_constant = true;
   const Node& top = p.dag.node(c.expr);
   if (top.op == Op::Det) {
     m.det = c.expr;

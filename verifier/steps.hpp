@@ -25,6 +25,9 @@ struct ConstraintModel {
   // the operation around it (Op::Const for none), for the centred bounders.
   NodeId det = kNoNode;
   Op det_wrap = Op::Const;
+  // Some constant sub-expression was left unfolded because it may be
+  // undefined: no box can ever be proven, and splitting cannot change that.
+  bool maybe_undefined_constant = false;
 };
 
 ConstraintModel make_model(const Problem& p, const Constraint& c);

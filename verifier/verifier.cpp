@@ -165,6 +165,25 @@ class Search {
     return std::move(result_);
   }
 
+  // `!= 0`: a certified sign change between the two ends of the whole time
+  // range, on a domain where the expression is proven continuous, proves a
+  // zero that every slice may miss (it can sit on a slice boundary, where no
+  // sign is certain).
+  SliceResult sign_change_over(const Box& domain) {
+    if (c_.kind == Constraint::Kind::NotZero && steps::natural(p_, m_, domain, ws_).continuous) {
+      const Interval dom = time_domain();
+      std::vector<double> xa = steps::midpoint(domain), xb = xa;
+      xa[time_var()] = dom.lo();
+      xb[time_var()] = dom.hi();
+      steps::PointValue va, vb;
+      Box wa, wb;
+      if (!try_witness(xa, dom.lo(), dom.hi(), &va, &wa) && !try_witness(xb, dom.lo(), dom.hi(), &vb, &wb) &&
+          va.sign * vb.sign < 0)
+        record_witness(Witness{wa, va.at.expr, false, false, wb, vb.at.expr}, 0, 0.0, dom.lo(), dom.hi());
+    }
+    return std::move(result_);
+  }
+
  private:
   enum class Outcome { Settled, Split };
   static constexpr int kRounds = 4;  // decide again after a contraction, at most this often
@@ -200,14 +219,15 @@ class Search {
     if (out) *out = v;
     if (where) *where = w;
     if (v.judgement != Judgement::Violated) return false;
+    const bool maybe_undefined = !v.undefined && !v.at.defined;
     if (v.undefined) {
-      record_witness(Witness{w, v.at.expr, true, std::nullopt, Interval()}, 0, Interval::inf(), tlo, thi);
+      record_witness(Witness{w, v.at.expr, true, false, std::nullopt, Interval()}, 0, Interval::inf(), tlo, thi);
     } else if (c_.kind == Constraint::Kind::NotZero) {
-      record_witness(Witness{w, v.at.expr, false, std::nullopt, Interval()}, 0, 0.0, tlo, thi);
+      record_witness(Witness{w, v.at.expr, false, maybe_undefined, std::nullopt, Interval()}, 0, 0.0, tlo, thi);
     } else {
       const Side side = side_fails(c_, Side::Upper, v.at.expr, v.at.hi) ? Side::Upper : Side::Lower;
       const Interval& bound = side == Side::Upper ? v.at.hi : v.at.lo;
-      record_witness(Witness{w, v.at.expr, false, std::nullopt, Interval()}, static_cast<int>(side),
+      record_witness(Witness{w, v.at.expr, false, maybe_undefined, std::nullopt, Interval()}, static_cast<int>(side),
                      certified_excess(side, v.at.expr, bound), tlo, thi);
     }
     return true;
@@ -297,6 +317,13 @@ class Search {
 
       // 3. Witness search at the midpoint, the worst corners, the time ends.
       if (search_witness(box, mid, g, en)) return settled();
+      // A constant that may be undefined forbids every proof; where the
+      // defined part satisfies the constraint no split can find a witness by
+      // value either: the box stays undecided as it is.
+      if (m_.maybe_undefined_constant && judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) {
+        add_range(result_.unknown, box[time_var()].lo(), box[time_var()].hi());
+        return settled();
+      }
 
       // 4. HC4 on the negated constraint: what it removes is proven to hold.
       // Only on a box where every operation is defined: an undefined point
@@ -354,7 +381,7 @@ class Search {
       for (std::size_t i = 0; i < candidates.size(); ++i)
         for (std::size_t j = i + 1; j < candidates.size(); ++j)
           if (value[i].sign * value[j].sign < 0) {
-            record_witness(Witness{where[i], value[i].at.expr, false, where[j], value[j].at.expr}, 0, 0.0, tlo, thi);
+            record_witness(Witness{where[i], value[i].at.expr, false, false, where[j], value[j].at.expr}, 0, 0.0, tlo, thi);
             return true;
           }
       return false;
@@ -407,7 +434,7 @@ class Search {
       Box wa, wb;
       if (try_witness(xa, a, b, &va, &wa) || try_witness(xb, a, b, &vb, &wb)) return true;
       if (va.sign * vb.sign < 0) {
-        record_witness(Witness{wa, va.at.expr, false, wb, vb.at.expr}, 0, 0.0, a, b);
+        record_witness(Witness{wa, va.at.expr, false, false, wb, vb.at.expr}, 0, 0.0, a, b);
         return true;
       }
     }
@@ -709,6 +736,18 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   }  // joins the monitor
   if (failure) std::rethrow_exception(failure);
 
+  // Sign changes over the whole time range, for the `!=` constraints whose
+  // slices found no witness.
+  std::vector<SliceResult> whole(plans.size());
+  {
+    Workspace ws(problem.dag);
+    for (std::size_t ci = 0; ci < plans.size(); ++ci) {
+      bool found = false;
+      for (std::size_t si = 0; si < slices.size(); ++si) found |= results[ci * slices.size() + si].witness.has_value();
+      if (!found) whole[ci] = Search(run, plans[ci], ws).sign_change_over(domain);
+    }
+  }
+
   VerifyReport report;
   bool any_violated = false, any_unknown = false;
   for (std::size_t ci = 0; ci < plans.size(); ++ci) {
@@ -729,6 +768,10 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
         cr.excess = r.excess;
         cr.broken_bound = r.broken;
       }
+    }
+    if (!cr.witness && whole[ci].witness) {
+      cr.witness = whole[ci].witness;
+      cr.violated.insert(cr.violated.end(), whole[ci].violated.begin(), whole[ci].violated.end());
     }
     merge_ranges(cr.violated);
     merge_ranges(cr.unknown);

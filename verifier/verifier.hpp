@@ -46,6 +46,10 @@ struct Witness {
   Box point;
   Interval value;          // enclosure of the constraint's expression there
   bool undefined = false;  // the expression has no value there
+  // Some operation is only partly defined at the point (its argument's
+  // enclosure straddles a domain edge): the constraint fails there, whether
+  // the expression is undefined or takes a value beyond the bound.
+  bool maybe_undefined = false;
   // `!= 0`: the second point of a certified sign change (value of the other sign).
   std::optional<Box> other;
   Interval other_value;
