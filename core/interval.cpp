@@ -1,10 +1,18 @@
 #include "core/interval.hpp"
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
 namespace ivm {
+
+#if IVM_CHECK_ROUNDING
+void detail::rounding_not_upward(const char* file, int line, const char* function) noexcept {
+  std::fprintf(stderr, "%s:%d: %s called outside a RoundingUpward guard\n", file, line, function);
+  std::abort();
+}
+#endif
 
 double Interval::width() const noexcept {
   if (is_empty()) return 0.0;

@@ -72,6 +72,23 @@ class RoundingNearest {
 // True when double arithmetic currently rounds upward (for assertions).
 inline bool rounding_is_upward() noexcept { return detail::is_upward(detail::read_mode()); }
 
+// In builds with IVM_CHECK_ROUNDING (the sanitizer build of the tests), a
+// function that is only sound in upward rounding aborts when called outside
+// a RoundingUpward guard: such a call is a soundness bug, not a slow path.
+#if IVM_CHECK_ROUNDING
+#define IVM_EXPECT_UPWARD()                                                                     \
+  do {                                                                                          \
+    if (!::ivm::rounding_is_upward()) ::ivm::detail::rounding_not_upward(__FILE__, __LINE__, __func__); \
+  } while (0)
+namespace detail {
+[[noreturn]] void rounding_not_upward(const char* file, int line, const char* function) noexcept;
+}
+#else
+#define IVM_EXPECT_UPWARD() \
+  do {                      \
+  } while (0)
+#endif
+
 namespace detail {
 namespace bil = boost::numeric::interval_lib;
 using Policies = bil::policies<bil::rounded_arith_opp<double>, bil::checking_base<double>>;

@@ -293,6 +293,7 @@ Check check_centered(const IMatrix& Km, const std::vector<IMatrix>& dK,
 }  // namespace
 
 Interval enclose_det(const IMatrix& M) {
+  IVM_EXPECT_UPWARD();
   const Index n = M.rows();
   if (M.cols() != n) return Interval::entire();
   if (n == 0) return Interval(1.0);
@@ -304,6 +305,7 @@ Interval enclose_det(const IMatrix& M) {
 }
 
 bool enclose_solve(const IMatrix& M, const IVector& rhs, IVector& x) {
+  IVM_EXPECT_UPWARD();
   const Index n = rhs.size();
   x = IVector::Constant(n, Interval::entire());
   if (M.rows() != n || M.cols() != n) return false;
@@ -383,12 +385,14 @@ bool enclose_solve(const IMatrix& M, const IVector& rhs, IVector& x) {
 }
 
 bool is_regular(const IMatrix& M) {
+  IVM_EXPECT_UPWARD();
   if (M.rows() != M.cols() || any_empty(M) || !all_bounded(M)) return false;
   return prove_regular(M);
 }
 
 bool is_regular_centered(const IMatrix& K_at_mid, const std::vector<IMatrix>& dK,
                          const std::vector<Interval>& dev) {
+  IVM_EXPECT_UPWARD();
   if (check_centered(K_at_mid, dK, dev) != Check::ok) return false;
   if (K_at_mid.rows() == 0) return true;
   DMatrix C;
@@ -399,6 +403,7 @@ bool is_regular_centered(const IMatrix& K_at_mid, const std::vector<IMatrix>& dK
 
 Interval enclose_det_centered(const IMatrix& K_at_mid, const std::vector<IMatrix>& dK,
                               const std::vector<Interval>& dev) {
+  IVM_EXPECT_UPWARD();
   const Check c = check_centered(K_at_mid, dK, dev);
   if (c == Check::empty) return Interval::empty();
   if (c == Check::bad) return Interval::entire();

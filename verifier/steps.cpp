@@ -157,6 +157,7 @@ bool centred_regular(const Problem& p, const ConstraintModel& m, const Box& box,
   if (m.c->kind != Constraint::Kind::NotZero || m.det != m.c->expr) return false;
   CentredMatrix K;
   if (!centred_matrix(p, m, box, ws, K)) return false;
+  RoundingUpward up;  // the interval linear algebra is only sound in upward rounding
   return is_regular_centered(K.at_mid, K.dK, K.dev);
 }
 
