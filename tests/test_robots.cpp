@@ -220,6 +220,7 @@ TEST(Robots, EveryRobotFileCompiles) {
     const std::string stem = entry.path().stem().string();
     seen.insert(stem);
     if (stem.rfind("gough_", 0) == 0) continue;  // generic parts, used below
+    if (stem == "planar_3rpr") continue;         // not a Gough platform: tests/test_singular_crossing_e2e.cpp
     const std::string robot =
         stem.size() > 9 && stem.substr(stem.size() - 9) == "_geometry" ? stem.substr(0, stem.size() - 9)
                                                                         : stem;
@@ -267,6 +268,9 @@ TEST(Trajectories, EveryTrajectoryFileCompiles) {
   int count = 0;
   for (const auto& entry : fs::directory_iterator(ivm::test::source_path("trajectories"))) {
     if (entry.path().extension() != ".ivm") continue;
+    // The planar 3-RPR files (3 legs, one `regular` constraint) are checked by
+    // tests/test_singular_crossing_e2e.cpp.
+    if (entry.path().stem().string().rfind("rpr3_", 0) == 0) continue;
     SCOPED_TRACE(entry.path().string());
     ++count;
     Problem p;
