@@ -27,4 +27,7 @@ measure(["trajectories/seed_circle.ivm"], "safe")
 measure(["trajectories/seed_circle_tight.ivm", "--threads", "1"], "safe")
 measure(["trajectories/seed_circle_tight_violated.ivm", "--threads", "1"], "violated")
 measure(["trajectories/seed_circle_tolerance.ivm", "--threads", "1"], "violated")
+# Issue 6: the singularity margin |det(Jinv)| >= det_eps over 39 tolerances (goal < 1 s).
+measure(["trajectories/nategh_circle_tilt.ivm", "--threads", "1"], "safe")
+measure(["trajectories/nategh_circle_tilt.ivm"], "safe")
 PY

@@ -507,6 +507,17 @@ TEST(SoundnessE2E, UndefinedAtTheStartIsViolated) {
 
 namespace {
 
+// det([[T, 1], [1, T]]) = T^2 - 1 is 0 at T = 1, the lower end of the range:
+// the centred regularity test, once run in round-to-nearest, "proved" it
+// regular there. It is violated (a certified zero at T = 1).
+TEST(SoundnessE2E, SingularMatrixAtTheEndOfTheRangeIsNotRegular) {
+  const Report r = run_verify("singular_end.ivm", "time T in [1, 1.0625];\nconstraints\n  s: det([[T, 1], [1, T]]) != 0;\n");
+  ASSERT_TRUE(r.has_json()) << dump(r);
+  EXPECT_EQ(r.exit_code, 1) << dump(r);
+  ASSERT_EQ(r.c()["verdict"], "violated") << dump(r);
+  EXPECT_EQ(number(r.c()["witness"]["T"]), 1.0) << dump(r);
+}
+
 ivm::test::RunResult run_limited(const std::string& args) {
   // The limit is set in the inner shell only; exec keeps the exit status (a
   // signal shows as 128 + its number).

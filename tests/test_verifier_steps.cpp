@@ -624,17 +624,14 @@ TEST(VerifierSteps, CentredRegularRefusesABoxWithASingularMatrix) {
   EXPECT_FALSE(a.centred_regular(a.box({{"T", Interval(0.0, 0.1)}})));
 }
 
-// REAL BUG (left disabled so that the suite stays green): steps::centred_regular
-// calls is_regular_centered (core/linalg.hpp: "must be called inside a
-// RoundingUpward guard") after centred_matrix's guard has ended, so the
-// interval arithmetic of the regularity test runs in round-to-nearest. On
-// T in [1, 1.0625], K = [[T, 1], [1, T]] is singular at T = 1, and the
-// contraction factor of the preconditioned test is exactly 1 there: rounded to
-// nearest it comes out below 1 and the box is "proven" regular. Under an
-// upward guard the same call correctly refuses. End to end, `ivmotion verify`
-// on "time T in [1, 1.0625]; constraints s: det([[T, 1], [1, T]]) != 0;"
-// answers safe although det = 0 at T = 1.
-TEST(VerifierSteps, DISABLED_CentredRegularRefusesASingularEndOfTheBox) {
+// A regression: steps::centred_regular once called is_regular_centered after
+// the guard of centred_matrix had ended, so the regularity test ran in
+// round-to-nearest. On T in [1, 1.0625], K = [[T, 1], [1, T]] is singular at
+// T = 1 and the contraction factor of the preconditioned test is exactly 1
+// there: rounded to nearest it came out below 1 and the box was "proven"
+// regular (`verify` answered safe). Called here without any guard, as the
+// verifier calls it.
+TEST(VerifierSteps, CentredRegularRefusesASingularEndOfTheBox) {
   Spec s("time T in [0, 2];\nconstraints\n  s: det([[T, 1], [1, T]]) != 0;\n", "s");
   const Box b = s.box({{"T", Interval(1.0, 1.0625)}});
   EXPECT_FALSE(s.centred_regular(b)) << "det([[T, 1], [1, T]]) = 0 at T = 1";
