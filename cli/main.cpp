@@ -64,6 +64,8 @@ int main(int argc, char** argv) {
                      "boxes one constraint may process before what is left stays unknown (default 1e6, fewer for costly constraints)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 50));
   verify->add_option("--fix", vc.fixes, "fix a free (or uncertain) variable: NAME=VALUE; repeatable");
+  verify->add_flag("--first", vc.options.first_violation, "stop at the first certified violation");
+  verify->add_option("--only", vc.only, "verify and plot only these constraints (NAME,...)")->delimiter(',');
 
   try {
     app.parse(argc, argv);

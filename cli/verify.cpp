@@ -114,6 +114,32 @@ std::string summary_line(const Problem& p, const Constraint& c, const Constraint
   return s + "\n";
 }
 
+// --only: keeps the constraints named (a vector constraint's name keeps all
+// its components, "legs" for "legs[1]", "legs[2]", ...), in the spec's order.
+void select_constraints(Problem& problem, const std::vector<std::string>& only) {
+  auto base = [](const std::string& name) { return name.substr(0, name.find('[')); };
+  std::vector<Constraint> kept;
+  for (const std::string& want : only) {
+    if (want.empty()) throw BadOption("--only: empty constraint name");
+    bool found = false;
+    for (const Constraint& c : problem.constraints) found |= c.name == want || base(c.name) == want;
+    if (!found) {
+      std::string names;
+      for (const Constraint& c : problem.constraints)
+        if (names.find(" " + base(c.name) + ",") == std::string::npos) names += " " + base(c.name) + ",";
+      if (!names.empty()) names.pop_back();
+      throw BadOption("--only " + want + ": no constraint named '" + want + "' (constraints:" + names + ")");
+    }
+  }
+  for (const Constraint& c : problem.constraints)
+    for (const std::string& want : only)
+      if (c.name == want || base(c.name) == want) {
+        kept.push_back(c);
+        break;
+      }
+  problem.constraints = std::move(kept);
+}
+
 }  // namespace
 
 int run_verify(Problem& problem, const VerifyCommand& command) {
@@ -127,6 +153,7 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
       throw BadOption(e.what());
     }
   }
+  if (!command.only.empty()) select_constraints(problem, command.only);
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);  // before the run, not after
 
   VerifyOptions options = command.options;

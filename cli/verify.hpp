@@ -20,6 +20,9 @@ struct VerifyCommand {
   std::string json_path;
   std::string plot_path;
   std::vector<std::string> fixes;  // NAME=VALUE
+  // --only NAME,...: the constraints to verify and plot (a vector
+  // constraint's name selects all its components); empty: all.
+  std::vector<std::string> only;
 };
 
 // `ivmotion verify`: runs the verifier, prints the summary, writes the JSON

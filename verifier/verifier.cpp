@@ -234,6 +234,7 @@ class Search {
   }
 
   void record_witness(Witness w, int broken, double excess, double tlo, double thi) {
+    if (run_.options.first_violation) run_.request_stop("first violation found (--first)");
     add_range(result_.violated, tlo, thi);
     if (!result_.witness || excess > result_.excess) {
       result_.witness = std::move(w);

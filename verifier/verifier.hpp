@@ -34,6 +34,9 @@ struct VerifyOptions {
   // time of a hard question; memory is bounded anyway by the depth-first
   // search.
   std::size_t max_boxes_per_constraint = 1'000'000;
+  // --first: stop the run at the first certified violation (the verdict is
+  // then known); what was not decided is reported unknown.
+  bool first_violation = false;
   const std::atomic<bool>* interrupt = nullptr;  // set to stop early (Ctrl-C)
   // Called about every 0.2 s from a monitoring thread while the run lasts.
   std::function<void(const VerifyProgress&)> progress;
