@@ -7,6 +7,8 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <unistd.h>
@@ -80,37 +82,107 @@ nlohmann::json range_json(const Interval& r) {
   return {r.lo(), r.hi()};
 }
 
+// The bounds of a constraint over the whole domain (they may depend on
+// time and uncertain names).
+struct Limits {
+  Interval lo = Interval::entire(), hi = Interval::entire();
+};
+Limits limits_over_domain(const Problem& p, const Constraint& c) {
+  Limits l;
+  if (c.kind != Constraint::Kind::Bounds) return l;
+  Workspace ws(p.dag);
+  forward(p.dag, p.domain(), ws);
+  if (c.lo != kNoNode) l.lo = ws.values[c.lo];
+  if (c.hi != kNoNode) l.hi = ws.values[c.hi];
+  return l;
+}
+
+// A certified lower bound of the distance from the range to the limits (the
+// smaller of the two sides), rounded downward; NaN when it is not positive.
+double safety_margin(const Constraint& c, const Interval& range, const Limits& l) {
+  if (range.is_empty()) return std::nan("");
+  double m = Interval::inf();
+  if (c.kind == Constraint::Kind::NotZero) {
+    m = range.mig();
+  } else {
+    if (c.hi != kNoNode) m = std::min(m, certified_excess(Side::Lower, range, l.hi));  // H - e
+    if (c.lo != kNoNode) m = std::min(m, certified_excess(Side::Upper, range, l.lo));  // e - L
+  }
+  return m > 0 && std::isfinite(m) ? m : std::nan("");
+}
+
+std::string limits_text(const Constraint& c, const Limits& l, const std::string& unit) {
+  if (c.kind == Constraint::Kind::NotZero) return "limit != 0";
+  auto bound = [&](const Interval& b, bool upper) {
+    if (b.is_degenerate() || (b.is_bounded() && b.width() < 1e-9 * std::max(1.0, b.mag())))
+      return num(upper ? b.lo() : b.hi());
+    return show(b, 6);
+  };
+  std::string s;
+  if (c.lo != kNoNode && c.hi != kNoNode)
+    s = "limits " + bound(l.lo, false) + (c.lo_strict ? " < " : " <= ") + ".." + (c.hi_strict ? " < " : " <= ") +
+        bound(l.hi, true);
+  else if (c.hi != kNoNode)
+    s = std::string("limit ") + (c.hi_strict ? "< " : "<= ") + bound(l.hi, true);
+  else
+    s = std::string("limit ") + (c.lo_strict ? "> " : ">= ") + bound(l.lo, false);
+  return s + unit;
+}
+
 // Units: the constraint's after its values (range, bound, excess), the time
 // line's after every time, each variable's after its witness coordinate.
-std::string summary_line(const Problem& p, const Constraint& c, const ConstraintReport& r) {
+// `width` is the name column's width.
+std::string summary_line(const Problem& p, const Constraint& c, const ConstraintReport& r, std::size_t width) {
   const std::string cu = in_unit(c.unit), tu = in_unit(p.vars[p.time_var].unit);
-  std::string s = fmt::format("  {:<14} {:<9}", r.name, r.verdict == Verdict::Violated ? "VIOLATED" : verdict_name(r.verdict));
-  if (r.verdict == Verdict::Safe) return s + " range " + show(r.range) + cu + "\n";
+  const std::string& t_name = p.vars[p.time_var].name;
+  const std::string pad(width + 13, ' ');  // continuation lines start where the verdict's text does
+  std::string s = fmt::format("  {:<{}} {:<9}", r.name, width,
+                              r.verdict == Verdict::Violated ? "VIOLATED" : verdict_name(r.verdict));
+  auto budget_note = [&] {
+    if (r.budget_exhausted) return fmt::format(" (box budget of {} exhausted: raise --max-boxes)", r.max_boxes);
+    if (r.mapping_stopped) return std::string(" (mapping of the violated ranges stopped at its budget)");
+    return std::string();
+  };
+  if (r.verdict == Verdict::Safe) {
+    const Limits l = limits_over_domain(p, c);
+    s += " range " + show(r.range) + cu + "; " + limits_text(c, l, cu);
+    const double m = safety_margin(c, r.range, l);
+    if (!std::isnan(m)) s += "; margin " + format_lower(m, 4) + cu;
+    return s + "\n";
+  }
   if (r.verdict == Verdict::Unknown)
-    return s + " undecided for T in " + time_ranges(r.unknown) + tu + "; range " + show(r.range) + cu + "\n";
+    return s + " undecided for " + t_name + " in " + time_ranges(r.unknown) + tu + "; range " + show(r.range) + cu +
+           budget_note() + "\n";
   const Witness& w = *r.witness;
   const double t = w.point[p.time_var].mid();
   if (w.undefined) {
-    s += fmt::format(" expression undefined at T = {}{}", num(t), tu);
+    s += fmt::format(" expression undefined at {} = {}{}", t_name, num(t), tu);
   } else if (c.kind == Constraint::Kind::NotZero) {
     if (w.other)
-      s += fmt::format(" crosses zero: {}{} at T = {}{}, {}{} at T = {}{}", show(w.value, 6), cu, num(t), tu,
-                       show(w.other_value, 6), cu, num(w.other->at(p.time_var).mid()), tu);
+      s += fmt::format(" crosses zero: {}{} at {} = {}{}, {}{} at {} = {}{}", show(w.value, 6), cu, t_name, num(t),
+                       tu, show(w.other_value, 6), cu, t_name, num(w.other->at(p.time_var).mid()), tu);
     else
-      s += fmt::format(" is zero at T = {}{}", num(t), tu);
+      s += fmt::format(" is zero at {} = {}{}", t_name, num(t), tu);
   } else {
     const bool upper = r.broken_bound > 0;
     Workspace ws(p.dag);
     forward(p.dag, w.point, ws);
     const Interval bound = ws.values[upper ? c.hi : c.lo];
-    s += fmt::format(" {} its {} bound {}{} by at least {}{} at T = {}{}", upper ? "over" : "under",
+    s += fmt::format(" {} its {} bound {}{} by at least {}{} at {} = {}{}", upper ? "over" : "under",
                      upper ? "upper" : "lower", num(upper ? bound.hi() : bound.lo()), cu,
-                     format_lower(r.excess, 4), cu, num(t), tu);
+                     format_lower(r.excess, 4), cu, t_name, num(t), tu);
   }
   if (w.maybe_undefined) s += " (or undefined there)";
-  s += "\n" + fmt::format("  {:<14} {:<9} violations for T in {}{}", "", "", time_ranges(r.violated), tu);
+  s += "\n" + pad + "violated somewhere in " + t_name + " in " + time_ranges(r.violated) + tu;
+  if (!r.proven_violated.empty())
+    s += "\n" + pad + "violated at every instant of " + t_name + " in " + time_ranges(r.proven_violated) + tu;
   const std::string at = describe_point(p, w.point, r.vars);
-  if (!at.empty()) s += "\n" + fmt::format("  {:<14} {:<9} witness: {}", "", "", at);
+  if (!at.empty()) s += "\n" + pad + "witness: " + at;
+  if (!r.unknown.empty() || r.budget_exhausted || r.mapping_stopped) {
+    s += "\n" + pad + "undecided";
+    if (!r.unknown.empty()) s += " for " + t_name + " in " + time_ranges(r.unknown) + tu;
+    s += budget_note();
+  }
   return s + "\n";
 }
 
@@ -161,12 +233,18 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
   const bool tty = isatty(fileno(stderr));
   bool printed_progress = false;
   double last_line = 0;
+  // The progress line starts after one second, on a terminal or not (then
+  // one line every 5 s), with an estimate of the time left from the share of
+  // the run decided so far.
   options.progress = [&](const VerifyProgress& pr) {
     if (pr.seconds < 1.0) return;
-    if (!tty && pr.seconds - last_line < 5.0) return;
+    if (!tty && printed_progress && pr.seconds - last_line < 5.0) return;
     last_line = pr.seconds;
-    std::fprintf(stderr, "%sverify: %.1f%% decided, %zu boxes, %.1f s%s", tty ? "\r" : "",
-                 100.0 * std::min(1.0, pr.fraction_done), pr.boxes, pr.seconds, tty ? "   " : "\n");
+    const double f = std::min(1.0, pr.fraction_done);
+    std::string left = "time left unknown";
+    if (f > 0.001) left = fmt::format("about {:.0f} s left", std::ceil(pr.seconds * (1 - f) / f));
+    std::fprintf(stderr, "%sverify: %.1f%% decided, %zu boxes, %.1f s, %s%s", tty ? "\r" : "", 100.0 * f, pr.boxes,
+                 pr.seconds, left.c_str(), tty ? "   " : "\n");
     std::fflush(stderr);
     printed_progress = true;
   };
@@ -180,9 +258,11 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
   j["verdict"] = verdict_name(report.verdict);
   j["file"] = problem.file;
   nlohmann::json cons = nlohmann::json::array();
-  std::string text = fmt::format("{}: {} constraints over T in {}{}\n", problem.file, problem.constraints.size(),
-                                 show(problem.vars[problem.time_var].outer),
+  std::string text = fmt::format("{}: {} constraints over {} in {}{}\n", problem.file, problem.constraints.size(),
+                                 problem.vars[problem.time_var].name, show(problem.vars[problem.time_var].outer),
                                  in_unit(problem.vars[problem.time_var].unit));
+  std::size_t width = 14;  // the name column holds the longest name
+  for (const auto& r : report.constraints) width = std::max(width, r.name.size());
   for (std::size_t i = 0; i < report.constraints.size(); ++i) {
     const ConstraintReport& r = report.constraints[i];
     const Constraint& c = problem.constraints[i];
@@ -202,18 +282,26 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
         jc["bound"] = r.broken_bound > 0 ? "upper" : "lower";
         jc["excess"] = r.excess;
       }
-      nlohmann::json vr = nlohmann::json::array();
+      nlohmann::json vr = nlohmann::json::array(), pr = nlohmann::json::array();
       for (const auto& t : r.violated) vr.push_back({t.lo, t.hi});
+      for (const auto& t : r.proven_violated) pr.push_back({t.lo, t.hi});
       jc["violated"] = vr;
+      jc["proven_violated"] = pr;
+    }
+    if (r.verdict == Verdict::Safe) {
+      const double m = safety_margin(c, r.range, limits_over_domain(problem, c));
+      if (!std::isnan(m)) jc["margin"] = m;
     }
     if (r.budget_exhausted) jc["budget_exhausted"] = true;
+    if (r.mapping_stopped) jc["mapping_stopped"] = true;
+    jc["max_boxes"] = r.max_boxes;
     if (!r.unknown.empty()) {
       nlohmann::json ur = nlohmann::json::array();
       for (const auto& t : r.unknown) ur.push_back({t.lo, t.hi});
       jc["unknown"] = ur;
     }
     cons.push_back(jc);
-    text += summary_line(problem, c, r);
+    text += summary_line(problem, c, r, width);
   }
   j["constraints"] = cons;
   nlohmann::json units = nlohmann::json::object();

@@ -76,7 +76,8 @@ TEST(UnitsE2E, SummaryShowsUnitsAfterEveryNumber) {
   const std::string leg = lines_of(r.out, "leg3");
   EXPECT_TRUE(matches(leg, "VIOLATED +over its upper bound 0\\.95 m by at least " + kNum + " m at T = " + kNum + " s\n"))
       << leg;
-  EXPECT_TRUE(matches(leg, "violations for T in " + kRange + "(, " + kRange + ")* s\n")) << leg;
+  EXPECT_TRUE(matches(leg, "violated somewhere in T in " + kRange + "(, " + kRange + ")* s\n")) << leg;
+  EXPECT_TRUE(matches(leg, "violated at every instant of T in " + kRange + "(, " + kRange + ")* s\n")) << leg;
   EXPECT_TRUE(matches(leg, "witness: e3x = " + kNum + " m( \\((upper|lower) end\\))?, dz = " + kNum +
                                " m( \\((upper|lower) end\\))?$"))
       << leg;
@@ -91,7 +92,8 @@ TEST(UnitsE2E, SummaryShowsUnitsAfterEveryNumber) {
   EXPECT_TRUE(matches(h, "unknown +undecided for T in " + kRange + ".* s; range " + kRange + " m$")) << h;
 
   const std::string ok = lines_of(r.out, "ok");
-  EXPECT_TRUE(matches(ok, "safe +range " + kRange + " m$")) << ok;  // inherited from rho3
+  // The unit (inherited from rho3) after the range, the limit and the margin.
+  EXPECT_TRUE(matches(ok, "safe +range " + kRange + " m; limit >= " + kNum + " m; margin " + kNum + " m$")) << ok;
 }
 
 TEST(UnitsE2E, SummaryWithoutUnitsIsUnchanged) {
@@ -102,7 +104,8 @@ TEST(UnitsE2E, SummaryWithoutUnitsIsUnchanged) {
   const std::string leg = lines_of(r.out, "leg3");
   EXPECT_TRUE(matches(leg, "over its upper bound 0\\.95 by at least " + kNum + " at T = " + kNum + "\n")) << leg;
   EXPECT_TRUE(matches(leg, "witness: e3x = " + kNum + "( \\((upper|lower) end\\))?$")) << leg;
-  EXPECT_TRUE(matches(lines_of(r.out, "ok"), "safe +range " + kRange + "$")) << r.out;
+  EXPECT_TRUE(matches(lines_of(r.out, "ok"), "safe +range " + kRange + "; limit >= " + kNum + "; margin " + kNum + "$"))
+      << r.out;
 }
 
 TEST(UnitsE2E, VerifyJsonCarriesTheUnits) {

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -41,12 +42,21 @@ constexpr int kTimeSlices = 16;          // fixed: results must not depend on th
 constexpr int kMaxUncertainSplits = 24;  // per path: beyond that, tolerances stop being split
 constexpr double kUncertainMinShare = 1.0 / 4096;  // of the domain width
 constexpr double kMappingBoxes = 1000;  // per slice after its first witness, for a leg-sized constraint
+constexpr double kDefaultMaxBoxes = 1e6;  // per constraint of about 100 nodes over 10 variables
+// Boxes holding a witness are split in time (within the mapping budget) down
+// to this share of the time range, to map where the constraint fails.
+constexpr double kMappingShare = 1.0 / 8192;
 
 // A constraint's model and the box budgets of its searches.
 struct ConstraintPlan {
   steps::ConstraintModel model;
-  std::size_t slice_budget = 0;    // boxes one time slice may process
-  std::size_t mapping_budget = 0;  // further boxes once the slice holds a witness
+  std::size_t max_boxes = 0;       // boxes the constraint may process, over all its slices
+  std::size_t mapping_budget = 0;  // further boxes once a slice holds a witness
+  // The share of max_boxes of slice `s` of `n`: every box goes to some slice,
+  // none is added.
+  std::size_t slice_budget(std::size_t s, std::size_t n) const {
+    return max_boxes / n + (s < max_boxes % n ? 1 : 0);
+  }
 };
 
 // Shared by all searches of one run.
@@ -54,6 +64,7 @@ struct RunState {
   const Problem& problem;
   const VerifyOptions& options;
   double resolution = 0;
+  double mapping_resolution = 0;  // see kMappingShare
   Clock::time_point start, deadline;
   bool has_deadline = false;
   std::atomic<bool> stop{false};
@@ -87,14 +98,28 @@ struct RunState {
   }
 };
 
+constexpr double kNoRange = std::numeric_limits<double>::quiet_NaN();
+
+// Which of two witnesses a report keeps: the one farthest beyond its bound;
+// among sign changes (excess 0), the one whose two points are closest in
+// time (it says best where the zero is).
+bool better_witness(const Witness& a, double excess_a, const Witness& b, double excess_b, std::size_t time_var) {
+  if (excess_a != excess_b) return excess_a > excess_b;
+  auto span = [&](const Witness& w) {
+    return w.other ? std::fabs(w.other->at(time_var).mid() - w.point[time_var].mid()) : 0.0;
+  };
+  return span(a) < span(b);
+}
+
 struct SliceResult {
-  std::vector<TimeRange> violated, unknown;
+  std::vector<TimeRange> violated, proven_violated, unknown;
   std::optional<Witness> witness;
   double excess = -Interval::inf();
   int broken = 0;
   Interval range = Interval::empty();
   std::size_t boxes = 0;
   bool budget_exhausted = false;
+  bool mapping_stopped = false;
 };
 
 void add_range(std::vector<TimeRange>& v, double lo, double hi) {
@@ -125,10 +150,11 @@ class Search {
   Search(RunState& run, const ConstraintPlan& plan, Workspace& ws)
       : run_(run), p_(run.problem), plan_(plan), m_(plan.model), c_(*plan.model.c), ws_(ws) {}
 
-  SliceResult run(const Box& root) {
+  // The depth-first search of `root`, with at most `budget` boxes; `weight`
+  // is the root's share of the run (progress).
+  SliceResult run(const Box& root, std::size_t budget, double weight) {
     std::vector<Cell> stack;
-    stack.push_back({root, 0, 1.0 / (kTimeSlices * static_cast<double>(p_.constraints.size()))});
-    std::size_t budget = plan_.slice_budget;
+    stack.push_back({root, 0, weight});
     bool mapping = false;
     while (!stack.empty()) {
       Cell cell = std::move(stack.back());
@@ -138,7 +164,9 @@ class Search {
       // witness, the verdict is settled and only a bounded effort goes on
       // mapping the violated time ranges.
       const bool over_budget = result_.boxes >= budget;
-      if (over_budget) result_.budget_exhausted = true;
+      // Past the first witness the verdict is known: what stops then is the
+      // mapping of the violated ranges, not the search for a verdict.
+      if (over_budget) (mapping ? result_.mapping_stopped : result_.budget_exhausted) = true;
       if (over_budget || run_.should_stop()) {
         leave_unevaluated(cell.box);
         while (!stack.empty()) {
@@ -162,6 +190,18 @@ class Search {
         run_.add_decided(cell.weight);
       }
     }
+    return std::move(result_);
+  }
+
+  // The root decision alone on the whole domain: a question that its first
+  // box settles costs one box, not one per time slice. `settled` is false
+  // when the box would be split: the slices then take over (a witness found
+  // on the way is kept).
+  SliceResult probe(const Box& domain, bool& settled) {
+    Cell cell{domain, 0, 1.0}, left, right;
+    ++result_.boxes;
+    run_.total_boxes.fetch_add(1, std::memory_order_relaxed);
+    settled = decide(cell, left, right) == Outcome::Settled;
     return std::move(result_);
   }
 
@@ -210,15 +250,19 @@ class Search {
     return t.inner.is_empty() ? t.outer : t.inner;
   }
 
-  // Certifies the point x; a counterexample is recorded for the time range
-  // [tlo, thi] that holds it. For `!= 0`, `out` receives the point's value.
-  bool try_witness(const std::vector<double>& x, double tlo, double thi, steps::PointValue* out = nullptr,
+  // Certifies the point x; a counterexample is recorded at its instant (the
+  // caller adds the time range of the box that holds it when it settles the
+  // box). For `!= 0`, `out` receives the point's value. [tlo, thi] is unused
+  // but documents the box the candidate comes from.
+  bool try_witness(const std::vector<double>& x, double /*tlo*/, double /*thi*/, steps::PointValue* out = nullptr,
                    Box* where = nullptr) {
     const Box w = witness_box(x);
     const steps::PointValue v = steps::evaluate_point(p_, m_, w, ws_);
     if (out) *out = v;
     if (where) *where = w;
     if (v.judgement != Judgement::Violated) return false;
+    const double tlo = w[time_var()].lo(), thi = w[time_var()].hi();
+    last_point_ = w;
     const bool maybe_undefined = !v.undefined && !v.at.defined;
     if (v.undefined) {
       record_witness(Witness{w, v.at.expr, true, false, std::nullopt, Interval()}, 0, Interval::inf(), tlo, thi);
@@ -233,10 +277,12 @@ class Search {
     return true;
   }
 
+  // Records a counterexample; [tlo, thi] joins the violated ranges unless it
+  // is NaN (the caller adds the range of the box when it settles it).
   void record_witness(Witness w, int broken, double excess, double tlo, double thi) {
     if (run_.options.first_violation) run_.request_stop("first violation found (--first)");
-    add_range(result_.violated, tlo, thi);
-    if (!result_.witness || excess > result_.excess) {
+    if (tlo <= thi) add_range(result_.violated, tlo, thi);
+    if (!result_.witness || better_witness(w, excess, *result_.witness, result_.excess, time_var())) {
       result_.witness = std::move(w);
       result_.excess = excess;
       result_.broken = broken;
@@ -266,64 +312,119 @@ class Search {
   }
 
   // A box where some sub-expression has no value at any point violates the
-  // constraint at each of its points: certify one.
+  // constraint at each of its points: certify one, and the whole time range
+  // of the box is proven violated.
   bool witness_nowhere_defined(const Box& box) {
     const double tlo = box[time_var()].lo(), thi = box[time_var()].hi();
-    return try_witness(steps::midpoint(box), tlo, thi);
+    if (!try_witness(steps::midpoint(box), tlo, thi)) return false;
+    add_range(result_.violated, tlo, thi);
+    add_range(result_.proven_violated, tlo, thi);
+    return true;
+  }
+
+  // Is the constraint violated at every instant of the box's time range, with
+  // the uncertain values of the last witness? Then the time range is proven
+  // violated (for every T there, that uncertain value breaks it).
+  bool proven_on_slab(const Box& box) {
+    if (c_.kind != Constraint::Kind::Bounds || last_point_.empty()) return false;
+    Box slab = last_point_;
+    slab[time_var()] = box[time_var()];
+    const steps::Enclosure nat = steps::natural(p_, m_, slab, ws_);
+    if (nat.undefined || judge(c_, nat.expr, nat.lo, nat.hi) == Judgement::Violated) return true;
+    if (!nat.continuous) return false;
+    std::vector<Interval> g;
+    steps::Enclosure en = steps::natural_with_gradient(p_, m_, slab, ws_, g);
+    en.expr = steps::mean_value(p_, m_, slab, steps::midpoint(slab), g, en.expr, ws_);
+    return judge(c_, en.expr, en.lo, en.hi) == Judgement::Violated;
+  }
+
+  // A witness was found in the cell: the time range where it fails is proven
+  // when it fails all along it; else the cell is split in time, down to the
+  // mapping resolution, to map the violated time ranges (the budget of the
+  // search bounds that effort).
+  Outcome on_witness(Cell& cell, Cell& left, Cell& right) {
+    const Box& box = cell.box;
+    const double tlo = box[time_var()].lo(), thi = box[time_var()].hi();
+    if (c_.kind == Constraint::Kind::Bounds && proven_on_slab(box)) {
+      add_range(result_.violated, tlo, thi);
+      add_range(result_.proven_violated, tlo, thi);
+      return Outcome::Settled;
+    }
+    const Interval t = box[time_var()];
+    const double cut = t.mid();
+    if (t.width() > run_.mapping_resolution && t.lo() < cut && cut < t.hi()) {
+      left = cell;
+      right = cell;
+      left.weight = right.weight = cell.weight / 2;
+      left.box[time_var()] = Interval(t.lo(), cut);
+      right.box[time_var()] = Interval(cut, t.hi());
+      return Outcome::Split;
+    }
+    add_range(result_.violated, tlo, thi);
+    return Outcome::Settled;
+  }
+
+  // The values of the expression where HC4 removed points: those points
+  // satisfy the constraint, so their values lie outside the negated target.
+  static Interval outside(const Interval& target) {
+    if (std::isfinite(target.lo()) && !std::isfinite(target.hi())) return Interval(-Interval::inf(), target.lo());
+    if (!std::isfinite(target.lo()) && std::isfinite(target.hi())) return Interval(target.hi(), Interval::inf());
+    return Interval::entire();
   }
 
   Outcome decide(Cell& cell, Cell& left, Cell& right) {
-    // `cover` encloses the expression over the cell as it came in: it joins
-    // the reported range unless the children of a plain split do.
-    Interval cover = Interval::empty();
-    bool contracted = false;
-    auto settled = [&] {
-      result_.range = hull(result_.range, cover);
-      return Outcome::Settled;
+    // The reported range is the hull, over the cells that end here, of the
+    // best enclosure of each (`current`), and of the values at the points
+    // that contractions removed from it (`removed`); a split leaves the rest
+    // to its children.
+    Interval removed = Interval::empty(), current = Interval::empty();
+    auto finish = [&](Outcome o) {
+      result_.range = hull(result_.range, removed);
+      if (o == Outcome::Settled) result_.range = hull(result_.range, current);
+      return o;
     };
     for (int round = 0; round < kRounds; ++round) {
       Box& box = cell.box;
       // 1. Natural enclosure: the cheapest proof, tried first.
       const steps::Enclosure nat = steps::natural(p_, m_, box, ws_);
-      if (round == 0) cover = nat.expr;
-      if (nat.undefined && witness_nowhere_defined(box)) return settled();
-      if (nat.defined && judge(c_, nat.expr, nat.lo, nat.hi) == Judgement::Satisfied) return settled();
+      current = nat.expr;
+      if (nat.undefined && witness_nowhere_defined(box)) return finish(Outcome::Settled);
+      if (nat.defined && judge(c_, nat.expr, nat.lo, nat.hi) == Judgement::Satisfied) return finish(Outcome::Settled);
 
-      // 2. Derivatives: mean-value form, centred regularity, monotonicity.
+      // 2. Derivatives: mean-value form, centred determinant and
+      // regularity, monotonicity.
       std::vector<Interval> g;
       steps::Enclosure en = steps::natural_with_gradient(p_, m_, box, ws_, g);
       const std::vector<double> mid = steps::midpoint(box);
       if (en.continuous) {
         en.expr = steps::mean_value(p_, m_, box, mid, g, en.expr, ws_);
-        if (round == 0) cover = en.expr;
+        current = en.expr;
         if (m_.det != kNoNode) {
           const Interval sharp = intersect(en.expr, steps::centred_det(p_, m_, box, ws_));
-          if (!sharp.is_empty()) en.expr = sharp;
-          if (round == 0) cover = en.expr;
-          if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return settled();
-          if (steps::centred_regular(p_, m_, box, ws_)) return settled();
+          if (!sharp.is_empty()) en.expr = current = sharp;
+          if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return finish(Outcome::Settled);
+          if (steps::centred_regular(p_, m_, box, ws_)) return finish(Outcome::Settled);
         }
-        if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return settled();
+        if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return finish(Outcome::Settled);
         if (c_.kind == Constraint::Kind::Bounds) {
           for (Side side : {Side::Upper, Side::Lower}) {
             const Interval& bound = side == Side::Upper ? en.hi : en.lo;
             if (side_holds(c_, side, en.expr, bound)) continue;
             const Interval sharp = intersect(en.expr, steps::monotone(p_, m_, box, g, side, ws_));
-            if (!sharp.is_empty()) en.expr = sharp;
+            if (!sharp.is_empty()) en.expr = current = sharp;
           }
-          if (round == 0) cover = en.expr;
-          if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return settled();
+          if (judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) return finish(Outcome::Settled);
         }
       }
 
       // 3. Witness search at the midpoint, the worst corners, the time ends.
-      if (search_witness(box, mid, g, en)) return settled();
+      if (search_witness(box, mid, g, en)) return finish(on_witness(cell, left, right));
       // A constant that may be undefined forbids every proof; where the
       // defined part satisfies the constraint no split can find a witness by
       // value either: the box stays undecided as it is.
       if (m_.maybe_undefined_constant && judge(c_, en.expr, en.lo, en.hi) == Judgement::Satisfied) {
         add_range(result_.unknown, box[time_var()].lo(), box[time_var()].hi());
-        return settled();
+        return finish(Outcome::Settled);
       }
 
       // 4. HC4 on the negated constraint: what it removes is proven to hold.
@@ -333,24 +434,24 @@ class Search {
         const Interval target = negated_target(c_, en.expr, en.lo, en.hi);
         if (std::isfinite(target.lo()) || std::isfinite(target.hi())) {
           Box reduced = box;
-          if (!contract(p_.dag, c_.expr, target, reduced, ws_, m_.expr_cone)) return settled();
+          const bool left_over = contract(p_.dag, c_.expr, target, reduced, ws_, m_.expr_cone);
+          if (!left_over || shrunk(box, reduced)) removed = hull(removed, intersect(current, outside(target)));
+          if (!left_over) {
+            current = Interval::empty();
+            return finish(Outcome::Settled);
+          }
           if (shrunk(box, reduced)) {
             box = std::move(reduced);
-            contracted = true;
             continue;  // decide again on what is left
           }
         }
       }
       // 5. Bisect, or leave undecided at the resolution.
-      const Outcome o = split_or_leave(cell, g, left, right);
-      if (o == Outcome::Settled || contracted) result_.range = hull(result_.range, cover);
-      return o;
+      return finish(split_or_leave(cell, g, left, right));
     }
     std::vector<Interval> g;
-    steps::natural_with_gradient(p_, m_, cell.box, ws_, g);
-    const Outcome o = split_or_leave(cell, g, left, right);
-    result_.range = hull(result_.range, cover);  // the contractions removed part of the cell
-    return o;
+    current = steps::natural_with_gradient(p_, m_, cell.box, ws_, g).expr;
+    return finish(split_or_leave(cell, g, left, right));
   }
 
   static bool shrunk(const Box& before, const Box& after) {
@@ -382,7 +483,8 @@ class Search {
       for (std::size_t i = 0; i < candidates.size(); ++i)
         for (std::size_t j = i + 1; j < candidates.size(); ++j)
           if (value[i].sign * value[j].sign < 0) {
-            record_witness(Witness{where[i], value[i].at.expr, false, false, where[j], value[j].at.expr}, 0, 0.0, tlo, thi);
+            record_witness(Witness{where[i], value[i].at.expr, false, false, where[j], value[j].at.expr}, 0, 0.0,
+                           kNoRange, kNoRange);
             return true;
           }
       return false;
@@ -511,10 +613,14 @@ class Search {
   Outcome split_or_leave(Cell& cell, const std::vector<Interval>& g, Cell& left, Cell& right) {
     const Box& box = cell.box;
     // Choose the variable whose contribution to the enclosure (smear:
-    // |derivative| x width) is largest; time is eligible down to the
-    // resolution, tolerances down to a share of their domain.
+    // |derivative| x width) is largest; tolerances are eligible down to a
+    // share of their domain. When that variable is time and time is at the
+    // resolution, the box is left undecided as it is: splitting the
+    // tolerances instead would not help much and would cost far more, so a
+    // coarser resolution is never slower.
     int best = -1;
     double best_score = -1;
+    bool time_at_resolution = false;
     for (std::size_t j = 0; j < m_.vars.size(); ++j) {
       const std::uint32_t v = m_.vars[j];
       const double w = box[v].width();
@@ -522,11 +628,7 @@ class Search {
       // A range of two adjacent doubles cannot be split.
       const double cut = box[v].mid();
       if (w <= 0 || !(box[v].lo() < cut && cut < box[v].hi())) continue;
-      if (v == time_var()) {
-        if (w <= run_.resolution) continue;
-      } else {
-        if (cell.uncertain_splits >= kMaxUncertainSplits || w <= dom * kUncertainMinShare) continue;
-      }
+      if (v != time_var() && (cell.uncertain_splits >= kMaxUncertainSplits || w <= dom * kUncertainMinShare)) continue;
       // Without a derivative, time goes first (along it the constraint
       // changes most; tolerances are small perturbations), then the
       // relatively widest range.
@@ -535,11 +637,17 @@ class Search {
       if (score > best_score) {
         best_score = score;
         best = static_cast<int>(v);
+        time_at_resolution = v == time_var() && w <= run_.resolution;
       }
     }
+    if (time_at_resolution) best = -1;
     if (best < 0) {
-      if (!refine_witness(box, g) && !sign_change_across(box))
+      if (refine_witness(box, g)) {
+        add_range(result_.violated, box[time_var()].lo(), box[time_var()].hi());
+        if (proven_on_slab(box)) add_range(result_.proven_violated, box[time_var()].lo(), box[time_var()].hi());
+      } else if (!sign_change_across(box)) {
         add_range(result_.unknown, box[time_var()].lo(), box[time_var()].hi());
+      }
       return Outcome::Settled;
     }
     const Interval b = box[best];
@@ -563,6 +671,7 @@ class Search {
   const Constraint& c_;
   Workspace& ws_;
   SliceResult result_;
+  Box last_point_;  // the last certified witness point (for proven_on_slab)
 };
 
 // A constraint's model and its box budgets. The budget is set in boxes for a
@@ -575,8 +684,11 @@ ConstraintPlan make_plan(const Problem& p, const Constraint& c, const VerifyOpti
   const steps::ConstraintModel& m = plan.model;
   const double per_box = static_cast<double>(m.cone.size()) * static_cast<double>(m.vars.size() + 1);
   const double scale = std::min(1.0, 1000.0 / std::max(per_box, 1.0));
-  plan.slice_budget = std::max<std::size_t>(
-      1000, static_cast<std::size_t>(static_cast<double>(o.max_boxes_per_constraint) * scale / kTimeSlices));
+  // An explicit --max-boxes is the budget as given; the default is scaled by
+  // the cost of a box, with a floor of 1000 boxes per time slice.
+  plan.max_boxes = o.max_boxes_per_constraint > 0
+                       ? o.max_boxes_per_constraint
+                       : std::max<std::size_t>(1000 * kTimeSlices, static_cast<std::size_t>(kDefaultMaxBoxes * scale));
   plan.mapping_budget = std::max<std::size_t>(64, static_cast<std::size_t>(kMappingBoxes * scale));
   return plan;
 }
@@ -629,6 +741,7 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   const Interval time = problem.vars[problem.time_var].outer;
   // 1e-6 of the width, computed without overflow for the widest ranges.
   run.resolution = options.resolution > 0 ? options.resolution : 1e-6 * time.hi() - 1e-6 * time.lo();
+  run.mapping_resolution = std::max(run.resolution, kMappingShare * time.hi() - kMappingShare * time.lo());
 
   std::vector<ConstraintPlan> plans;
   plans.reserve(problem.constraints.size());
@@ -639,6 +752,24 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   const std::size_t n_tasks = plans.size() * slices.size();
   std::vector<SliceResult> results(n_tasks);
   const Box domain = problem.domain();
+
+  // The whole domain first: a constraint that its first box settles costs
+  // one box; only the others are sliced (in the calling thread, in the
+  // spec's order, so the result never depends on the threads).
+  std::vector<SliceResult> probed(plans.size());
+  std::vector<char> sliced(plans.size(), 1);
+  {
+    Workspace ws(problem.dag);
+    const double weight = 1.0 / static_cast<double>(std::max<std::size_t>(1, plans.size()));
+    for (std::size_t ci = 0; ci < plans.size() && !run.should_stop(); ++ci) {
+      bool settled = false;
+      probed[ci] = Search(run, plans[ci], ws).probe(domain, settled);
+      if (settled) {
+        sliced[ci] = 0;
+        run.add_decided(weight);
+      }
+    }
+  }
 
   unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
 
@@ -694,12 +825,18 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
     // outlasts 1 ms, so a small question pays no thread start-up. Which
     // thread runs a task, and when, never changes its result.
     std::atomic<std::size_t> next_task{0};
+    const double slice_weight =
+        1.0 / (static_cast<double>(slices.size()) * static_cast<double>(std::max<std::size_t>(1, plans.size())));
     auto run_task = [&](std::size_t t, Workspace& ws) {
       const std::size_t ci = t / slices.size(), si = t % slices.size();
+      if (!sliced[ci]) return;
       Box root = domain;
       root[problem.time_var] = slices[si];
       Search search(run, plans[ci], ws);
-      results[t] = search.run(root);
+      // The probe's box is counted against the first slice's share.
+      std::size_t budget = plans[ci].slice_budget(si, slices.size());
+      if (si == 0 && budget > 0) --budget;
+      results[t] = search.run(root, budget, slice_weight);
     };
     auto drain = [&](Workspace& ws) {
       for (std::size_t k; (k = next_task.fetch_add(1)) < n_tasks;) run_task(k, ws);
@@ -743,7 +880,7 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   {
     Workspace ws(problem.dag);
     for (std::size_t ci = 0; ci < plans.size(); ++ci) {
-      bool found = false;
+      bool found = probed[ci].witness.has_value();
       for (std::size_t si = 0; si < slices.size(); ++si) found |= results[ci * slices.size() + si].witness.has_value();
       if (!found) whole[ci] = Search(run, plans[ci], ws).sign_change_over(domain);
     }
@@ -755,15 +892,24 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
     ConstraintReport cr;
     cr.name = problem.constraints[ci].name;
     cr.vars = plans[ci].model.vars;
+    cr.max_boxes = plans[ci].max_boxes;
     double best = -Interval::inf();
-    for (std::size_t si = 0; si < slices.size(); ++si) {
-      SliceResult& r = results[ci * slices.size() + si];
+    // The constraint's results: its probe, and its slices when the probe did
+    // not settle it.
+    std::vector<SliceResult*> parts;
+    if (sliced[ci])
+      for (std::size_t si = 0; si < slices.size(); ++si) parts.push_back(&results[ci * slices.size() + si]);
+    parts.push_back(&probed[ci]);
+    for (SliceResult* part : parts) {
+      SliceResult& r = *part;
       cr.boxes += r.boxes;
       cr.budget_exhausted |= r.budget_exhausted;
+      cr.mapping_stopped |= r.mapping_stopped;
       cr.range = hull(cr.range, r.range);
       cr.violated.insert(cr.violated.end(), r.violated.begin(), r.violated.end());
+      cr.proven_violated.insert(cr.proven_violated.end(), r.proven_violated.begin(), r.proven_violated.end());
       cr.unknown.insert(cr.unknown.end(), r.unknown.begin(), r.unknown.end());
-      if (r.witness && (!cr.witness || r.excess > best)) {
+      if (r.witness && (!cr.witness || better_witness(*r.witness, r.excess, *cr.witness, best, problem.time_var))) {
         cr.witness = r.witness;
         best = r.excess;
         cr.excess = r.excess;
@@ -775,6 +921,7 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
       cr.violated.insert(cr.violated.end(), whole[ci].violated.begin(), whole[ci].violated.end());
     }
     merge_ranges(cr.violated);
+    merge_ranges(cr.proven_violated);
     merge_ranges(cr.unknown);
     if (cr.witness) cr.verdict = Verdict::Violated;
     else if (!cr.unknown.empty()) cr.verdict = Verdict::Unknown;

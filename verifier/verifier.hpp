@@ -30,10 +30,12 @@ struct VerifyOptions {
   unsigned threads = 0;     // 0: all cores
   double time_limit = 0;    // seconds, 0: none
   // Boxes one constraint may process before it gives up (what is left is
-  // unknown); shared equally by its time slices. This is what bounds the run
-  // time of a hard question; memory is bounded anyway by the depth-first
-  // search.
-  std::size_t max_boxes_per_constraint = 1'000'000;
+  // unknown); shared equally by its time slices, never raised. 0 means the
+  // default: 1e6 for a constraint of about 100 nodes over 10 variables,
+  // scaled down for costlier ones (a 6x6 determinant over 40 tolerances
+  // costs fifty times more per box). This is what bounds the run time of a
+  // hard question; memory is bounded anyway by the depth-first search.
+  std::size_t max_boxes_per_constraint = 0;
   // --first: stop the run at the first certified violation (the verdict is
   // then known); what was not decided is reported unknown.
   bool first_violation = false;
@@ -70,12 +72,21 @@ struct ConstraintReport {
   // bound), and which bound: +1 upper, -1 lower, 0 for `!= 0` / undefined.
   double excess = 0;
   int broken_bound = 0;
-  std::vector<TimeRange> violated;  // time ranges of boxes holding a witness
+  // Time ranges of the boxes that hold a certified witness: somewhere in each
+  // there is a counterexample (the witness instants are inside them).
+  std::vector<TimeRange> violated;
+  // Time ranges where the violation is proven at every instant: for every T
+  // there, some uncertain value breaks the constraint. Inside `violated`.
+  std::vector<TimeRange> proven_violated;
   std::vector<TimeRange> unknown;   // undecided time ranges
   Interval range = Interval::empty();  // hull of the expression's enclosures over the run
   std::size_t boxes = 0;
   std::vector<std::uint32_t> vars;  // the variables the constraint depends on
   bool budget_exhausted = false;    // it gave up on some boxes (see VerifyOptions)
+  // Violated: the mapping of the violated time ranges stopped at its own
+  // budget (the boxes left are reported unknown; the verdict is certain).
+  bool mapping_stopped = false;
+  std::size_t max_boxes = 0;        // the box budget it had
 };
 
 struct VerifyReport {
