@@ -2,13 +2,72 @@
 
 #include "cli/verify.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <new>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace ivm::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+[[noreturn]] void cannot_write(const std::string& path, const std::string& reason) {
+  throw BadOption("cannot write '" + path + "': " + reason);
+}
+
+// The file that is really written: a symbolic link's target (a dangling
+// link is replaced itself).
+fs::path resolved(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(path, ec))) {
+    const fs::path target = fs::canonical(path, ec);
+    if (!ec) return target;
+  }
+  return fs::path(path);
+}
+
+fs::path directory_of(const fs::path& p) { return p.has_parent_path() ? p.parent_path() : fs::path("."); }
+
+bool write_all(int fd, const std::string& content) {
+  const char* at = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, at, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    at += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
+void check_output_path(const std::string& path) {
+  if (path.empty() || path == "-") return;
+  const fs::path target = resolved(path);
+  struct stat st {};
+  if (::stat(target.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) cannot_write(path, "it is a directory");
+  if (path.back() == '/') cannot_write(path, "not a file name");
+  const fs::path dir = directory_of(target);
+  if (::stat(dir.c_str(), &st) != 0) {
+    const int err = errno;
+    cannot_write(path, err == ENOENT ? "no directory '" + dir.string() + "'"
+                                     : "directory '" + dir.string() + "': " + std::strerror(err));
+  }
+  if (!S_ISDIR(st.st_mode)) cannot_write(path, "'" + dir.string() + "' is not a directory");
+  // access() also sees a read-only file system, for root too.
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    cannot_write(path, "directory '" + dir.string() + "' is not writable (" + std::strerror(errno) + ")");
+}
 
 void write_output(const std::string& path, const std::string& content) {
   if (path == "-") {
@@ -16,22 +75,77 @@ void write_output(const std::string& path, const std::string& content) {
     std::fflush(stdout);
     return;
   }
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw BadOption("cannot write '" + path + "': " + std::strerror(errno));
-  const bool wrote = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-  const bool flushed = std::fflush(f) == 0 && fsync(fileno(f)) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (!wrote || !flushed || !closed) {
+  const fs::path target = resolved(path);
+  struct stat st {};
+  const bool exists = ::stat(target.c_str(), &st) == 0;
+  if (exists && S_ISDIR(st.st_mode)) cannot_write(path, "it is a directory");
+  const HoldSignals hold;
+  if (exists && !S_ISREG(st.st_mode)) {  // a device or a FIFO: no rename over it
+    const int fd = ::open(target.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+    if (fd < 0) cannot_write(path, std::strerror(errno));
+    const bool ok = write_all(fd, content);
     const int err = errno;
-    std::remove(tmp.c_str());
-    throw BadOption("cannot write '" + path + "': " + std::strerror(err));
+    ::close(fd);
+    if (!ok) cannot_write(path, std::strerror(err));
+    return;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw BadOption("cannot write '" + path + "': " + std::strerror(err));
+  // A fresh name beside the target (rename is atomic within a directory).
+  std::string tmp = target.string() + ".tmp.XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) cannot_write(path, std::strerror(errno));
+  mode_t mode = 0;
+  if (exists) {
+    mode = st.st_mode & 07777;  // keep the previous file's permissions
+  } else {
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    mode = 0666 & ~mask;
   }
+  bool ok = ::fchmod(fd, mode) == 0 && write_all(fd, content) && ::fsync(fd) == 0;
+  int err = errno;
+  if (::close(fd) != 0 && ok) ok = false, err = errno;
+  if (ok && ::rename(tmp.c_str(), target.c_str()) != 0) ok = false, err = errno;
+  if (!ok) {
+    ::unlink(tmp.c_str());
+    cannot_write(path, std::strerror(err));
+  }
+  // The rename itself on disk (best effort).
+  const int dfd = ::open(directory_of(target).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+HoldSignals::HoldSignals() {
+  sigset_t held;
+  sigemptyset(&held);
+  for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaddset(&held, s);
+  pthread_sigmask(SIG_BLOCK, &held, &old_);
+}
+
+HoldSignals::~HoldSignals() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+
+void OutputFailures::attempt(const std::function<void()>& write) noexcept {
+  try {
+    write();
+  } catch (const BadOption& e) {
+    failures_.emplace_back(kBadInput, std::string("ivmotion: error: ") + e.what());
+  } catch (const std::bad_alloc&) {
+    failures_.emplace_back(kInternal, "ivmotion: internal error: out of memory");
+  } catch (const std::exception& e) {
+    failures_.emplace_back(kInternal, std::string("ivmotion: internal error: ") + e.what());
+  }
+}
+
+int OutputFailures::report() const {
+  int code = 0;
+  for (const auto& [c, message] : failures_) {
+    std::fprintf(stderr, "%s\n", message.c_str());
+    code = std::max(code, c);
+  }
+  std::fflush(stderr);
+  return code;
 }
 
 }  // namespace ivm::cli

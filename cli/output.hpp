@@ -1,16 +1,57 @@
 // Output files are written whole or not at all: to a temporary file in the
-// same directory, then renamed over the target.
+// same directory, then renamed over the target. Their paths are checked
+// before the run, and a write that fails after the run never stops the other
+// outputs (docs/verifier.md, "Output files").
 #pragma once
 
+#include <csignal>
+#include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace ivm::cli {
 
-// Writes `content` to `path` atomically; "-" means stdout. Throws
-// std::runtime_error with a message naming the file on failure.
-void write_output(const std::string& path, const std::string& content);
-
 // Exit codes of every subcommand (SPEC.md section 3).
 enum ExitCode : int { kSafe = 0, kViolated = 1, kUnknown = 2, kBadInput = 3, kInternal = 4 };
+
+// Throws BadOption("cannot write 'PATH': REASON") unless `path` can be
+// written: its directory exists and is writable, and it is not a directory.
+// "" (no output) and "-" (stdout) always pass.
+void check_output_path(const std::string& path);
+
+// Writes `content` to `path` atomically; "-" means stdout. Throws BadOption
+// ("cannot write 'PATH': REASON") on failure, and then leaves the previous
+// file as it was and no temporary file behind. An existing target that is not
+// a regular file (/dev/null, a FIFO) is written in place.
+void write_output(const std::string& path, const std::string& content);
+
+// SIGINT, SIGTERM, SIGHUP and SIGQUIT are held while an object lives (and
+// delivered when it dies), so that no temporary file outlives an interrupt.
+// `previous()` is the mask to give a child process.
+class HoldSignals {
+ public:
+  HoldSignals();
+  ~HoldSignals();
+  HoldSignals(const HoldSignals&) = delete;
+  HoldSignals& operator=(const HoldSignals&) = delete;
+  const sigset_t& previous() const { return old_; }
+
+ private:
+  sigset_t old_;
+};
+
+// The outputs written after a run: a failure is recorded and the next output
+// is still written. report() prints each failure (one line, on stderr) and
+// returns the exit code they call for: 0 if none, kInternal if some output
+// failed for an internal reason (gnuplot itself), else kBadInput.
+class OutputFailures {
+ public:
+  void attempt(const std::function<void()>& write) noexcept;
+  int report() const;
+
+ private:
+  std::vector<std::pair<int, std::string>> failures_;
+};
 
 }  // namespace ivm::cli

@@ -154,7 +154,8 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
     }
   }
   if (!command.only.empty()) select_constraints(problem, command.only);
-  if (!command.plot_path.empty()) check_plot_path(command.plot_path);  // before the run, not after
+  check_output_path(command.json_path);  // before the run, not after
+  if (!command.plot_path.empty()) check_plot_path(command.plot_path);
 
   VerifyOptions options = command.options;
   options.interrupt = &g_interrupted;
@@ -230,13 +231,15 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
                       verdict_name(report.verdict), n_safe, n_viol, n_unk, report.boxes, report.seconds,
                       report.stopped ? " (stopped: " + report.stop_reason + ")" : "");
 
-  if (!command.plot_path.empty()) write_plot(problem, report, command.plot_path);
+  OutputFailures failed;  // a failed output never stops the others: exit 3 (docs/verifier.md)
   if (command.json_path == "-") {
     write_output("-", j.dump(2) + "\n");
   } else {
-    if (!command.json_path.empty()) write_output(command.json_path, j.dump(2) + "\n");
+    if (!command.json_path.empty()) failed.attempt([&] { write_output(command.json_path, j.dump(2) + "\n"); });
     std::fputs(text.c_str(), stdout);
   }
+  if (!command.plot_path.empty()) failed.attempt([&] { write_plot(problem, report, command.plot_path); });
+  if (const int code = failed.report()) return code;
   switch (report.verdict) {
     case Verdict::Safe: return kSafe;
     case Verdict::Violated: return kViolated;
