@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -76,6 +77,7 @@ struct SvgPanel {
     double x0, x1, y0, y1;  // pixels; y grows downwards
   };
   std::vector<Band> bands;      // the legend's sample box excluded
+  std::set<double> step_x;      // the distinct pixel columns of the bands' corners
   double bound_y = std::nan("");  // pixel row of the "upper bound" line
   bool ok = false;
 };
@@ -106,6 +108,7 @@ SvgPanel read_svg_panel(const std::string& svg) {
     char comma = 0;
     while (pts >> x >> comma >> y) {
       b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x), b.y0 = std::min(b.y0, y), b.y1 = std::max(b.y1, y);
+      p.step_x.insert(x);
     }
     p.bands.push_back(b);
   }
@@ -485,7 +488,10 @@ TEST(VerifyE2E, PlotIsDrawnByGnuplot) {
   // The data: the enclosure boxes along T, read back in the axes' units.
   const SvgPanel p = read_svg_panel(text);
   ASSERT_TRUE(p.ok) << "x ticks " << p.xticks.size() << ", y ticks " << p.yticks.size() << ", bands " << p.bands.size();
-  EXPECT_GE(p.bands.size(), 16u);  // at least one box per time slice of the verifier
+  // The band is one polygon per run of slices in the same state, a step per
+  // slice: at least one step per time slice of the verifier (16 slices, 17
+  // edges).
+  EXPECT_GE(p.step_x.size(), 17u);
   // The SVG gives pixels to 2 decimals: 0.05 pixel is the reading slack
   // (in T, about 6e-5; in value, about 9e-5, a tenth of the distance
   // between the bound and the true maximum).
