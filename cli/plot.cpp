@@ -129,7 +129,7 @@ void write_private(const fs::path& file, const std::string& content, const std::
   int err = errno;
   if (f && std::fclose(f) != 0 && ok) ok = false, err = errno;
   if (!ok)
-    throw BadOption("cannot write '" + for_path + "': cannot write gnuplot's input in " + file.parent_path().string() +
+    throw BadOption("cannot write '" + for_path + "': cannot write the plot's data in " + file.parent_path().string() +
                     " (" + std::strerror(err) + ")");
 }
 

@@ -1,0 +1,427 @@
+// End-to-end tests of `ivmotion verify --plot`: the SVG gnuplot draws is read
+// back (pixels to values through the axis ticks) and compared with values
+// computed here, independently of the tool.
+#include "support/test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+using ivm::test::run_ivmotion;
+using ivm::test::write_temp;
+using nlohmann::json;
+
+namespace {
+
+constexpr long double kPi = 3.141592653589793238462643383279503L;
+constexpr int kSlices = 240;  // the plot's time slices (cli/plot.cpp)
+// The SVG gives pixels to 2 decimals.
+constexpr double kPixelSlack = 0.05;
+
+using XY = std::pair<double, double>;
+
+// One panel of a gnuplot (5.4) SVG multiplot, in pixels (y grows downwards).
+struct Panel {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // the border: the view
+  std::string title;
+  std::vector<XY> xticks, yticks;  // (pixel, value)
+  struct Polygon {
+    std::string fill;
+    std::vector<XY> points;
+  };
+  struct Group {
+    std::string title;  // "gnuplot_plot_..." for an element without a legend entry
+    std::vector<Polygon> polygons;
+    std::vector<XY> marks;  // point symbols
+  };
+  std::vector<Group> groups;
+
+  bool inside(const XY& p) const {
+    return x0 - kPixelSlack <= p.first && p.first <= x1 + kPixelSlack && y0 - kPixelSlack <= p.second &&
+           p.second <= y1 + kPixelSlack;
+  }
+  static double map(const std::vector<XY>& ticks, double pixel) {  // through the first and last tick
+    const auto& [p0, v0] = ticks.front();
+    const auto& [p1, v1] = ticks.back();
+    return v0 + (pixel - p0) * (v1 - v0) / (p1 - p0);
+  }
+  static double unmap(const std::vector<XY>& ticks, double value) {
+    const auto& [p0, v0] = ticks.front();
+    const auto& [p1, v1] = ticks.back();
+    return p0 + (value - v0) * (p1 - p0) / (v1 - v0);
+  }
+  double t_of(double px) const { return map(xticks, px); }
+  double v_of(double py) const { return map(yticks, py); }
+  double px_of(double t) const { return unmap(xticks, t); }
+  double py_of(double v) const { return unmap(yticks, v); }
+  // Value per pixel.
+  double dv() const { return std::fabs(v_of(1) - v_of(0)); }
+
+  // The band's polygons: the elements without a legend entry of their own.
+  std::vector<const Polygon*> band() const {
+    std::vector<const Polygon*> out;
+    for (const auto& g : groups)
+      if (g.title.rfind("gnuplot_plot_", 0) == 0)
+        for (const auto& p : g.polygons) out.push_back(&p);
+    return out;
+  }
+  // The band's vertical extent (pixels: top, bottom) at the pixel column x,
+  // and the fills there.
+  std::optional<XY> band_at(double x, std::vector<std::string>* fills = nullptr) const {
+    double top = 1e300, bottom = -1e300;
+    for (const Polygon* p : band()) {
+      bool hit = false;
+      for (std::size_t i = 0; i < p->points.size(); ++i) {
+        const XY& a = p->points[i];
+        const XY& b = p->points[(i + 1) % p->points.size()];
+        if (std::min(a.first, b.first) < x && x < std::max(a.first, b.first)) {
+          const double y = a.second + (x - a.first) * (b.second - a.second) / (b.first - a.first);
+          top = std::min(top, y), bottom = std::max(bottom, y);
+          hit = true;
+        }
+      }
+      if (hit && fills) fills->push_back(p->fill);
+    }
+    if (top > bottom) return std::nullopt;
+    return XY{top, bottom};
+  }
+  const Group* group(const std::string& title) const {
+    for (const auto& g : groups)
+      if (g.title == title) return &g;
+    return nullptr;
+  }
+};
+
+std::vector<XY> parse_points(const std::string& text) {
+  std::vector<XY> out;
+  std::istringstream in(text);
+  double x = 0, y = 0;
+  char comma = 0;
+  while (in >> x >> comma >> y) out.emplace_back(x, y);
+  return out;
+}
+
+std::string unescape(std::string s) {
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&apos;", "'"}, {"&amp;", "&"}}) {
+    for (std::size_t at; (at = s.find(from)) != std::string::npos;) s.replace(at, from.size(), to);
+  }
+  return s;
+}
+
+// Each panel's border is drawn twice, before and after its curves; a panel
+// is what lies between the end of the previous panel and its second border.
+std::vector<Panel> read_panels(const std::string& svg) {
+  std::vector<Panel> panels;
+  static const std::regex border(
+      R"re(d='M([0-9.]+),([0-9.]+) L\1,([0-9.]+) L([0-9.]+),\3 L\4,\2 L\1,\2 Z)re");
+  static const std::regex tick(
+      R"re(d='M([0-9.]+),([0-9.]+) L([0-9.]+),([0-9.]+) [^']*'/>\s*<g transform="translate\([0-9.]+,[0-9.]+\)"[^>]*text-anchor="(end|middle)">\s*<text><tspan[^>]*>\s*([-0-9.e+]+)</tspan>)re");
+  static const std::regex group(R"re(<g id="gnuplot_plot_[^"]*" ><title>([^<]*)</title>)re");
+  static const std::regex polygon(R"re(<polygon fill = '([^']*)' fill-opacity = '[^']*' points = '([^']*)')re");
+  static const std::regex mark(R"re(<use xlink:href='#gpPt[0-9]+' transform='translate\(([0-9.]+),([0-9.]+)\))re");
+  static const std::regex text(R"re(<g transform="translate\(([0-9.]+),([0-9.]+)\)"[^>]*>\s*<text[^>]*>([^<]*)</text>)re");
+  std::size_t start = 0;
+  std::string pending;  // the first border of a pair
+  for (std::sregex_iterator it(svg.begin(), svg.end(), border), end; it != end; ++it) {
+    if (pending != (*it)[0]) {
+      pending = (*it)[0];
+      continue;
+    }
+    pending.clear();
+    const std::size_t stop = static_cast<std::size_t>(it->position() + it->length());
+    const std::string seg = svg.substr(start, stop - start);
+    start = stop;
+    Panel p;
+    p.x0 = std::stod((*it)[1]), p.y0 = std::stod((*it)[2]), p.y1 = std::stod((*it)[3]), p.x1 = std::stod((*it)[4]);
+    if (p.y0 > p.y1) std::swap(p.y0, p.y1);
+    for (std::sregex_iterator t(seg.begin(), seg.end(), tick), e; t != e; ++t) {
+      const std::smatch& m = *t;
+      if (m[5] == "end" && m[2] == m[4]) p.yticks.emplace_back(std::stod(m[2]), std::stod(m[6]));
+      if (m[5] == "middle" && m[1] == m[3]) p.xticks.emplace_back(std::stod(m[1]), std::stod(m[6]));
+    }
+    std::vector<std::pair<std::size_t, std::string>> starts;
+    for (std::sregex_iterator g(seg.begin(), seg.end(), group), e; g != e; ++g)
+      starts.emplace_back(static_cast<std::size_t>(g->position()), (*g)[1]);
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+      const std::size_t a = starts[i].first, b = i + 1 < starts.size() ? starts[i + 1].first : seg.size();
+      const std::string body = seg.substr(a, b - a);
+      Panel::Group g{starts[i].second, {}, {}};
+      for (std::sregex_iterator q(body.begin(), body.end(), polygon), e; q != e; ++q)
+        g.polygons.push_back({(*q)[1], parse_points((*q)[2])});
+      for (std::sregex_iterator q(body.begin(), body.end(), mark), e; q != e; ++q)
+        g.marks.emplace_back(std::stod((*q)[1]), std::stod((*q)[2]));
+      p.groups.push_back(std::move(g));
+    }
+    panels.push_back(std::move(p));
+  }
+  // A panel's title: the text centred just above its border.
+  for (std::sregex_iterator t(svg.begin(), svg.end(), text), e; t != e; ++t) {
+    const double x = std::stod((*t)[1]), y = std::stod((*t)[2]);
+    for (Panel& p : panels)
+      if (p.x0 < x && x < p.x1 && p.y0 - 30 < y && y < p.y0 && p.title.empty()) p.title = unescape((*t)[3]);
+  }
+  return panels;
+}
+
+std::string fmt17(long double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17Lg", x);
+  return buf;
+}
+
+// verify --plot, and the same run's JSON.
+struct Plotted {
+  std::vector<Panel> panels;
+  json report;
+  std::string svg;
+};
+
+Plotted plot(const std::string& name, const std::string& spec, const std::string& extra = "") {
+  const std::string path = write_temp(name + ".ivm", spec);
+  const std::string svg = ivm::test::temp_dir() + "/" + name + ".svg";
+  const auto r = run_ivmotion("verify '" + path + "' --plot '" + svg + "' --json - " + extra);
+  EXPECT_TRUE(r.exit_code >= 0 && r.exit_code <= 2) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  Plotted p;
+  p.report = json::parse(r.out, nullptr, false);
+  EXPECT_FALSE(p.report.is_discarded()) << r.out;
+  p.svg = ivm::test::read_file(svg);
+  EXPECT_NE(p.svg.find("</svg>"), std::string::npos) << name;
+  p.panels = read_panels(p.svg);
+  for (const Panel& panel : p.panels) {
+    EXPECT_GE(panel.xticks.size(), 2u) << panel.title;
+    EXPECT_GE(panel.yticks.size(), 2u) << panel.title;
+  }
+  return p;
+}
+
+const Panel* find_panel(const Plotted& p, const std::string& name) {
+  for (const Panel& panel : p.panels)
+    if (panel.title.rfind(name + ":", 0) == 0) return &panel;
+  ADD_FAILURE() << "no panel " << name;
+  return nullptr;
+}
+
+// The pixel column of the middle of plot slice k of T in [t0, t1].
+double slice_mid(double t0, double t1, int k) { return t0 + (t1 - t0) * (k + 0.5) / kSlices; }
+
+}  // namespace
+
+// det([[T - 0.3, 1], [1, 1/(T - 0.5)]]) = 0.2 / (T - 0.5): the two slices
+// that end at the pole are unbounded on one side, the others finite (up to
+// about 48 in magnitude). det([[1/u, 1], [1, T]]) = T/u - 1 with u in
+// [-1, 1] is unbounded on both sides in every slice. Every slice must be
+// drawn, the unbounded ends to the view's edge.
+TEST(PlotE2E, DeterminantPanelHoldsEverySliceWithClippedEnds) {
+  const Plotted p = plot("dets",
+                         "uncertain u in [-1, 1];\ntime T in [0, 1];\nconstraints\n"
+                         "  pole: det([[T - 0.3, 1], [1, 1/(T - 0.5)]]) != 0;\n"
+                         "  wild: det([[1/u, 1], [1, T]]) != 0;\n");
+  ASSERT_EQ(p.panels.size(), 2u);
+  const Panel* pole = find_panel(p, "pole");
+  const Panel* wild = find_panel(p, "wild");
+  ASSERT_TRUE(pole && wild);
+
+  // pole: every slice there; the true values inside the band; the slices
+  // against the pole down to the bottom edge (T < 0.5) and up to the top.
+  int checked = 0;
+  for (int k = 0; k < kSlices; ++k) {
+    const double t = slice_mid(0, 1, k);
+    const auto at = pole->band_at(pole->px_of(t));
+    ASSERT_TRUE(at) << "pole: no band at slice " << k << " (T = " << t << ")";
+    const auto [top, bottom] = *at;
+    const long double a = k / static_cast<long double>(kSlices), b = (k + 1) / static_cast<long double>(kSlices);
+    if (k == kSlices / 2 - 1) {
+      EXPECT_NEAR(bottom, pole->y1, kPixelSlack) << "the slice left of the pole goes down to the view's edge";
+      continue;
+    }
+    if (k == kSlices / 2) {
+      EXPECT_NEAR(top, pole->y0, kPixelSlack) << "the slice right of the pole goes up to the view's edge";
+      continue;
+    }
+    // The band is drawn per slice: it covers the true values over the whole
+    // slice, ends included.
+    for (const long double T : {a, (a + b) / 2, b}) {
+      const double v = static_cast<double>(0.2L / (T - 0.5L));
+      const double y = std::clamp(pole->py_of(v), pole->y0, pole->y1);
+      EXPECT_LE(top, y + kPixelSlack) << "pole: slice " << k << ", true value " << v << " above the band";
+      EXPECT_GE(bottom, y - kPixelSlack) << "pole: slice " << k << ", true value " << v << " below the band";
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 3 * (kSlices - 2));
+  // The view holds the finite data: about +-48, not the infinities.
+  EXPECT_LT(pole->v_of(pole->y1), -40);
+  EXPECT_GT(pole->v_of(pole->y0), 40);
+  EXPECT_GT(pole->v_of(pole->y1), -1e3);
+  EXPECT_LT(pole->v_of(pole->y0), 1e3);
+
+  // wild: nothing finite to draw, yet every slice is there, edge to edge.
+  for (int k = 0; k < kSlices; ++k) {
+    const auto at = wild->band_at(wild->px_of(slice_mid(0, 1, k)));
+    ASSERT_TRUE(at) << "wild: no band at slice " << k;
+    EXPECT_NEAR(at->first, wild->y0, kPixelSlack) << k;
+    EXPECT_NEAR(at->second, wild->y1, kPixelSlack) << k;
+  }
+}
+
+// (cos(2 pi T) + d)^2 with d in [-0.05, 0.05]: at each T the true range is
+// [(|c| - e)^2 or 0, (|c| + e)^2], c = cos(2 pi T). The band covers it, and it
+// is not much wider (the plot's enclosures are tight here).
+TEST(PlotE2E, BandCoversTheTrueRange) {
+  const long double e = 0.05L;
+  const Plotted p = plot("band", "uncertain d = 0 +- 0.05;\ntime T in [0, 1];\nconstraints\n"
+                                 "  f: sqr(cos(2*pi*T) + d) <= 0.9;\n");
+  ASSERT_EQ(p.panels.size(), 1u);
+  const Panel& panel = p.panels[0];
+  double widest = 0;
+  for (int i = 0; i <= 2000; ++i) {
+    const long double T = i / 2000.0L;
+    const double px = panel.px_of(static_cast<double>(T));
+    if (px <= panel.x0 + kPixelSlack || px >= panel.x1 - kPixelSlack) continue;
+    const auto at = panel.band_at(px);
+    ASSERT_TRUE(at) << "no band at T = " << fmt17(T);
+    const long double c = std::fabs(std::cos(2 * kPi * T));
+    const double lo = static_cast<double>(c <= e ? 0 : (c - e) * (c - e)), hi = static_cast<double>((c + e) * (c + e));
+    // The slices are 1/240 wide: the band over a slice holds the range over
+    // the whole slice, so at a point it may be wider, never narrower.
+    EXPECT_LE(panel.v_of(at->second), lo + kPixelSlack * panel.dv()) << "T = " << fmt17(T);
+    EXPECT_GE(panel.v_of(at->first), hi - kPixelSlack * panel.dv()) << "T = " << fmt17(T);
+    widest = std::max(widest, panel.v_of(at->first) - panel.v_of(at->second) - (hi - lo));
+  }
+  // Over a slice (cos + d)^2 moves by at most 2 (1 + e) * 2 pi / 240 ~ 0.055.
+  EXPECT_LT(widest, 0.15);
+  // The limit is drawn as a line at 0.9.
+  const Panel::Group* upper = panel.group("upper bound");
+  ASSERT_NE(upper, nullptr);
+}
+
+// A witness is a point at its time and value, and a sign change of != 0 is
+// shown by both points.
+TEST(PlotE2E, WitnessesAreMarkedWhereReported) {
+  const Plotted p = plot("witness", "time T in [0, 1];\nconstraints\n"
+                                    "  over: sqr(cos(2*pi*T)) + 0.1*T <= 0.9;\n"
+                                    "  cross: det([[T - 0.3, 1], [0, 2]]) != 0;\n");
+  ASSERT_EQ(p.panels.size(), 2u);
+  ASSERT_EQ(p.report["verdict"], "violated") << p.report.dump(1);
+  for (const json& c : p.report["constraints"]) {
+    const std::string name = c["name"];
+    ASSERT_EQ(c["verdict"], "violated") << name;
+    const Panel* panel = find_panel(p, name);
+    ASSERT_NE(panel, nullptr);
+    const Panel::Group* g = nullptr;
+    for (const auto& group : panel->groups)
+      if (group.title.rfind("witness", 0) == 0) g = &group;
+    ASSERT_NE(g, nullptr) << name << ": no witness in the legend";
+    std::vector<XY> marks;  // the legend's sample is outside the view
+    for (const XY& m : g->marks)
+      if (panel->inside(m)) marks.push_back(m);
+    std::vector<XY> expected;
+    const auto at = [](const json& point, const json& value) {
+      return XY{point["T"].get<double>(), (value[0].get<double>() + value[1].get<double>()) / 2};
+    };
+    expected.push_back(at(c["witness"], c["witness_value"]));
+    if (c.contains("witness_other")) expected.push_back(at(c["witness_other"], c["witness_other_value"]));
+    if (name == "cross") {
+      EXPECT_EQ(expected.size(), 2u) << "a sign change: " << c.dump(1);
+      EXPECT_EQ(g->title, "witness (sign change)");
+    }
+    ASSERT_EQ(marks.size(), expected.size()) << name;
+    for (const XY& want : expected) {
+      bool found = false;
+      for (const XY& m : marks)
+        found |= std::fabs(m.first - panel->px_of(want.first)) <= kPixelSlack &&
+                 std::fabs(m.second - panel->py_of(want.second)) <= kPixelSlack;
+      EXPECT_TRUE(found) << name << ": no mark at T = " << want.first << ", value " << want.second;
+    }
+  }
+}
+
+// The legend: an entry for the band, the limit, the witness and the shaded
+// violation, its samples outside the view (below the panel).
+TEST(PlotE2E, LegendIsOutsideTheCurves) {
+  const Plotted p = plot("legend", "time T in [0, 1];\nconstraints\n  over: sqr(cos(2*pi*T)) + 0.1*T <= 0.9;\n");
+  ASSERT_EQ(p.panels.size(), 1u);
+  const Panel& panel = p.panels[0];
+  for (const std::string title : {"enclosure", "upper bound", "witness", "certified violation"}) {
+    const Panel::Group* g = panel.group(title);
+    ASSERT_NE(g, nullptr) << title;
+    EXPECT_NE(p.svg.find("<tspan font-family=\"Helvetica\" >" + title + "</tspan>"), std::string::npos) << title;
+  }
+  for (const std::string title : {"enclosure", "certified violation"}) {
+    const Panel::Group* g = panel.group(title);
+    ASSERT_EQ(g->polygons.size(), 1u) << title << ": the legend's sample only";
+    for (const XY& pt : g->polygons[0].points) EXPECT_GT(pt.second, panel.y1) << title << ": sample inside the view";
+  }
+  const Panel::Group* w = panel.group("witness");
+  int outside = 0;
+  for (const XY& m : w->marks) outside += !panel.inside(m);
+  EXPECT_EQ(outside, 1) << "the witness's legend sample";
+  // And the band's red part is where the violation is: above the limit.
+  std::vector<std::string> fills;
+  const double t = p.report["constraints"][0]["witness"]["T"].get<double>();
+  ASSERT_TRUE(panel.band_at(panel.px_of(t), &fills));
+  EXPECT_NE(std::find(fills.begin(), fills.end(), "rgb(214,  39,  40)"), fills.end());
+}
+
+// 20 constraints: 20 panels, each with its title, its band and axes, of a
+// legible size, none overlapping.
+TEST(PlotE2E, TwentyConstraintsGiveTwentyLegiblePanels) {
+  std::string spec = "time T in [0, 2];\nconstraints\n";
+  for (int k = 1; k <= 20; ++k)
+    spec += "  c" + std::to_string(k) + ": sin(" + std::to_string(k) + "*T) + " + std::to_string(k) + " <= " +
+            std::to_string(k) + " + 0.9;\n";
+  const Plotted p = plot("twenty", spec);
+  ASSERT_EQ(p.panels.size(), 20u);
+  for (int k = 1; k <= 20; ++k) {
+    const std::string name = "c" + std::to_string(k);
+    const Panel* panel = find_panel(p, name);
+    ASSERT_NE(panel, nullptr);
+    EXPECT_GE(panel->y1 - panel->y0, 150) << name << ": too flat";
+    EXPECT_GE(panel->x1 - panel->x0, 400) << name << ": too narrow";
+    EXPECT_FALSE(panel->band().empty()) << name;
+    EXPECT_NE(panel->group("upper bound"), nullptr) << name;
+    // The band spans the whole time range.
+    EXPECT_TRUE(panel->band_at(panel->px_of(slice_mid(0, 2, 0)))) << name;
+    EXPECT_TRUE(panel->band_at(panel->px_of(slice_mid(0, 2, kSlices - 1)))) << name;
+  }
+  for (std::size_t i = 0; i < p.panels.size(); ++i)
+    for (std::size_t j = i + 1; j < p.panels.size(); ++j) {
+      const Panel &a = p.panels[i], &b = p.panels[j];
+      EXPECT_TRUE(a.x1 <= b.x0 || b.x1 <= a.x0 || a.y1 <= b.y0 || b.y1 <= a.y0)
+          << a.title << " overlaps " << b.title;
+    }
+}
+
+// --only NAME,...: the plot shows those constraints only, in the spec's order.
+TEST(PlotE2E, OnlyPlotsTheConstraintsNamed) {
+  const std::string spec = "time T in [0, 1];\nconstraints\n  a: T <= 2;\n  b: T*T <= 3;\n  c: T - 1 <= 4;\n";
+  const Plotted p = plot("only", spec, "--only c,b");
+  ASSERT_EQ(p.panels.size(), 2u);
+  EXPECT_EQ(p.panels[0].title.substr(0, 2), "b:");
+  EXPECT_EQ(p.panels[1].title.substr(0, 2), "c:");
+  EXPECT_EQ(p.svg.find(">a: T &lt;= 2"), std::string::npos);
+  ASSERT_EQ(p.report["constraints"].size(), 2u);
+}
+
+// The same drawing as PNG.
+TEST(PlotE2E, PngIsWritten) {
+  const std::string path = write_temp("png.ivm", "time T in [0, 1];\nconstraints\n  a: T <= 2;\n  b: T*T >= -1;\n");
+  const std::string png = ivm::test::temp_dir() + "/png.png";
+  const auto r = run_ivmotion("verify '" + path + "' --plot '" + png + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const std::string bytes = ivm::test::read_file(png);
+  ASSERT_GT(bytes.size(), 8u);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(bytes.substr(bytes.size() - 8, 4), "IEND");
+}
