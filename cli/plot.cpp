@@ -47,25 +47,6 @@ bool overlaps(const std::vector<TimeRange>& ranges, double lo, double hi) {
   return false;
 }
 
-// The time ranges proven violated, when the report has them (a field
-// `proven_violated`: time ranges, or a flag meaning every violated range);
-// none otherwise. A template, so that the field may or may not exist.
-template <class Report>
-std::vector<TimeRange> proven_violated(const Report& r) {
-  if constexpr (requires { r.proven_violated; }) {
-    using Field = std::remove_cvref_t<decltype(r.proven_violated)>;
-    if constexpr (std::is_convertible_v<Field, bool>) {
-      return r.proven_violated ? r.violated : std::vector<TimeRange>{};
-    } else {
-      std::vector<TimeRange> out;
-      for (const auto& t : r.proven_violated) out.push_back(TimeRange{t.lo, t.hi});
-      return out;
-    }
-  } else {
-    return {};
-  }
-}
-
 // gnuplot string literal (single quotes: no escapes but '' for ').
 std::string quoted(const std::string& s) {
   std::string out = "'";
@@ -292,7 +273,7 @@ Panel compute_panel(const Problem& p, const Constraint& c, const ConstraintRepor
   if (c.lo != kNoNode) bound_roots.push_back(c.lo);
   if (c.hi != kNoNode) bound_roots.push_back(c.hi);
   const std::vector<NodeId> bound_nodes = cone(p.dag, bound_roots);
-  const std::vector<TimeRange> proven = proven_violated(r);
+  const std::vector<TimeRange>& proven = r.proven_violated;
   for (int s = 0; s < kSlices; ++s) {
     const double lo = time.lo() + time.width() * s / kSlices;
     const double hi = s == kSlices - 1 ? time.hi() : time.lo() + time.width() * (s + 1) / kSlices;
@@ -413,7 +394,7 @@ void write_plot(const Problem& p, const VerifyReport& report, const std::string&
     // Violated and undecided time ranges also as shaded spans over the whole
     // panel: a violation 1e-6 wide is invisible in the band itself.
     script += "unset object\n";
-    const std::vector<TimeRange> proven = proven_violated(r);
+    const std::vector<TimeRange>& proven = r.proven_violated;
     const auto spans = [&](const std::vector<TimeRange>& ranges, const char* color) {
       for (const auto& t : ranges) {
         const double w = std::max(t.hi - t.lo, time.width() / 400);  // at least a visible sliver

@@ -371,7 +371,9 @@ TEST(PlotE2E, LegendIsOutsideTheCurves) {
   std::vector<std::string> fills;
   const double t = p.report["constraints"][0]["witness"]["T"].get<double>();
   ASSERT_TRUE(panel.band_at(panel.px_of(t), &fills));
-  EXPECT_NE(std::find(fills.begin(), fills.end(), "rgb(214,  39,  40)"), fills.end());
+  // Red, or dark red where the violation is proven at every instant.
+  EXPECT_TRUE(std::find(fills.begin(), fills.end(), "rgb(214,  39,  40)") != fills.end() ||
+              std::find(fills.begin(), fills.end(), "rgb(139,   0,   0)") != fills.end());
 }
 
 // 20 constraints: 20 panels, each with its title, its band and axes, of a

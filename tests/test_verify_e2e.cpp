@@ -508,7 +508,9 @@ TEST(VerifyE2E, PlotIsDrawnByGnuplot) {
     const double t0 = through_ticks(p.xticks, b.x0), t1 = through_ticks(p.xticks, b.x1);
     const double top = through_ticks(p.yticks, b.y0), bottom = through_ticks(p.yticks, b.y1);
     t_lo = std::min(t_lo, t0), t_hi = std::max(t_hi, t1), v_lo = std::min(v_lo, bottom), v_hi = std::max(v_hi, top);
-    if (b.fill == "rgb(214,  39,  40)") {
+    // Red: a certified violation; dark red: one proven at every instant
+    // (a part of the violated ranges).
+    if (b.fill == "rgb(214,  39,  40)" || b.fill == "rgb(139,   0,   0)") {
       ++red;
       red_top = std::max(red_top, top);
       // red only where a violation is certified (edges may touch it)
@@ -526,7 +528,8 @@ TEST(VerifyE2E, PlotIsDrawnByGnuplot) {
     const double mid = (v[0].get<double>() + v[1].get<double>()) / 2;
     bool covered = false;
     for (const auto& b : p.bands)
-      covered |= b.fill == "rgb(214,  39,  40)" && through_ticks(p.xticks, b.x0) <= mid && mid <= through_ticks(p.xticks, b.x1);
+      covered |= (b.fill == "rgb(214,  39,  40)" || b.fill == "rgb(139,   0,   0)") &&
+                 through_ticks(p.xticks, b.x0) <= mid && mid <= through_ticks(p.xticks, b.x1);
     EXPECT_TRUE(covered) << "violated range around T = " << mid << " not drawn red";
   }
   // The boxes span the whole time range, and enclose the true values: down
