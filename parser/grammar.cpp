@@ -31,7 +31,9 @@
 //  * A constraint without a label is named "c<LINE>" (c<LINE>_<COLUMN> when
 //    two unlabelled constraints share a line).
 //  * Reserved words (constants uncertain time free let constraints objective
-//    end include in minimize unit) and function names cannot be defined as names.
+//    end include in minimize) and function names cannot be defined as names.
+//    `unit` is not reserved: it is a name (a label, a constant, a variable)
+//    except where a string literal follows it, which makes it the annotation.
 //  * Brackets nested deeper than 256 are an error (checked before parsing, so
 //    that neither this grammar nor the compiler can overflow the stack).
 // Extension: `include "relative/path.ivm";` may stand between sections. It
@@ -66,7 +68,7 @@ bool is_ident_char(char c) { return is_ident_start(c) || (c >= '0' && c <= '9');
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
 const char* const kReserved[] = {"constants", "uncertain", "time", "free",    "let",     "constraints",
-                                 "objective", "end",       "include", "in", "minimize", "unit"};
+                                 "objective", "end",       "include", "in", "minimize"};
 const char* const kSectionWords[] = {"constants", "uncertain", "time", "free", "let",
                                      "constraints", "objective", "end", "include"};
 
@@ -104,9 +106,30 @@ It scan_word(It f, It l) {
   return i;
 }
 
+// Past whitespace and comments.
+It skip_blank_chars(It i, It l) {
+  while (i != l) {
+    if (*i == ' ' || *i == '\t' || *i == '\n' || *i == '\r' || *i == '\f' || *i == '\v') {
+      ++i;
+    } else if (*i == '#') {
+      while (i != l && *i != '\n') ++i;
+    } else {
+      break;
+    }
+  }
+  return i;
+}
+
+// A name: an identifier that is not a reserved word. `unit` is a name unless
+// a string literal follows it (then it is a unit annotation, `unit "m"`).
 auto const tok_ident = make_token([](It f, It l) -> It {
   const It e = scan_word(f, l);
-  if (e == f || word_in(std::string_view(f, static_cast<std::size_t>(e - f)), kReserved)) return f;
+  const std::string_view w(f, static_cast<std::size_t>(e - f));
+  if (e == f || word_in(w, kReserved)) return f;
+  if (w == "unit") {
+    const It next = skip_blank_chars(e, l);
+    if (next != l && *next == '"') return f;
+  }
   return e;
 });
 

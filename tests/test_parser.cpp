@@ -275,8 +275,11 @@ TEST(SpecErrors, BadUnits) {
   EXPECT_EQ(brief("constants a = 1 unit \"\xc2\xb5m\";\nconstraints c: T <= a;").substr(0, 25), "1:23: a unit is printable");
   EXPECT_EQ(brief("constants a = 1 unit \" m\";\nconstraints c: T <= a;"), "1:23: a unit must not start with a space");
   EXPECT_EQ(brief("constants a = 1 unit \"m \";\nconstraints c: T <= a;"), "1:24: a unit must not end with a space");
-  // `unit` is a reserved word; a unit on an objective is not part of the language.
-  EXPECT_EQ(brief("constants unit = 1;\nconstraints c: T <= 1;"), "1:11: expected a definition 'NAME = expression;'");
-  EXPECT_EQ(brief("constraints c: unit <= 1;"), "1:13: expected a constraint");
+  // Reserved words cannot be defined; `unit` is not one: it is a name unless a
+  // string follows it (more in test_papercuts.cpp). A unit on an objective is
+  // not part of the language.
+  EXPECT_EQ(brief("constants in = 1;\nconstraints c: T <= 1;"), "1:11: expected a definition 'NAME = expression;'");
+  EXPECT_EQ(brief("constraints c: unit <= 1;"), "1:16: unknown name 'unit'");
+  EXPECT_EQ(brief("constraints c: T <= unit \"s\";"), "1:21: expected expression");
   EXPECT_EQ(brief("constraints c: T <= 1;\nobjective minimize T unit \"s\";"), "2:22: expected ';'");
 }
