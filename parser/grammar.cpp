@@ -19,13 +19,15 @@
 //   expr      := product { ("+" | "-") product }         n-ary, left to right
 //   product   := unary { ("*" | "/") unary }
 //   unary     := { "-" | "+" } power                     -x^2 is -(x^2)
-//   power     := postfix [ "^" INTEGER ]                 x^2, x^-1; x^2^3 is an error
+//   power     := postfix [ "^" exponent ]                x^2, x^-1, x^(-1); x^2^3 is an error
+//   exponent  := [ "-" | "+" ] ( INTEGER | "(" exponent ")" )
 //   postfix   := primary { "[" INDEX [ "," INDEX ] "]" } 1-based integer literals
 //   primary   := NUMBER | NAME "(" [ expr { "," expr } ] ")" | NAME
 //              | "(" expr ")" | "[" expr { "," expr } "]"
 // Decisions where SPEC.md is silent:
-//  * `^` takes an integer literal, optionally signed (`x^-1` is 1/x); a real
-//    or symbolic exponent is an error that points to pow(x, y).
+//  * `^` takes an integer literal, optionally signed (`x^-1` is 1/x), possibly
+//    in parentheses (`x^(-1)`, `x^((2))`); a real or symbolic exponent, in
+//    parentheses or not, is an error that points to pow(x, y).
 //  * `+-` is one token: `a +- b` in a let expression is an error; write
 //    `a + -b` (with a space) for a plus a negated b.
 //  * A constraint without a label is named "c<LINE>" (c<LINE>_<COLUMN> when
@@ -186,7 +188,32 @@ It scan_integer(It f, It l, bool sign) {
   if (i != l && (is_ident_char(*i) || *i == '.')) return f;
   return i;
 }
-auto const tok_exponent = make_token([](It f, It l) { return scan_integer(f, l, true); });
+// Exponent: [sign] (integer | '(' exponent ')'), blanks allowed inside the
+// parentheses; no match for anything else (a real or a name, even in
+// parentheses), so that the caller's message (use pow) applies.
+It scan_exponent(It f, It l) {
+  It i = f;
+  int open = 0;
+  for (;;) {
+    if (i != l && (*i == '-' || *i == '+')) {
+      ++i;
+      while (i != l && (*i == ' ' || *i == '\t')) ++i;
+    }
+    if (i == l || *i != '(') break;
+    ++open;
+    i = skip_blank_chars(i + 1, l);
+  }
+  const It e = scan_integer(i, l, false);
+  if (e == i) return f;
+  i = e;
+  for (; open > 0; --open) {
+    i = skip_blank_chars(i, l);
+    if (i == l || *i != ')') return f;
+    ++i;
+  }
+  return i;
+}
+auto const tok_exponent = make_token([](It f, It l) { return scan_exponent(f, l); });
 auto const tok_index = make_token([](It f, It l) { return scan_integer(f, l, false); });
 
 auto const tok_string = make_token([](It f, It l) -> It {
@@ -411,17 +438,19 @@ auto const a_exp = [](auto& ctx) {
   State& s = st(ctx);
   const auto sp = s.span(x3::_attr(ctx));
   const std::string_view t = s.text();
-  std::uint32_t i = sp.first;
+  // Signs, parentheses and blanks around the digits (scan_exponent).
   bool neg = false;
-  if (t[i] == '-' || t[i] == '+') {
-    neg = t[i] == '-';
-    ++i;
-  }
-  while (t[i] == ' ' || t[i] == '\t') ++i;
   long long v = 0;
-  for (; i < sp.second; ++i) {
-    v = v * 10 + (t[i] - '0');
-    if (v > 1000000) throw GrammarError{s.base + sp.first, "exponent too large (at most 1000000 in magnitude)"};
+  for (std::uint32_t i = sp.first; i < sp.second; ++i) {
+    const char c = t[i];
+    if (c == '#') {
+      while (i + 1 < sp.second && t[i + 1] != '\n') ++i;
+    } else if (c == '-') {
+      neg = !neg;
+    } else if (is_digit(c)) {
+      v = v * 10 + (c - '0');
+      if (v > 1000000) throw GrammarError{s.base + sp.first, "exponent too large (at most 1000000 in magnitude)"};
+    }
   }
   s.has_exp = true;
   s.exp = neg ? -v : v;
