@@ -84,6 +84,10 @@ struct SourceFile {
   std::string path;   // for resolving includes (may be empty: relative to cwd)
   std::string text;
   std::vector<std::uint32_t> line_starts;
+  // The include that brings this file in: the including file and the offset
+  // of its `include` statement (-1: the top-level file).
+  int parent = -1;
+  std::uint32_t parent_offset = 0;
 };
 
 struct Ast {

@@ -24,8 +24,12 @@
 namespace ivm {
 
 std::string SpecError::format() const {
+  std::string sites;
+  for (const IncludeSite& s : included_from_)
+    sites += "  included from " + s.file + ":" + std::to_string(s.where.line) + ":" +
+             std::to_string(s.where.column) + "\n";
   // Line 0: an error about the file itself (cannot be opened), no line to show.
-  if (where_.line == 0) return file_ + ": error: " + what() + "\n";
+  if (where_.line == 0) return file_ + ": error: " + what() + "\n" + sites;
   const std::string head = file_ + ":" + std::to_string(where_.line) + ":" + std::to_string(where_.column) +
                            ": error: " + what() + "\n";
   // The line as a terminal can show it: bytes that are not printable (binary
@@ -42,7 +46,7 @@ std::string SpecError::format() const {
   for (std::size_t i = 0; i < caret.size() && i < line_text_.size(); ++i)
     if (line_text_[i] == '\t') caret[i] = '\t';
   if (caret.size() > kMaxShown + 4) caret.assign(kMaxShown + 4, ' ');
-  return head + shown + "\n" + caret + "^\n";
+  return head + shown + "\n" + caret + "^\n" + sites;
 }
 
 namespace spec {
@@ -958,11 +962,16 @@ Problem Compiler::run() {
 }
 
 // ---- files and includes ------------------------------------------------------
-std::uint32_t add_file(Ast& ast, std::string name, std::string path, std::string text) {
+// `parent` / `parent_offset`: the file and offset of the include that brings
+// the file in (-1 for the top-level file).
+std::uint32_t add_file(Ast& ast, std::string name, std::string path, std::string text, int parent = -1,
+                       std::uint32_t parent_offset = 0) {
   SourceFile f;
   f.name = std::move(name);
   f.path = std::move(path);
   f.text = std::move(text);
+  f.parent = parent;
+  f.parent_offset = parent_offset;
   index_lines(f);
   ast.files.push_back(std::move(f));
   const auto id = static_cast<std::uint32_t>(ast.files.size() - 1);
@@ -1005,7 +1014,7 @@ void expand(Ast& ast, std::uint32_t file, int depth, std::vector<std::string>& c
     if (!in) fail(ast, s.file, at, "cannot open included file '" + rel + "' (" + path + ")");
     std::stringstream ss;
     ss << in.rdbuf();
-    const std::uint32_t id = add_file(ast, path, path, ss.str());
+    const std::uint32_t id = add_file(ast, path, path, ss.str(), static_cast<int>(s.file), s.begin);
     chain.push_back(key);
     expand(ast, id, depth + 1, chain, out);
     chain.pop_back();

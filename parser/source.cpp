@@ -93,7 +93,15 @@ void fail(const Ast& ast, std::uint32_t file, std::uint32_t offset, const std::s
     loc.line -= 1;
     loc.column = static_cast<int>(prev.size()) + 1;
   }
-  throw SpecError(f.name, loc, what, line_text(f, loc.line));
+  // Where the file was included from, innermost first.
+  std::vector<SpecError::IncludeSite> sites;
+  for (int p = f.parent, off = static_cast<int>(f.parent_offset); p >= 0;) {
+    const SourceFile& outer = ast.files[static_cast<std::size_t>(p)];
+    sites.push_back({outer.name, locate(outer, static_cast<std::uint32_t>(off))});
+    off = static_cast<int>(outer.parent_offset);
+    p = outer.parent;
+  }
+  throw SpecError(f.name, loc, what, line_text(f, loc.line), std::move(sites));
 }
 
 std::uint32_t skip_blanks(std::string_view t, std::uint32_t i) {

@@ -6,25 +6,37 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace ivm {
 
 // A bad spec file: where, what, and the offending line.
 class SpecError : public std::runtime_error {
  public:
-  SpecError(std::string file, SourceLoc where, std::string what, std::string line_text)
+  // An include statement that leads to the file of the error.
+  struct IncludeSite {
+    std::string file;
+    SourceLoc where;  // of the `include` keyword
+  };
+  SpecError(std::string file, SourceLoc where, std::string what, std::string line_text,
+            std::vector<IncludeSite> included_from = {})
       : std::runtime_error(what), file_(std::move(file)), where_(where),
-        line_text_(std::move(line_text)) {}
+        line_text_(std::move(line_text)), included_from_(std::move(included_from)) {}
   const std::string& file() const noexcept { return file_; }
   SourceLoc where() const noexcept { return where_; }
   const std::string& line_text() const noexcept { return line_text_; }
-  // "FILE:LINE:COLUMN: error: WHAT\n<line>\n<caret>\n"
+  // The chain of includes that leads to file(), innermost first (empty for
+  // an error in the top-level file).
+  const std::vector<IncludeSite>& included_from() const noexcept { return included_from_; }
+  // "FILE:LINE:COLUMN: error: WHAT\n<line>\n<caret>\n", then one
+  // "  included from OUTER:LINE:COLUMN\n" per include site, innermost first.
   std::string format() const;
 
  private:
   std::string file_;
   SourceLoc where_;
   std::string line_text_;
+  std::vector<IncludeSite> included_from_;
 };
 
 // Parses, checks and compiles a spec. Throws SpecError for any invalid input.
