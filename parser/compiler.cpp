@@ -101,13 +101,22 @@ std::size_t dag_node_limit(std::size_t num_vars) {
 constexpr int kMaxLinalg = 100;         // det / solve size
 
 struct Symbol {
-  Value value;
+  Value value;  // empty for a predefined constant not used yet (then `predefined`)
   std::uint32_t file = 0, offset = 0;
   bool builtin = false;
   std::string unit;  // from `unit "..."`, "" when none
   // A scalar constant known exactly: its decimal spelling (see exact_text).
   std::string exact;
+  // A predefined constant (deg) that becomes a Dag node when first used, so
+  // that a spec which does not use it has no node for it.
+  Interval predefined = Interval::empty();
 };
+
+// The predefined constant deg = pi/180, enclosed.
+Interval deg_enclosure() {
+  RoundingUpward up;
+  return ivm::pi() / Interval(180.0);
+}
 
 // The bounds of a domain: enclosures and exact spellings ("" when unknown).
 struct DomainBounds {
@@ -196,6 +205,7 @@ class Compiler {
   std::vector<NodeId> solve(const Value& m, const Value& rhs);
 
   void define(const Stmt& s, Value v, std::string unit);
+  void define_builtins();
   std::string stmt_name(const Stmt& s) const { return std::string(ast_.text(s.file, s.name_begin, s.name_end)); }
   DomainBounds domain_bounds(const Stmt& s);
   // The exact decimal spelling of the constant scalar expression `expr_id`
@@ -278,7 +288,10 @@ Value Compiler::eval_expr(std::uint32_t id) {
     }
     case ExprKind::Name: {
       const std::string n(ast_.name_of(x));
-      if (auto it = names_.find(n); it != names_.end()) return it->second.value;
+      if (auto it = names_.find(n); it != names_.end()) {
+        if (it->second.value.v.empty()) it->second.value = Value::of(b_.constant(it->second.predefined));
+        return it->second.value;
+      }
       if (is_function(n)) error(x, "'" + n + "' is a function: write " + n + "(...)");
       if (auto it = later_.find(n); it != later_.end() && (it->second.first != x.file || it->second.second > x.begin))
         error(x, "'" + n + "' is used before its definition (" + where_text(it->second.first, it->second.second, x.file) +
@@ -853,12 +866,7 @@ Problem Compiler::run() {
     if (s.kind == StmtKind::Uncertain || s.kind == StmtKind::Free) ++count;
   p_.vars.resize(count);
   p_.time_var = 0;
-  {
-    Symbol pi_sym;
-    pi_sym.value = Value::of(b_.constant(ivm::pi()));
-    pi_sym.builtin = true;
-    names_.emplace("pi", pi_sym);
-  }
+  define_builtins();
   if (!has_time_line_) {
     Variable& t = p_.vars[0];
     t.name = "T";
@@ -959,6 +967,17 @@ Problem Compiler::run() {
   p_.file = ast_.files[0].name;
   p_.dag = b_.finish();
   return std::move(p_);
+}
+
+void Compiler::define_builtins() {
+  Symbol pi_sym;
+  pi_sym.value = Value::of(b_.constant(ivm::pi()));
+  pi_sym.builtin = true;
+  names_.emplace("pi", pi_sym);
+  Symbol deg_sym;
+  deg_sym.predefined = deg_enclosure();
+  deg_sym.builtin = true;
+  names_.emplace("deg", deg_sym);
 }
 
 // ---- files and includes ------------------------------------------------------
