@@ -205,12 +205,27 @@ void fix_variable(Problem& problem, const std::string& name, const std::string& 
   if (i < 0) throw std::invalid_argument(what + "no variable named '" + name + "'");
   Variable& v = problem.vars[static_cast<std::size_t>(i)];
   if (v.kind == VarKind::Time) throw std::invalid_argument(what + "'" + name + "' is the time parameter");
-  const Interval x = enclose_decimal(value);
-  if (x.is_empty() || !x.is_bounded() || !decimal::valid(value))
-    throw std::invalid_argument(what + "'" + value + "' is not a finite decimal number");
+  // A decimal is known exactly; an expression only by its enclosure.
+  const bool exact = decimal::valid(value);
+  Interval x;
+  if (exact || !problem.enclose_constant) {
+    x = enclose_decimal(value);
+    if (x.is_empty() || !x.is_bounded() || !exact)
+      throw std::invalid_argument(what + "'" + value + "' is not a finite decimal number");
+  } else {
+    try {
+      x = problem.enclose_constant(value);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(what + "'" + value + "' is not a finite decimal number or constant expression: " +
+                                  e.what());
+    }
+  }
   const std::string outside = what + "the value lies outside the domain of '" + name + "'";
-  const std::string unsure = what + "the value cannot be shown to lie inside the domain of '" + name +
-                             "' (a bound of the domain is not known exactly; give a value further inside)";
+  const std::string unsure =
+      what + "the value cannot be shown to lie inside the domain of '" + name +
+      (exact ? "' (a bound of the domain is not known exactly; give a value further inside)"
+             : "' (the value is an expression, known only by its enclosure; give a value further inside, or a "
+               "decimal number)");
   // Enclosures of the bounds (from outer / inner when not filled in).
   const Interval lb = !v.lo_bound.is_empty()
                           ? v.lo_bound
@@ -219,13 +234,13 @@ void fix_variable(Problem& problem, const std::string& name, const std::string& 
                           ? v.hi_bound
                           : Interval(v.inner.is_empty() ? v.outer.lo() : v.inner.hi(), v.outer.hi());
   // Lower bound: value >= lo.
-  if (const auto c = v.lo_exact.empty() ? std::nullopt : decimal::compare(value, v.lo_exact)) {
+  if (const auto c = !exact || v.lo_exact.empty() ? std::nullopt : decimal::compare(value, v.lo_exact)) {
     if (*c < 0) throw std::invalid_argument(outside);
   } else if (!(x.lo() >= lb.hi())) {
     throw std::invalid_argument(x.hi() < lb.lo() ? outside : unsure);
   }
   // Upper bound: value <= hi.
-  if (const auto c = v.hi_exact.empty() ? std::nullopt : decimal::compare(value, v.hi_exact)) {
+  if (const auto c = !exact || v.hi_exact.empty() ? std::nullopt : decimal::compare(value, v.hi_exact)) {
     if (*c > 0) throw std::invalid_argument(outside);
   } else if (!(x.hi() <= ub.lo())) {
     throw std::invalid_argument(x.lo() > ub.hi() ? outside : unsure);
@@ -233,7 +248,11 @@ void fix_variable(Problem& problem, const std::string& name, const std::string& 
   v.outer = x;
   v.inner = x.is_degenerate() ? x : Interval::empty();
   v.lo_bound = v.hi_bound = x;
-  v.lo_exact = v.hi_exact = value;
+  // The fixed value's exact spelling: the decimal, or the double an
+  // expression's degenerate enclosure is (else unknown).
+  std::string spelled = value;
+  if (!exact) spelled = x.is_degenerate() ? decimal::of_double(x.lo()).value_or(std::string()) : std::string();
+  v.lo_exact = v.hi_exact = spelled;
 }
 
 }  // namespace ivm

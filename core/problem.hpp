@@ -5,6 +5,7 @@
 
 #include "core/dag.hpp"
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -111,6 +112,13 @@ struct Problem {
   std::size_t time_var = 0;         // index of the time parameter in vars
   std::vector<Constraint> constraints;
   std::optional<Objective> objective;
+  // Encloses a constant expression of the spec language written in the
+  // context of this spec (numbers, pi, deg, its constants, operators and
+  // functions), for --fix NAME=EXPR. Set by the parser's compile_spec; the
+  // enclosure is finite and the expression certainly defined, else it throws
+  // std::invalid_argument with the reason. Empty when not set: then
+  // fix_variable takes decimal numbers only.
+  std::function<Interval(const std::string&)> enclose_constant;
 
   // The box over the whole domain (outer enclosures).
   Box domain() const {
@@ -127,13 +135,17 @@ struct Problem {
   }
 };
 
-// Replaces the domain of variable `name` by the single real spelled by the
-// decimal `value` (SPEC: --fix NAME=VALUE). Throws std::invalid_argument with
-// a user-facing message when the name is unknown, is the time, the value is
-// not a finite decimal, or its real number lies outside the variable's real
-// domain. A bound known exactly is compared exactly with the value; for one
-// that is not, the value is accepted only if its enclosure lies inside the
-// inner enclosure of the domain (else: "cannot be shown to lie inside").
+// Replaces the domain of variable `name` by the single real given by `value`
+// (SPEC: --fix NAME=VALUE): a decimal number, or a constant expression
+// enclosed by problem.enclose_constant when set ("pi/4", "30*deg", "2*tol").
+// Throws std::invalid_argument with a user-facing message when the name is
+// unknown, is the time, the value is neither a finite decimal nor a valid
+// constant expression, or its real number lies outside the variable's real
+// domain. A decimal value is compared exactly with a bound known exactly;
+// otherwise (an expression value, or a bound not known exactly) the value is
+// accepted only if its enclosure lies inside the bound's side of the inner
+// enclosure of the domain (else: "cannot be shown to lie inside", or "lies
+// outside" when its enclosure is wholly beyond the bound).
 void fix_variable(Problem& problem, const std::string& name, const std::string& value);
 
 // Exact arithmetic on decimal numbers written as the spec language's literals,

@@ -118,6 +118,10 @@ void prescan(const Ast& ast, std::uint32_t file);
 // expressions to the arena. Include statements are returned unresolved.
 std::vector<Stmt> parse_file(Ast& ast, std::uint32_t file);
 
+// Parses the whole of ast.files[file] (after prescan) as one expression;
+// returns its id in the arena.
+std::uint32_t parse_expression(Ast& ast, std::uint32_t file);
+
 // Offset of the first byte at or after `offset` that is not whitespace or
 // part of a comment.
 std::uint32_t skip_blanks(std::string_view text, std::uint32_t offset);

@@ -16,7 +16,9 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -104,12 +106,26 @@ struct Symbol {
   Value value;  // empty for a predefined constant not used yet (then `predefined`)
   std::uint32_t file = 0, offset = 0;
   bool builtin = false;
+  bool constant = false;  // defined in `constants`
   std::string unit;  // from `unit "..."`, "" when none
   // A scalar constant known exactly: its decimal spelling (see exact_text).
   std::string exact;
   // A predefined constant (deg) that becomes a Dag node when first used, so
   // that a spec which does not use it has no node for it.
   Interval predefined = Interval::empty();
+};
+
+// What a constant expression outside the spec (--fix NAME=EXPR) may use of
+// it: the enclosures of its constants, and for every other name a message
+// saying why it cannot be used there.
+struct ScopeEntry {
+  int rows = 1, cols = 1;
+  bool vector1 = false;
+  std::vector<Interval> values;  // by rows
+  std::string unusable;          // non-empty: using the name is this error
+};
+struct ConstantScope {
+  std::unordered_map<std::string, ScopeEntry> names;
 };
 
 // The predefined constant deg = pi/180, enclosed.
@@ -129,8 +145,17 @@ class Compiler {
   Compiler(Ast& ast, std::vector<Stmt> stmts) : ast_(ast), stmts_(std::move(stmts)), b_(count_vars()) {
     b_.set_max_nodes(dag_node_limit(b_.num_vars()));
   }
+  // For a lone constant expression in the context of a compiled spec.
+  Compiler(Ast& ast, const ConstantScope& scope) : ast_(ast), scope_(&scope), b_(count_vars()) {
+    b_.set_max_nodes(dag_node_limit(b_.num_vars()));
+  }
 
   Problem run();
+  // The enclosure of the constant scalar expression `expr_id` (scope mode):
+  // finite and certainly defined, else a SpecError.
+  Interval enclose_constant(std::uint32_t expr_id);
+  // After run(): the spec's names as a constant expression may use them.
+  std::shared_ptr<const ConstantScope> constant_scope() const { return scope_out_; }
 
  private:
   std::size_t count_vars();
@@ -206,6 +231,7 @@ class Compiler {
 
   void define(const Stmt& s, Value v, std::string unit);
   void define_builtins();
+  void make_constant_scope();
   std::string stmt_name(const Stmt& s) const { return std::string(ast_.text(s.file, s.name_begin, s.name_end)); }
   DomainBounds domain_bounds(const Stmt& s);
   // The exact decimal spelling of the constant scalar expression `expr_id`
@@ -235,6 +261,8 @@ class Compiler {
   std::unordered_map<std::string, std::pair<std::uint32_t, std::uint32_t>> constraint_names_;
   std::vector<std::size_t> var_index_;  // per statement: Box index of the variable it declares
   bool has_time_line_ = false;
+  const ConstantScope* scope_ = nullptr;             // scope mode: the spec's names
+  std::shared_ptr<ConstantScope> scope_out_;         // made by run()
   DagBuilder b_;  // last: its initializer (count_vars) fills the members above
 };
 
@@ -291,6 +319,18 @@ Value Compiler::eval_expr(std::uint32_t id) {
       if (auto it = names_.find(n); it != names_.end()) {
         if (it->second.value.v.empty()) it->second.value = Value::of(b_.constant(it->second.predefined));
         return it->second.value;
+      }
+      if (scope_) {
+        if (auto it = scope_->names.find(n); it != scope_->names.end()) {
+          const ScopeEntry& e = it->second;
+          if (!e.unusable.empty()) error(x, e.unusable);
+          Value v;
+          v.rows = e.rows;
+          v.cols = e.cols;
+          v.vector1 = e.vector1;
+          for (const Interval& c : e.values) v.v.push_back(b_.constant(c));
+          return v;
+        }
       }
       if (is_function(n)) error(x, "'" + n + "' is a function: write " + n + "(...)");
       if (auto it = later_.find(n); it != later_.end() && (it->second.first != x.file || it->second.second > x.begin))
@@ -910,7 +950,9 @@ Problem Compiler::run() {
         }
         const std::string exact = v.scalar() ? exact_text(s.exprs[0], v.v[0]) : std::string();
         define(s, std::move(v), unit_of(s));
-        names_[stmt_name(s)].exact = exact;
+        Symbol& sym = names_[stmt_name(s)];
+        sym.exact = exact;
+        sym.constant = true;
         break;
       }
       case StmtKind::Let: define(s, eval(s.exprs[0]), unit_of(s)); break;
@@ -965,6 +1007,7 @@ Problem Compiler::run() {
     error_at(0, 0, "no constraints (a spec needs a 'constraints' section)");
   }
   p_.file = ast_.files[0].name;
+  make_constant_scope();
   p_.dag = b_.finish();
   return std::move(p_);
 }
@@ -978,6 +1021,49 @@ void Compiler::define_builtins() {
   deg_sym.predefined = deg_enclosure();
   deg_sym.builtin = true;
   names_.emplace("deg", deg_sym);
+}
+
+void Compiler::make_constant_scope() {
+  auto scope = std::make_shared<ConstantScope>();
+  for (const auto& [name, sym] : names_) {
+    if (name == "pi" || name == "deg") continue;  // predefined in every scope
+    ScopeEntry e;
+    if (!sym.constant) {
+      e.unusable = name == "T" || (!p_.vars.empty() && p_.vars[p_.time_var].name == name)
+                       ? "'" + name + "' is the time parameter, not a constant"
+                       : "'" + name + "' is not a constant (only the spec's constants, numbers, pi and deg can be used here)";
+    } else {
+      e.rows = sym.value.rows;
+      e.cols = sym.value.cols;
+      e.vector1 = sym.value.vector1;
+      for (const NodeId n : sym.value.v) {
+        if (!is_const(n)) {
+          e.values.clear();
+          e.unusable = "constant '" + name + "' may be undefined (an operation in it is applied to a value that may "
+                       "lie outside its domain)";
+          break;
+        }
+        e.values.push_back(b_.node(n).value);
+      }
+    }
+    scope->names.emplace(name, std::move(e));
+  }
+  scope_out_ = std::move(scope);
+}
+
+Interval Compiler::enclose_constant(std::uint32_t expr_id) {
+  define_builtins();
+  const Expr& x = ast_.exprs[expr_id];
+  const NodeId n = eval_scalar(expr_id, "the value");
+  if (!is_const(n))
+    error(x, "the value may be undefined: an operation in it is applied to a value that may lie outside its "
+             "domain (e.g. sqrt or log of a number that may be negative, a division by a number that may be 0)");
+  const Interval v = b_.node(n).value;
+  if (v.is_empty())
+    error(x, "the value is undefined: an operation in it is applied outside its domain (e.g. sqrt or log of a "
+             "negative number, a division by 0)");
+  if (!v.is_bounded()) error(x, "the value is not finite");
+  return v;
 }
 
 // ---- files and includes ------------------------------------------------------
@@ -1040,6 +1126,22 @@ void expand(Ast& ast, std::uint32_t file, int depth, std::vector<std::string>& c
   }
 }
 
+// A constant expression in the context of a compiled spec. Throws
+// std::invalid_argument with the parser's message (and its column when not 1).
+Interval enclose_constant_expression(const ConstantScope& scope, const std::string& text) {
+  try {
+    Ast ast;
+    const std::uint32_t file = add_file(ast, "the value", "", text);
+    const std::uint32_t expr = parse_expression(ast, file);
+    Compiler c(ast, scope);
+    return c.enclose_constant(expr);
+  } catch (const SpecError& e) {
+    std::string what = e.what();
+    if (e.where().column > 1) what += " (at column " + std::to_string(e.where().column) + ")";
+    throw std::invalid_argument(what);
+  }
+}
+
 }  // namespace
 }  // namespace spec
 
@@ -1051,7 +1153,11 @@ Problem compile_spec(std::string_view text, const std::string& file_name) {
   std::vector<spec::Stmt> stmts;
   spec::expand(ast, root, 0, chain, stmts);
   spec::Compiler c(ast, std::move(stmts));
-  return c.run();
+  Problem p = c.run();
+  p.enclose_constant = [scope = c.constant_scope()](const std::string& text) {
+    return spec::enclose_constant_expression(*scope, text);
+  };
+  return p;
 }
 
 Problem compile_spec_file(const std::string& path) {

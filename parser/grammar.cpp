@@ -45,6 +45,7 @@
 // Cycles and include depth beyond 16 are errors. See docs/language.md.
 // Extension: `unit "m"` at the end of a definition, declaration or constraint
 // (before the ';') is an informative unit for reports; no dimensional analysis.
+// The constant expression of `--fix NAME=EXPR` is parsed by parse_expression.
 #include "parser/ast.hpp"
 
 #include <boost/spirit/home/x3.hpp>
@@ -291,6 +292,7 @@ struct State {
   long long exp = 0;
   std::uint32_t exp_pos = 0;
   StmtKind section = StmtKind::Constant;
+  const char* at_end = " before the end of the file";  // appended to a syntax error there
   Stmt cur;
   std::vector<Stmt> out;
 
@@ -641,18 +643,22 @@ auto const top_end = x3::rule<struct top_end_id>{
     "a section keyword (constants, uncertain, time, free, let, constraints, objective, end) or include"} = x3::eoi;
 auto const spec_file = (*(section | include) >> -(kw("end") > end_of_file)) > top_end;
 
-}  // namespace
+// A lone expression (the value of --fix NAME=EXPR).
+auto const expression_end = x3::rule<struct expression_end_id>{"an operator or the end of the expression"} = x3::eoi;
+auto const lone_expression = x3::eps > expr > expression_end;
 
-std::vector<Stmt> parse_file(Ast& ast, std::uint32_t file) {
-  State s;
+// Runs `parser` over the whole of ast.files[s.file]; syntax errors become
+// SpecErrors (fail).
+template <class Parser>
+void run_parser(Ast& ast, State& s, const Parser& parser) {
+  const std::uint32_t file = s.file;
   s.ast = &ast;
-  s.file = file;
   const std::string& text = ast.files[file].text;
   s.base = text.data();
   It first = text.data();
   It const last = text.data() + text.size();
   try {
-    const bool ok = x3::phrase_parse(first, last, x3::with<state_tag>(&s)[spec_file], blank);
+    const bool ok = x3::phrase_parse(first, last, x3::with<state_tag>(&s)[parser], blank);
     if (!ok) fail(ast, file, skip_blanks(text, s.off(first)), "syntax error");
   } catch (const x3::expectation_failure<It>& e) {
     const std::uint32_t at = skip_blanks(text, s.off(e.where()));
@@ -660,12 +666,28 @@ std::vector<Stmt> parse_file(Ast& ast, std::uint32_t file) {
     // Unnamed compositions have no readable description.
     if (which.find("boost") != std::string::npos) which = "valid syntax";
     std::string what = "expected " + which;
-    if (at >= text.size()) what += " before the end of the file";
+    if (at >= text.size()) what += s.at_end;
     fail(ast, file, at, what);
   } catch (const GrammarError& e) {
     fail(ast, file, s.off(e.where), e.what);
   }
+}
+
+}  // namespace
+
+std::vector<Stmt> parse_file(Ast& ast, std::uint32_t file) {
+  State s;
+  s.file = file;
+  run_parser(ast, s, spec_file);
   return std::move(s.out);
+}
+
+std::uint32_t parse_expression(Ast& ast, std::uint32_t file) {
+  State s;
+  s.file = file;
+  s.at_end = " before the end of the expression";
+  run_parser(ast, s, lone_expression);
+  return s.stack.back();
 }
 
 }  // namespace ivm::spec
