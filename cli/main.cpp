@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <string>
 #include <exception>
+#include <vector>
 #include <iostream>
 
 #ifndef IVM_VERSION
@@ -34,6 +35,28 @@ const CLI::Validator kFinitePositive(
 int bad_input(const std::string& message) {
   std::fprintf(stderr, "ivmotion: error: %s\n", message.c_str());
   return ivm::cli::kBadInput;
+}
+
+// A command line CLI11 rejects: its message with our prefix, and where to
+// find the options of the subcommand being parsed.
+int usage_error(const CLI::App& app, const CLI::ParseError& e) {
+  const auto picked = app.get_subcommands();
+  const std::string help = picked.empty() ? "ivmotion --help' for the subcommands"
+                                          : "ivmotion " + picked.front()->get_name() + " --help' for the options";
+  std::fprintf(stderr, "ivmotion: error: %s\nrun '%s\n", e.what(), help.c_str());
+  return ivm::cli::kBadInput;
+}
+
+// The NAME of a --fix NAME=VALUE given more than once, or "".
+std::string fixed_twice(const std::vector<std::string>& fixes) {
+  std::vector<std::string> names;
+  for (const std::string& f : fixes) {
+    const std::string name = f.substr(0, f.find('='));
+    for (const std::string& n : names)
+      if (n == name) return name;
+    names.push_back(name);
+  }
+  return {};
 }
 
 }  // namespace
@@ -75,9 +98,12 @@ int main(int argc, char** argv) {
     std::printf("ivmotion %s\n", IVM_VERSION);
     return 0;
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return usage_error(app, e);
   }
+  if (*verify)
+    if (const std::string twice = fixed_twice(vc.fixes); !twice.empty())
+      return bad_input("--fix " + twice + " given twice");
 
   try {
     ivm::Problem problem = ivm::compile_spec_file(spec_path);
