@@ -47,11 +47,14 @@ int usage_error(const CLI::App& app, const CLI::ParseError& e) {
   return ivm::cli::kBadInput;
 }
 
-// The NAME of a --fix NAME=VALUE given more than once, or "".
+// The NAME of a --fix NAME=VALUE given more than once, or "" (a malformed
+// --fix is reported by run_verify).
 std::string fixed_twice(const std::vector<std::string>& fixes) {
   std::vector<std::string> names;
   for (const std::string& f : fixes) {
-    const std::string name = f.substr(0, f.find('='));
+    const std::size_t eq = f.find('=');
+    if (eq == std::string::npos || eq == 0) continue;
+    const std::string name = f.substr(0, eq);
     for (const std::string& n : names)
       if (n == name) return name;
     names.push_back(name);

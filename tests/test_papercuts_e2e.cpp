@@ -134,6 +134,9 @@ TEST(PapercutsE2E, FixingANameTwiceIsBadInput) {
     EXPECT_EQ(r.out, "");
   }
   EXPECT_EQ(run_ivmotion("verify '" + path + "' --fix x=1 --fix y=2").exit_code, 0);
+  const auto r = run_ivmotion("verify '" + path + "' --fix x --fix x");  // malformed, not a repeat
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.err, "ivmotion: error: --fix x: expected NAME=VALUE\n");
 }
 
 // 6.
