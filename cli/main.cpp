@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <string>
 #include <exception>
+#include <vector>
 #include <iostream>
 
 #ifndef IVM_VERSION
@@ -34,6 +35,31 @@ const CLI::Validator kFinitePositive(
 int bad_input(const std::string& message) {
   std::fprintf(stderr, "ivmotion: error: %s\n", message.c_str());
   return ivm::cli::kBadInput;
+}
+
+// A command line CLI11 rejects: its message with our prefix, and where to
+// find the options of the subcommand being parsed.
+int usage_error(const CLI::App& app, const CLI::ParseError& e) {
+  const auto picked = app.get_subcommands();
+  const std::string help = picked.empty() ? "ivmotion --help' for the subcommands"
+                                          : "ivmotion " + picked.front()->get_name() + " --help' for the options";
+  std::fprintf(stderr, "ivmotion: error: %s\nrun '%s\n", e.what(), help.c_str());
+  return ivm::cli::kBadInput;
+}
+
+// The NAME of a --fix NAME=VALUE given more than once, or "" (a malformed
+// --fix is reported by run_verify).
+std::string fixed_twice(const std::vector<std::string>& fixes) {
+  std::vector<std::string> names;
+  for (const std::string& f : fixes) {
+    const std::size_t eq = f.find('=');
+    if (eq == std::string::npos || eq == 0) continue;
+    const std::string name = f.substr(0, eq);
+    for (const std::string& n : names)
+      if (n == name) return name;
+    names.push_back(name);
+  }
+  return {};
 }
 
 }  // namespace
@@ -63,7 +89,7 @@ int main(int argc, char** argv) {
   verify->add_option("--max-boxes", vc.options.max_boxes_per_constraint,
                      "boxes one constraint may process before what is left stays unknown (default 1e6, fewer for costly constraints)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 50));
-  verify->add_option("--fix", vc.fixes, "fix a free (or uncertain) variable: NAME=VALUE; repeatable");
+  verify->add_option("--fix", vc.fixes, "fix a free (or uncertain) variable: NAME=VALUE, VALUE a number or constant expression (phi=pi/4); once per NAME");
   verify->add_flag("--first", vc.options.first_violation, "stop at the first certified violation");
   verify->add_option("--only", vc.only, "verify and plot only these constraints (NAME,...)")->delimiter(',');
 
@@ -75,9 +101,12 @@ int main(int argc, char** argv) {
     std::printf("ivmotion %s\n", IVM_VERSION);
     return 0;
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return usage_error(app, e);
   }
+  if (*verify)
+    if (const std::string twice = fixed_twice(vc.fixes); !twice.empty())
+      return bad_input("--fix " + twice + " given twice");
 
   try {
     ivm::Problem problem = ivm::compile_spec_file(spec_path);

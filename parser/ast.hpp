@@ -84,6 +84,10 @@ struct SourceFile {
   std::string path;   // for resolving includes (may be empty: relative to cwd)
   std::string text;
   std::vector<std::uint32_t> line_starts;
+  // The include that brings this file in: the including file and the offset
+  // of its `include` statement (-1: the top-level file).
+  int parent = -1;
+  std::uint32_t parent_offset = 0;
 };
 
 struct Ast {
@@ -113,6 +117,10 @@ void prescan(const Ast& ast, std::uint32_t file);
 // Parses ast.files[file] (after prescan) into statements, appending its
 // expressions to the arena. Include statements are returned unresolved.
 std::vector<Stmt> parse_file(Ast& ast, std::uint32_t file);
+
+// Parses the whole of ast.files[file] (after prescan) as one expression;
+// returns its id in the arena.
+std::uint32_t parse_expression(Ast& ast, std::uint32_t file);
 
 // Offset of the first byte at or after `offset` that is not whitespace or
 // part of a comment.

@@ -19,19 +19,23 @@
 //   expr      := product { ("+" | "-") product }         n-ary, left to right
 //   product   := unary { ("*" | "/") unary }
 //   unary     := { "-" | "+" } power                     -x^2 is -(x^2)
-//   power     := postfix [ "^" INTEGER ]                 x^2, x^-1; x^2^3 is an error
+//   power     := postfix [ "^" exponent ]                x^2, x^-1, x^(-1); x^2^3 is an error
+//   exponent  := [ "-" | "+" ] ( INTEGER | "(" exponent ")" )
 //   postfix   := primary { "[" INDEX [ "," INDEX ] "]" } 1-based integer literals
 //   primary   := NUMBER | NAME "(" [ expr { "," expr } ] ")" | NAME
 //              | "(" expr ")" | "[" expr { "," expr } "]"
 // Decisions where SPEC.md is silent:
-//  * `^` takes an integer literal, optionally signed (`x^-1` is 1/x); a real
-//    or symbolic exponent is an error that points to pow(x, y).
+//  * `^` takes an integer literal, optionally signed (`x^-1` is 1/x), possibly
+//    in parentheses (`x^(-1)`, `x^((2))`); a real or symbolic exponent, in
+//    parentheses or not, is an error that points to pow(x, y).
 //  * `+-` is one token: `a +- b` in a let expression is an error; write
 //    `a + -b` (with a space) for a plus a negated b.
 //  * A constraint without a label is named "c<LINE>" (c<LINE>_<COLUMN> when
 //    two unlabelled constraints share a line).
 //  * Reserved words (constants uncertain time free let constraints objective
-//    end include in minimize unit) and function names cannot be defined as names.
+//    end include in minimize) and function names cannot be defined as names.
+//    `unit` is not reserved: it is a name (a label, a constant, a variable)
+//    except where a string literal follows it, which makes it the annotation.
 //  * Brackets nested deeper than 256 are an error (checked before parsing, so
 //    that neither this grammar nor the compiler can overflow the stack).
 // Extension: `include "relative/path.ivm";` may stand between sections. It
@@ -41,6 +45,7 @@
 // Cycles and include depth beyond 16 are errors. See docs/language.md.
 // Extension: `unit "m"` at the end of a definition, declaration or constraint
 // (before the ';') is an informative unit for reports; no dimensional analysis.
+// The constant expression of `--fix NAME=EXPR` is parsed by parse_expression.
 #include "parser/ast.hpp"
 
 #include <boost/spirit/home/x3.hpp>
@@ -66,7 +71,7 @@ bool is_ident_char(char c) { return is_ident_start(c) || (c >= '0' && c <= '9');
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
 const char* const kReserved[] = {"constants", "uncertain", "time", "free",    "let",     "constraints",
-                                 "objective", "end",       "include", "in", "minimize", "unit"};
+                                 "objective", "end",       "include", "in", "minimize"};
 const char* const kSectionWords[] = {"constants", "uncertain", "time", "free", "let",
                                      "constraints", "objective", "end", "include"};
 
@@ -104,9 +109,30 @@ It scan_word(It f, It l) {
   return i;
 }
 
+// Past whitespace and comments.
+It skip_blank_chars(It i, It l) {
+  while (i != l) {
+    if (*i == ' ' || *i == '\t' || *i == '\n' || *i == '\r' || *i == '\f' || *i == '\v') {
+      ++i;
+    } else if (*i == '#') {
+      while (i != l && *i != '\n') ++i;
+    } else {
+      break;
+    }
+  }
+  return i;
+}
+
+// A name: an identifier that is not a reserved word. `unit` is a name unless
+// a string literal follows it (then it is a unit annotation, `unit "m"`).
 auto const tok_ident = make_token([](It f, It l) -> It {
   const It e = scan_word(f, l);
-  if (e == f || word_in(std::string_view(f, static_cast<std::size_t>(e - f)), kReserved)) return f;
+  const std::string_view w(f, static_cast<std::size_t>(e - f));
+  if (e == f || word_in(w, kReserved)) return f;
+  if (w == "unit") {
+    const It next = skip_blank_chars(e, l);
+    if (next != l && *next == '"') return f;
+  }
   return e;
 });
 
@@ -163,7 +189,32 @@ It scan_integer(It f, It l, bool sign) {
   if (i != l && (is_ident_char(*i) || *i == '.')) return f;
   return i;
 }
-auto const tok_exponent = make_token([](It f, It l) { return scan_integer(f, l, true); });
+// Exponent: [sign] (integer | '(' exponent ')'), blanks allowed inside the
+// parentheses; no match for anything else (a real or a name, even in
+// parentheses), so that the caller's message (use pow) applies.
+It scan_exponent(It f, It l) {
+  It i = f;
+  int open = 0;
+  for (;;) {
+    if (i != l && (*i == '-' || *i == '+')) {
+      ++i;
+      while (i != l && (*i == ' ' || *i == '\t')) ++i;
+    }
+    if (i == l || *i != '(') break;
+    ++open;
+    i = skip_blank_chars(i + 1, l);
+  }
+  const It e = scan_integer(i, l, false);
+  if (e == i) return f;
+  i = e;
+  for (; open > 0; --open) {
+    i = skip_blank_chars(i, l);
+    if (i == l || *i != ')') return f;
+    ++i;
+  }
+  return i;
+}
+auto const tok_exponent = make_token([](It f, It l) { return scan_exponent(f, l); });
 auto const tok_index = make_token([](It f, It l) { return scan_integer(f, l, false); });
 
 auto const tok_string = make_token([](It f, It l) -> It {
@@ -241,6 +292,7 @@ struct State {
   long long exp = 0;
   std::uint32_t exp_pos = 0;
   StmtKind section = StmtKind::Constant;
+  const char* at_end = " before the end of the file";  // appended to a syntax error there
   Stmt cur;
   std::vector<Stmt> out;
 
@@ -388,17 +440,19 @@ auto const a_exp = [](auto& ctx) {
   State& s = st(ctx);
   const auto sp = s.span(x3::_attr(ctx));
   const std::string_view t = s.text();
-  std::uint32_t i = sp.first;
+  // Signs, parentheses and blanks around the digits (scan_exponent).
   bool neg = false;
-  if (t[i] == '-' || t[i] == '+') {
-    neg = t[i] == '-';
-    ++i;
-  }
-  while (t[i] == ' ' || t[i] == '\t') ++i;
   long long v = 0;
-  for (; i < sp.second; ++i) {
-    v = v * 10 + (t[i] - '0');
-    if (v > 1000000) throw GrammarError{s.base + sp.first, "exponent too large (at most 1000000 in magnitude)"};
+  for (std::uint32_t i = sp.first; i < sp.second; ++i) {
+    const char c = t[i];
+    if (c == '#') {
+      while (i + 1 < sp.second && t[i + 1] != '\n') ++i;
+    } else if (c == '-') {
+      neg = !neg;
+    } else if (is_digit(c)) {
+      v = v * 10 + (c - '0');
+      if (v > 1000000) throw GrammarError{s.base + sp.first, "exponent too large (at most 1000000 in magnitude)"};
+    }
   }
   s.has_exp = true;
   s.exp = neg ? -v : v;
@@ -589,18 +643,22 @@ auto const top_end = x3::rule<struct top_end_id>{
     "a section keyword (constants, uncertain, time, free, let, constraints, objective, end) or include"} = x3::eoi;
 auto const spec_file = (*(section | include) >> -(kw("end") > end_of_file)) > top_end;
 
-}  // namespace
+// A lone expression (the value of --fix NAME=EXPR).
+auto const expression_end = x3::rule<struct expression_end_id>{"an operator or the end of the expression"} = x3::eoi;
+auto const lone_expression = x3::eps > expr > expression_end;
 
-std::vector<Stmt> parse_file(Ast& ast, std::uint32_t file) {
-  State s;
+// Runs `parser` over the whole of ast.files[s.file]; syntax errors become
+// SpecErrors (fail).
+template <class Parser>
+void run_parser(Ast& ast, State& s, const Parser& parser) {
+  const std::uint32_t file = s.file;
   s.ast = &ast;
-  s.file = file;
   const std::string& text = ast.files[file].text;
   s.base = text.data();
   It first = text.data();
   It const last = text.data() + text.size();
   try {
-    const bool ok = x3::phrase_parse(first, last, x3::with<state_tag>(&s)[spec_file], blank);
+    const bool ok = x3::phrase_parse(first, last, x3::with<state_tag>(&s)[parser], blank);
     if (!ok) fail(ast, file, skip_blanks(text, s.off(first)), "syntax error");
   } catch (const x3::expectation_failure<It>& e) {
     const std::uint32_t at = skip_blanks(text, s.off(e.where()));
@@ -608,12 +666,28 @@ std::vector<Stmt> parse_file(Ast& ast, std::uint32_t file) {
     // Unnamed compositions have no readable description.
     if (which.find("boost") != std::string::npos) which = "valid syntax";
     std::string what = "expected " + which;
-    if (at >= text.size()) what += " before the end of the file";
+    if (at >= text.size()) what += s.at_end;
     fail(ast, file, at, what);
   } catch (const GrammarError& e) {
     fail(ast, file, s.off(e.where), e.what);
   }
+}
+
+}  // namespace
+
+std::vector<Stmt> parse_file(Ast& ast, std::uint32_t file) {
+  State s;
+  s.file = file;
+  run_parser(ast, s, spec_file);
   return std::move(s.out);
+}
+
+std::uint32_t parse_expression(Ast& ast, std::uint32_t file) {
+  State s;
+  s.file = file;
+  s.at_end = " before the end of the expression";
+  run_parser(ast, s, lone_expression);
+  return s.stack.back();
 }
 
 }  // namespace ivm::spec
