@@ -71,7 +71,7 @@ TEST(PapercutsE2E, UnitIsANameUnlessAStringFollows) {
                                       "  unit: x*unit <= 0.5 unit \"m\";\n");
   const auto r = run_ivmotion("verify '" + path + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(\n  unit +safe +range \[0, 0\.5\d*\] m\n)"))) << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"(\n  unit +safe +range \[0, 0\.5\d*\] m; limit <= 0\.5 m\n)"))) << r.out;
 }
 
 // 3.
