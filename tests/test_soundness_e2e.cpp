@@ -518,12 +518,22 @@ TEST(SoundnessE2E, SingularMatrixAtTheEndOfTheRangeIsNotRegular) {
   EXPECT_EQ(number(r.c()["witness"]["T"]), 1.0) << dump(r);
 }
 
+// The address-space limit of the runs below. An AddressSanitizer build
+// reserves terabytes of shadow address space at start-up, so it cannot run
+// under such a limit at all: there the runs go without it (the checks on how
+// they end still apply).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr const char* kMemoryLimit = "";
+#else
+constexpr const char* kMemoryLimit = "ulimit -v 3000000; ";
+#endif
+
 ivm::test::RunResult run_limited(const std::string& args) {
   // The limit is set in the inner shell only; exec keeps the exit status (a
   // signal shows as 128 + its number).
   const std::string base = ivm::test::temp_dir() + "/limited";
-  const std::string cmd = "sh -c \"ulimit -v 3000000; exec '" + std::string(IVM_BINARY) + "' " + args + "\" >'" +
-                          base + ".out' 2>'" + base + ".err' </dev/null";
+  const std::string cmd = "sh -c \"" + std::string(kMemoryLimit) + "exec '" + std::string(IVM_BINARY) + "' " + args +
+                          "\" >'" + base + ".out' 2>'" + base + ".err' </dev/null";
   const int status = std::system(cmd.c_str());
   ivm::test::RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
