@@ -575,7 +575,7 @@ TEST(VerifyE2E, InterruptReportsWhatIsProvenSoFar) {
 // Every witness is checked here, in long double on the SeedGough model: it
 // lies in the domain and really breaks its constraint.
 TEST(VerifyE2E, BundledTrajectoriesHaveTheirDocumentedVerdicts) {
-  enum class Pose { None, SeedCircle, SingularTwist };
+  enum class Pose { None, SeedCircle, SingularTwist, Descent };
   struct Case {
     const char* file;
     const char* verdict;
@@ -596,6 +596,9 @@ TEST(VerifyE2E, BundledTrajectoriesHaveTheirDocumentedVerdicts) {
       {"trajectories/tilted_5axis.ivm", "safe", {}},
       {"trajectories/linuxcnc_circle.ivm", "safe", {}},
       {"trajectories/nategh_circle_tilt.ivm", "safe", {}},
+      // Under the LOWER stroke near the end of the range (once called safe).
+      {"trajectories/seed_descent.ivm", "violated", {"leg1", "leg2", "leg3", "leg4", "leg5", "leg6"}, Pose::Descent,
+       0.95L},
   };
   const long double pi = SeedGough::kPi, rho_min = 0.55L, det_eps = 1e-5L;
   // The robot at a witness point, as the file describes it.
@@ -612,6 +615,7 @@ TEST(VerifyE2E, BundledTrajectoriesHaveTheirDocumentedVerdicts) {
     EXPECT_EQ(w.size(), 40u) << "T, 3 control and 36 joint errors";
     if (pose == Pose::SeedCircle)
       return SeedGough({0.1L * std::cos(2 * pi * T) + dx, 0.1L * std::sin(2 * pi * T) + dy, 0.7L + dz}, 0, 0, 0, w);
+    if (pose == Pose::Descent) return SeedGough({dx, dy, 0.70L - 0.19L * T + dz}, 0, 0, 0, w);
     return SeedGough({dx, dy, 0.7L + dz}, 95 * pi / 180 * T, 0, 0, w);
   };
   // Does the enclosure the tool reports at the witness hold our value?
@@ -664,5 +668,5 @@ TEST(VerifyE2E, BundledTrajectoriesHaveTheirDocumentedVerdicts) {
       }
     }
   }
-  EXPECT_EQ(witnesses, 2 + 6 + 2);
+  EXPECT_EQ(witnesses, 2 + 6 + 2 + 6);
 }
