@@ -63,7 +63,7 @@ target_include_directories(ivmotion_lib PUBLIC
 target_compile_options(ivmotion_lib PUBLIC ${IVM_RIGOUR_FLAGS} PRIVATE ${IVM_WARNINGS})
 target_link_libraries(ivmotion_lib
   PUBLIC Boost::boost Eigen3::Eigen
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json NLopt::nlopt Threads::Threads)
+  PRIVATE fmt::fmt-header-only nlohmann_json::nlohmann_json NLopt::nlopt Threads::Threads)
 
 # ---- the command ---------------------------------------------------------------
 file(GLOB IVM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
@@ -71,7 +71,15 @@ add_executable(ivmotion_cli ${IVM_CLI_SOURCES})
 set_target_properties(ivmotion_cli PROPERTIES OUTPUT_NAME ivmotion)
 target_compile_options(ivmotion_cli PRIVATE ${IVM_WARNINGS})
 target_compile_definitions(ivmotion_cli PRIVATE IVM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(ivmotion_cli PRIVATE ivmotion_lib CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(ivmotion_cli PRIVATE ivmotion_lib CLI11::CLI11 fmt::fmt-header-only nlohmann_json::nlohmann_json)
+# Start-up time: every shared library costs the dynamic loader relocations at
+# each run (about 1 ms for libstdc++ and libfmt together here, more than the
+# solving time of an easy question). fmt is used header-only and the C++
+# runtime is linked in; what is left to load is libc, libm and NLopt (C).
+# A position-dependent executable also spares the loader the relative
+# relocations of every vtable and string table of the binary.
+target_link_options(ivmotion_cli PRIVATE -static-libstdc++ -static-libgcc -no-pie)
+set_target_properties(ivmotion_cli PROPERTIES POSITION_INDEPENDENT_CODE OFF)
 
 # ---- install with a package config (find_package(ivmotion)) ------------------
 include(GNUInstallDirs)

@@ -19,7 +19,7 @@ foreach(src ${IVM_TEST_SOURCES})
     IVM_TEST_DATA="${IVM_TEST_DATA}"
     IVM_BINARY="$<TARGET_FILE:ivmotion_cli>")
   target_link_libraries(${name} PRIVATE ivmotion_lib GTest::gtest GTest::gtest_main
-                        ${MPFR_LIBRARY} ${GMP_LIBRARY} fmt::fmt nlohmann_json::nlohmann_json)
+                        ${MPFR_LIBRARY} ${GMP_LIBRARY} fmt::fmt-header-only nlohmann_json::nlohmann_json)
   add_dependencies(${name} ivmotion_cli)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endforeach()
