@@ -197,7 +197,7 @@ Plotted plot(const std::string& name, const std::string& spec, const std::string
   EXPECT_FALSE(p.report.is_discarded()) << r.out;
   p.svg = ivm::test::read_file(svg);
   EXPECT_NE(p.svg.find("</svg>"), std::string::npos) << name;
-  p.panels = read_panels(p.svg);
+  ivm::test::with_large_stack([&] { p.panels = read_panels(p.svg); });
   for (const Panel& panel : p.panels) {
     EXPECT_GE(panel.xticks.size(), 2u) << panel.title;
     EXPECT_GE(panel.yticks.size(), 2u) << panel.title;

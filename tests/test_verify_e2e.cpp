@@ -486,7 +486,8 @@ TEST(VerifyE2E, PlotIsDrawnByGnuplot) {
   EXPECT_NE(text.find(">upper bound<"), std::string::npos);
 
   // The data: the enclosure boxes along T, read back in the axes' units.
-  const SvgPanel p = read_svg_panel(text);
+  SvgPanel p;
+  ivm::test::with_large_stack([&] { p = read_svg_panel(text); });
   ASSERT_TRUE(p.ok) << "x ticks " << p.xticks.size() << ", y ticks " << p.yticks.size() << ", bands " << p.bands.size();
   // The band is one polygon per run of slices in the same state, a step per
   // slice: at least one step per time slice of the verifier (16 slices, 17

@@ -1,6 +1,9 @@
 #include "support/test_support.hpp"
 
+#include <pthread.h>
+
 #include <cstdio>
+#include <exception>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -46,6 +49,34 @@ RunResult run_ivmotion(const std::string& args) {
   r.out = read_file(base + ".out");
   r.err = read_file(base + ".err");
   return r;
+}
+
+void with_large_stack(const std::function<void()>& f) {
+  struct Job {
+    const std::function<void()>* f;
+    std::exception_ptr error;
+  } job{&f, nullptr};
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, std::size_t{1} << 30);
+  pthread_t thread;
+  const auto body = [](void* p) -> void* {
+    Job& j = *static_cast<Job*>(p);
+    try {
+      (*j.f)();
+    } catch (...) {
+      j.error = std::current_exception();
+    }
+    return nullptr;
+  };
+  if (pthread_create(&thread, &attr, body, &job) != 0) {
+    pthread_attr_destroy(&attr);
+    f();  // no thread to be had: run here
+    return;
+  }
+  pthread_join(thread, nullptr);
+  pthread_attr_destroy(&attr);
+  if (job.error) std::rethrow_exception(job.error);
 }
 
 }  // namespace ivm::test

@@ -1,6 +1,7 @@
 // Helpers shared by the tests: running the ivmotion command, temporary files.
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace ivm::test {
@@ -25,5 +26,11 @@ std::string source_path(const std::string& relative);
 
 // Whole content of a file.
 std::string read_file(const std::string& path);
+
+// Runs `f` on a thread with a 1 GiB stack and waits for it. libstdc++'s
+// std::regex recurses once per character matched, so reading a large SVG
+// with it overflows an ordinary stack under AddressSanitizer (whose frames
+// are larger); only the touched part of the stack is ever allocated.
+void with_large_stack(const std::function<void()>& f);
 
 }  // namespace ivm::test
