@@ -800,7 +800,10 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   };
   {
     JoinGuard join_monitor(monitor);
-    if (options.progress) {
+    // No thread at all when the probes decided everything (an easy question
+    // pays no thread start-up).
+    const bool any_sliced = std::find(sliced.begin(), sliced.end(), 1) != sliced.end();
+    if (options.progress && any_sliced) {
       monitor.emplace_back([&] {
         try {
           std::unique_lock<std::mutex> lock(monitor_mutex);
