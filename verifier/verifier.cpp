@@ -923,6 +923,14 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
       cr.witness = whole[ci].witness;
       cr.violated.insert(cr.violated.end(), whole[ci].violated.begin(), whole[ci].violated.end());
     }
+    // A witness whose box was split for mapping, when no part of it settled
+    // with a counterexample: its own instants (a sign change: the instants
+    // between which the zero lies).
+    if (cr.witness && cr.violated.empty()) {
+      const double t = cr.witness->point[problem.time_var].mid();
+      const double u = cr.witness->other ? cr.witness->other->at(problem.time_var).mid() : t;
+      cr.violated.push_back({std::min(t, u), std::max(t, u)});
+    }
     merge_ranges(cr.violated);
     merge_ranges(cr.proven_violated);
     merge_ranges(cr.unknown);
