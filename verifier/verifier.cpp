@@ -218,7 +218,7 @@ class Search {
       steps::PointValue va, vb;
       Box wa, wb;
       if (!try_witness(xa, dom.lo(), dom.hi(), &va, &wa) && !try_witness(xb, dom.lo(), dom.hi(), &vb, &wb) &&
-          va.sign * vb.sign < 0)
+          va.sign * vb.sign < 0 && both_inside(wa, wb, domain))
         record_witness(Witness{wa, va.at.expr, false, false, wb, vb.at.expr}, 0, 0.0, dom.lo(), dom.hi());
     }
     return std::move(result_);
@@ -242,6 +242,16 @@ class Search {
     Box w(p_.vars.size());
     for (std::size_t i = 0; i < w.size(); ++i) w[i] = witness_coordinate(i, x[i]);
     return w;
+  }
+
+  // Do both points of a sign change lie in `box` (where continuity was
+  // proven)? A witness coordinate is clamped into the inner domain, which
+  // can move it out of a box thinner than the gap between the inner and
+  // outer domains; the segment between the points must stay in the box.
+  static bool both_inside(const Box& a, const Box& b, const Box& box) {
+    for (std::size_t v = 0; v < box.size(); ++v)
+      if (!subset(a[v], box[v]) || !subset(b[v], box[v])) return false;
+    return true;
   }
 
   // The inner time domain (where a witness may be placed).
@@ -482,7 +492,7 @@ class Search {
       if (!en.continuous) return false;
       for (std::size_t i = 0; i < candidates.size(); ++i)
         for (std::size_t j = i + 1; j < candidates.size(); ++j)
-          if (value[i].sign * value[j].sign < 0) {
+          if (value[i].sign * value[j].sign < 0 && both_inside(where[i], where[j], box)) {
             record_witness(Witness{where[i], value[i].at.expr, false, false, where[j], value[j].at.expr}, 0, 0.0,
                            kNoRange, kNoRange);
             return true;
@@ -536,7 +546,7 @@ class Search {
       steps::PointValue va, vb;
       Box wa, wb;
       if (try_witness(xa, a, b, &va, &wa) || try_witness(xb, a, b, &vb, &wb)) return true;
-      if (va.sign * vb.sign < 0) {
+      if (va.sign * vb.sign < 0 && both_inside(wa, wb, wide)) {
         record_witness(Witness{wa, va.at.expr, false, false, wb, vb.at.expr}, 0, 0.0, a, b);
         return true;
       }
