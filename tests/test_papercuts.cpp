@@ -4,6 +4,7 @@
 // an error in an included file.
 #include "core/problem.hpp"
 #include "parser/spec.hpp"
+#include "support/spec_errors.hpp"
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -16,21 +17,8 @@ using namespace ivm;
 
 namespace {
 
-SpecError spec_error(const std::string& text, const std::string& file = "t.ivm") {
-  try {
-    compile_spec(text, file);
-  } catch (const SpecError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no SpecError for:\n" << text;
-  return SpecError("", {}, "", "");
-}
-
-// "line:column: what" of the error.
-std::string brief(const std::string& text) {
-  const SpecError e = spec_error(text);
-  return std::to_string(e.where().line) + ":" + std::to_string(e.where().column) + ": " + e.what();
-}
+using test::brief;
+using test::spec_error;
 
 const Constraint& constraint(const Problem& p, const std::string& name) {
   for (const Constraint& c : p.constraints)

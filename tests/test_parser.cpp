@@ -1,5 +1,6 @@
 // The spec language's error messages and robustness (parser/).
 #include "parser/spec.hpp"
+#include "support/spec_errors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,21 +22,8 @@ std::string error_of(const std::string& text, const std::string& file = "t.ivm")
   return {};
 }
 
-SpecError spec_error(const std::string& text) {
-  try {
-    compile_spec(text, "t.ivm");
-  } catch (const SpecError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no SpecError for:\n" << text;
-  return SpecError("", {}, "", "");
-}
-
-// "line:column: what" of the error.
-std::string brief(const std::string& text) {
-  const SpecError e = spec_error(text);
-  return std::to_string(e.where().line) + ":" + std::to_string(e.where().column) + ": " + e.what();
-}
+using test::brief;
+using test::spec_error;
 
 }  // namespace
 
