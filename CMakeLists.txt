@@ -51,9 +51,17 @@ add_library(ivmotion_lib
   parser/grammar.cpp
   parser/compiler.cpp
   parser/source.cpp
+  verifier/model.cpp
+  verifier/bounders.cpp
+  verifier/contractor.cpp
+  verifier/witness.cpp
+  verifier/bisector.cpp
+  verifier/decide.cpp
+  verifier/search.cpp
+  verifier/scheduler.cpp
+  verifier/report.cpp
+  verifier/verifier.cpp
 )
-file(GLOB IVM_VERIFIER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verifier/*.cpp)
-target_sources(ivmotion_lib PRIVATE ${IVM_VERIFIER_SOURCES})
 set_target_properties(ivmotion_lib PROPERTIES OUTPUT_NAME ivmotion EXPORT_NAME ivmotion
                       POSITION_INDEPENDENT_CODE ON)
 add_library(ivmotion::ivmotion ALIAS ivmotion_lib)
@@ -66,8 +74,13 @@ target_link_libraries(ivmotion_lib
   PRIVATE fmt::fmt-header-only nlohmann_json::nlohmann_json NLopt::nlopt Threads::Threads)
 
 # ---- the command ---------------------------------------------------------------
-file(GLOB IVM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(ivmotion_cli ${IVM_CLI_SOURCES})
+add_executable(ivmotion_cli
+  cli/main.cpp
+  cli/check.cpp
+  cli/verify.cpp
+  cli/output.cpp
+  cli/plot.cpp
+)
 set_target_properties(ivmotion_cli PROPERTIES OUTPUT_NAME ivmotion)
 target_compile_options(ivmotion_cli PRIVATE ${IVM_WARNINGS})
 target_compile_definitions(ivmotion_cli PRIVATE IVM_VERSION="${PROJECT_VERSION}")

@@ -5,7 +5,8 @@
 // values to the enclosure ends that are not exact).
 #include "parser/spec.hpp"
 #include "support/mpfr_reference.hpp"
-#include "verifier/steps.hpp"
+#include "verifier/bounders.hpp"
+#include "verifier/witness.hpp"
 
 #include <gtest/gtest.h>
 #include <mpfr.h>

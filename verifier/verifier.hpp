@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/problem.hpp"
+#include "verifier/policy.hpp"
 
 #include <atomic>
 #include <cstddef>
@@ -42,6 +43,8 @@ struct VerifyOptions {
   const std::atomic<bool>* interrupt = nullptr;  // set to stop early (Ctrl-C)
   // Called about every 0.2 s from a monitoring thread while the run lasts.
   std::function<void(const VerifyProgress&)> progress;
+  // The search's tuning constants (effort only, never soundness).
+  steps::SearchPolicy policy;
 };
 
 // A certified counterexample. `point` is a box that is degenerate in every

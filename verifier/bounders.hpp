@@ -1,36 +1,22 @@
-// The verifier's decision steps, each a function of a box that returns a
-// value: bounders (natural, mean-value, monotonicity, centred regularity) and
-// point certification. The branch and bound (verifier.cpp) combines them; the
-// unit tests (tests/test_verifier_steps.cpp) try each one alone.
+// The bounders: enclosures of a constraint's expression and bounds over a
+// box, each a function that returns its result as a value (nothing is left
+// in the Workspace for a later line to read). natural and
+// natural_with_gradient give the whole Enclosure; mean_value, monotone and
+// centred_det sharpen its `expr` and return that interval; centred_regular is
+// the seed paper's regularity proof for det != 0.
 //
 // None of them decides what "satisfied" means: they enclose, and the
 // constraint's meaning (core/problem.hpp: judge, side_holds, side_fails,
-// negated_target) decides.
+// negated_target) decides. Unit tests: tests/verifier/test_bounders.cpp.
 #pragma once
 
 #include "core/problem.hpp"
+#include "verifier/model.hpp"
 
 #include <cstdint>
 #include <vector>
 
 namespace ivm::steps {
-
-// What one constraint needs, computed once per run.
-struct ConstraintModel {
-  const Constraint* c = nullptr;
-  std::vector<NodeId> cone;         // expr, lo and hi
-  std::vector<NodeId> expr_cone;    // expr only (HC4 root)
-  std::vector<std::uint32_t> vars;  // variables the constraint depends on, sorted
-  // When the expression is det(K), abs(det(K)) or -det(K): the det node and
-  // the operation around it (Op::Const for none), for the centred bounders.
-  NodeId det = kNoNode;
-  Op det_wrap = Op::Const;
-  // Some constant sub-expression was left unfolded because it may be
-  // undefined: no box can ever be proven, and splitting cannot change that.
-  bool maybe_undefined_constant = false;
-};
-
-ConstraintModel make_model(const Problem& p, const Constraint& c);
 
 // Enclosures of a constraint's expression and bounds over one box.
 struct Enclosure {
@@ -83,14 +69,5 @@ bool centred_regular(const Problem& p, const ConstraintModel& m, const Box& box,
 // then the wrapping operation. Entire for other expressions.
 Interval centred_det(const Problem& p, const ConstraintModel& m, const Box& box, Workspace& ws);
 
-// Certified evaluation at a point: `point` must be a degenerate box (a
-// variable whose real domain is a single non-double keeps its enclosure).
-struct PointValue {
-  Enclosure at;
-  Judgement judgement = Judgement::Undecided;  // Violated: a certified counterexample
-  bool undefined = false;                      // the expression has no value there
-  int sign = 0;                                // != 0: +1 / -1 when the value's sign is certain
-};
-PointValue evaluate_point(const Problem& p, const ConstraintModel& m, const Box& point, Workspace& ws);
 
 }  // namespace ivm::steps

@@ -1,4 +1,4 @@
-#include "verifier/steps.hpp"
+#include "verifier/bounders.hpp"
 
 #include "core/linalg.hpp"
 
@@ -6,29 +6,6 @@
 #include <span>
 
 namespace ivm::steps {
-
-ConstraintModel make_model(const Problem& p, const Constraint& c) {
-  ConstraintModel m;
-  m.c = &c;
-  std::vector<NodeId> roots{c.expr};
-  if (c.lo != kNoNode) roots.push_back(c.lo);
-  if (c.hi != kNoNode) roots.push_back(c.hi);
-  m.cone = cone(p.dag, roots);
-  m.expr_cone = cone(p.dag, std::span<const NodeId>(&c.expr, 1));
-  for (NodeId id : m.cone)
-    if (p.dag.node(id).op == Op::Var) m.vars.push_back(static_cast<std::uint32_t>(p.dag.node(id).k));
-  std::sort(m.vars.begin(), m.vars.end());
-  for (NodeId id : m.cone)
-    if (!p.dag.is_constant(id) && !p.dag.depends_on_variables(id)) m.maybe_undefined_constant = true;
-  const Node& top = p.dag.node(c.expr);
-  if (top.op == Op::Det) {
-    m.det = c.expr;
-  } else if ((top.op == Op::Abs || top.op == Op::Neg) && p.dag.node(top.a).op == Op::Det) {
-    m.det = top.a;
-    m.det_wrap = top.op;
-  }
-  return m;
-}
 
 namespace {
 
@@ -173,22 +150,6 @@ Interval centred_det(const Problem& p, const ConstraintModel& m, const Box& box,
     else if (m.det_wrap == Op::Neg) d = -d;
   }
   return d;
-}
-
-PointValue evaluate_point(const Problem& p, const ConstraintModel& m, const Box& point, Workspace& ws) {
-  PointValue v;
-  v.at = natural(p, m, point, ws);
-  const Constraint& c = *m.c;
-  if (v.at.undefined) {
-    // Some sub-expression's value set is empty at this point: no real value.
-    v.undefined = true;
-    v.judgement = Judgement::Violated;
-    return v;
-  }
-  v.judgement = judge(c, v.at.expr, v.at.lo, v.at.hi);
-  if (c.kind == Constraint::Kind::NotZero && !v.at.expr.is_empty())
-    v.sign = v.at.expr.lo() > 0 ? 1 : v.at.expr.hi() < 0 ? -1 : 0;
-  return v;
 }
 
 }  // namespace ivm::steps
