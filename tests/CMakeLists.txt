@@ -31,3 +31,14 @@ add_test(NAME consumer_find_package
     -DIVM_CONSUMER_SRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DIVM_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+
+# The verifier's parts, one test file per part, in one executable.
+file(GLOB IVM_VERIFIER_PART_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verifier/test_*.cpp)
+add_executable(test_verifier_parts ${IVM_VERIFIER_PART_TESTS} support/test_support.cpp support/mpfr_reference.cpp)
+target_include_directories(test_verifier_parts PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(test_verifier_parts PRIVATE ${IVM_WARNINGS})
+target_compile_definitions(test_verifier_parts PRIVATE
+  IVM_SOURCE_DIR="${IVM_SOURCE_DIR}" IVM_TEST_DATA="${IVM_TEST_DATA}" IVM_BINARY="$<TARGET_FILE:ivmotion_cli>")
+target_link_libraries(test_verifier_parts PRIVATE ivmotion_lib GTest::gtest GTest::gtest_main
+                      ${MPFR_LIBRARY} ${GMP_LIBRARY} NLopt::nlopt)
+add_test(NAME test_verifier_parts COMMAND test_verifier_parts WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -1,257 +1,24 @@
-// The verifier's decision steps (verifier/steps.hpp), each one alone, on
-// small specs compiled with compile_spec: boxes where a step must conclude and
-// boxes where it must not, on the upper and on the lower side. True values are
-// computed with MPFR at 256 bits (far below the distance from any of these
-// values to the enclosure ends that are not exact).
-#include "parser/spec.hpp"
-#include "support/mpfr_reference.hpp"
-#include "verifier/bounders.hpp"
-#include "verifier/witness.hpp"
+// The bounders (verifier/bounders.hpp), each one alone, on small specs: boxes
+// where a bounder must conclude and boxes where it must not, on the upper and
+// on the lower side, and enclosures checked against MPFR on random boxes.
+#include "verifier/fixture.hpp"
 
 #include <gtest/gtest.h>
-#include <mpfr.h>
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
-#include <limits>
-#include <map>
-#include <stdexcept>
 #include <string>
 #include <tuple>
-#include <utility>
 #include <vector>
 
 using namespace ivm;
-
-namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// ---- a small MPFR real ----------------------------------------------------------
-
-class Real {
- public:
-  static constexpr mpfr_prec_t kBits = 256;
-  Real() { mpfr_init2(v_, kBits); mpfr_set_zero(v_, 1); }
-  Real(double x) { mpfr_init2(v_, kBits); mpfr_set_d(v_, x, MPFR_RNDN); }  // NOLINT: exact
-  // The real number spelled by a decimal literal ("0.3"), to 256 bits.
-  static Real decimal(const char* text) {
-    Real r;
-    mpfr_set_str(r.v_, text, 10, MPFR_RNDN);
-    return r;
-  }
-  Real(const Real& o) { mpfr_init2(v_, kBits); mpfr_set(v_, o.v_, MPFR_RNDN); }
-  Real& operator=(const Real& o) { mpfr_set(v_, o.v_, MPFR_RNDN); return *this; }
-  ~Real() { mpfr_clear(v_); }
-
-  mpfr_ptr get() { return v_; }
-  mpfr_srcptr get() const { return v_; }
-  double approx() const { return mpfr_get_d(v_, MPFR_RNDN); }
-  int sign() const { return mpfr_sgn(v_); }
-
-  template <class F>
-  static Real apply(const Real& a, F f) { Real r; f(r.v_, a.v_, MPFR_RNDN); return r; }
-  template <class F>
-  static Real apply(const Real& a, const Real& b, F f) { Real r; f(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
-
- private:
-  mpfr_t v_;
-};
-
-Real operator+(const Real& a, const Real& b) { return Real::apply(a, b, mpfr_add); }
-Real operator-(const Real& a, const Real& b) { return Real::apply(a, b, mpfr_sub); }
-Real operator*(const Real& a, const Real& b) { return Real::apply(a, b, mpfr_mul); }
-Real operator/(const Real& a, const Real& b) { return Real::apply(a, b, mpfr_div); }
-Real operator-(const Real& a) { return Real::apply(a, mpfr_neg); }
-Real sqr(const Real& a) { return Real::apply(a, mpfr_sqr); }
-Real sin(const Real& a) { return Real::apply(a, mpfr_sin); }
-Real cos(const Real& a) { return Real::apply(a, mpfr_cos); }
-Real exp(const Real& a) { return Real::apply(a, mpfr_exp); }
-Real log(const Real& a) { return Real::apply(a, mpfr_log); }
-Real sqrt(const Real& a) { return Real::apply(a, mpfr_sqrt); }
-Real atan(const Real& a) { return Real::apply(a, mpfr_atan); }
-Real abs(const Real& a) { return Real::apply(a, mpfr_abs); }
-
-// Is the real r in the interval x?
-bool in(const Real& r, const Interval& x) {
-  return !x.is_empty() && mpfr_cmp_d(r.get(), x.lo()) >= 0 && mpfr_cmp_d(r.get(), x.hi()) <= 0;
-}
-bool operator<(const Real& a, const Real& b) { return mpfr_less_p(a.get(), b.get()) != 0; }
-bool below_or_at(const Real& r, double hi) { return mpfr_cmp_d(r.get(), hi) <= 0; }
-bool above_or_at(const Real& r, double lo) { return mpfr_cmp_d(r.get(), lo) >= 0; }
-
-// A real function of named variables.
-using Values = std::map<std::string, Real>;
-using RealFn = std::function<Real(const Values&)>;
-
-// ---- a compiled spec and one of its constraints --------------------------------
-
-class Spec {
- public:
-  // `text` is a whole spec; the constraint is chosen by its name.
-  Spec(const std::string& text, const std::string& constraint)
-      : p_(compile_spec(text, "steps.ivm")), ws_(p_.dag) {
-    for (const Constraint& c : p_.constraints)
-      if (c.name == constraint) c_ = &c;
-    if (c_ == nullptr) throw std::runtime_error("no constraint " + constraint);
-    m_ = steps::make_model(p_, *c_);
-  }
-  Spec(const Spec&) = delete;
-  Spec& operator=(const Spec&) = delete;
-
-  const Problem& p() const { return p_; }
-  const Constraint& c() const { return *c_; }
-  const steps::ConstraintModel& m() const { return m_; }
-  Workspace& ws() { return ws_; }
-
-  std::size_t var(const std::string& name) const {
-    const int i = p_.find_var(name);
-    if (i < 0) throw std::runtime_error("no variable " + name);
-    return static_cast<std::size_t>(i);
-  }
-  // The domain with the named variables replaced.
-  Box box(const std::map<std::string, Interval>& ranges) const {
-    Box b = p_.domain();
-    for (const auto& [name, range] : ranges) b[var(name)] = range;
-    return b;
-  }
-  Box point(const std::map<std::string, double>& values) const {
-    Box b = p_.domain();
-    for (const auto& [name, x] : values) b[var(name)] = Interval(x);
-    return b;
-  }
-
-  // The steps, with this spec's problem, model and workspace.
-  steps::Enclosure natural(const Box& b) { return steps::natural(p_, m_, b, ws_); }
-  steps::Enclosure with_gradient(const Box& b, std::vector<Interval>& g) {
-    return steps::natural_with_gradient(p_, m_, b, ws_, g);
-  }
-  Interval mean_value(const Box& b) {
-    std::vector<Interval> g;
-    const steps::Enclosure en = with_gradient(b, g);
-    return steps::mean_value(p_, m_, b, steps::midpoint(b), g, en.expr, ws_);
-  }
-  Interval monotone(const Box& b, Side side) {
-    std::vector<Interval> g;
-    with_gradient(b, g);
-    return steps::monotone(p_, m_, b, g, side, ws_);
-  }
-  bool centred_regular(const Box& b) { return steps::centred_regular(p_, m_, b, ws_); }
-  Interval centred_det(const Box& b) { return steps::centred_det(p_, m_, b, ws_); }
-  steps::PointValue evaluate_point(const Box& b) { return steps::evaluate_point(p_, m_, b, ws_); }
-
-  // Random points of a box (doubles inside each coordinate), its corners
-  // first, as name -> value maps for a RealFn.
-  std::vector<Values> samples(const Box& b, test::Random& rnd, int count) const {
-    std::vector<std::vector<double>> pts;
-    const std::size_t n = b.size();
-    if (n <= 6)
-      for (unsigned mask = 0; mask < (1u << n); ++mask) {
-        std::vector<double> x(n);
-        for (std::size_t i = 0; i < n; ++i) x[i] = (mask >> i) & 1u ? b[i].hi() : b[i].lo();
-        pts.push_back(x);
-      }
-    for (int k = 0; k < count; ++k) {
-      std::vector<double> x(n);
-      for (std::size_t i = 0; i < n; ++i) x[i] = rnd.uniform(b[i].lo(), b[i].hi());
-      pts.push_back(x);
-    }
-    std::vector<Values> out;
-    for (const auto& x : pts) {
-      Values v;
-      for (std::size_t i = 0; i < n; ++i) v.emplace(p_.vars[i].name, Real(x[i]));
-      out.push_back(std::move(v));
-    }
-    return out;
-  }
-
- private:
-  Problem p_;
-  const Constraint* c_ = nullptr;
-  steps::ConstraintModel m_;
-  Workspace ws_;
-};
-
-// A random sub-interval of x: its width a random fraction (sometimes tiny,
-// sometimes all) of x's.
-Interval sub_interval(const Interval& x, test::Random& rnd) {
-  const double scale = std::ldexp(1.0, -rnd.pick(12));
-  const double w = (x.hi() - x.lo()) * scale * rnd.uniform(0.0, 1.0);
-  const double a = rnd.uniform(x.lo(), x.hi() - w);
-  return Interval(a, a + w);
-}
-Box sub_box(const Box& b, test::Random& rnd) {
-  Box s(b.size());
-  for (std::size_t i = 0; i < b.size(); ++i) s[i] = sub_interval(b[i], rnd);
-  return s;
-}
-
-std::string show(const Box& b) {
-  std::string s;
-  for (const Interval& x : b) s += format_interval(x) + " ";
-  return s;
-}
-
-// Several smooth expressions of T in [0, 1] and u in [-1, 1] with their real
-// counterparts, as constraints `name: EXPR <= 100` of one spec.
-struct Smooth {
-  const char* name;
-  const char* text;
-  RealFn f;
-};
-const std::vector<Smooth>& smooth_expressions() {
-  static const std::vector<Smooth> list{
-      {"poly", "T - T^2 + 3*u*T", [](const Values& v) { const Real& T = v.at("T"); return T - sqr(T) + Real(3) * v.at("u") * T; }},
-      {"trig", "sin(3*T) * cos(u) + u", [](const Values& v) { return sin(Real(3) * v.at("T")) * cos(v.at("u")) + v.at("u"); }},
-      {"expo", "exp(T - u) / (2 + u)", [](const Values& v) { return exp(v.at("T") - v.at("u")) / (Real(2) + v.at("u")); }},
-      {"logs", "log(1.5 + u) * sqrt(T + 0.25)",
-       [](const Values& v) { return log(Real(1.5) + v.at("u")) * sqrt(v.at("T") + Real(0.25)); }},
-      {"ratio", "(T*u - 1) / (T^2 + 1) - atan(u*T)",
-       [](const Values& v) {
-         const Real& T = v.at("T"); const Real& u = v.at("u");
-         return (T * u - Real(1)) / (sqr(T) + Real(1)) - atan(u * T);
-       }},
-  };
-  return list;
-}
-std::string smooth_spec() {
-  std::string s = "uncertain u in [-1, 1];\nconstraints\n";
-  for (const Smooth& e : smooth_expressions()) s += std::string("  ") + e.name + ": " + e.text + " <= 100;\n";
-  return s;
-}
-
-}  // namespace
-
-// ---- make_model ---------------------------------------------------------------------
-
-TEST(VerifierSteps, MakeModelCollectsVariablesAndDet) {
-  const std::string text =
-      "uncertain u in [0, 1]; v in [0, 1]; w in [0, 1];\n"
-      "constraints\n  a: u <= T + 1 <= v + 2;\n  b: det([[1 + u, T], [T, 2]]) != 0;\n"
-      "  c: abs(det([[1 + u, T], [T, 2]])) >= 0.1;\n  d: -det([[1 + u, T], [T, 2]]) <= 0.1;\n"
-      "  e: det([[1 + u, T], [T, 2]]) + 1 <= 5;\n";
-  Spec a(text, "a");
-  std::vector<std::uint32_t> expect{static_cast<std::uint32_t>(a.var("T")), static_cast<std::uint32_t>(a.var("u")),
-                                    static_cast<std::uint32_t>(a.var("v"))};
-  std::sort(expect.begin(), expect.end());
-  EXPECT_EQ(a.m().vars, expect);  // the bounds' variables too, not w
-  EXPECT_EQ(a.m().det, kNoNode);
-  Spec b(text, "b"), c(text, "c"), d(text, "d"), e(text, "e");
-  EXPECT_EQ(b.m().det, b.c().expr);
-  EXPECT_EQ(b.m().det_wrap, Op::Const);
-  ASSERT_NE(c.m().det, kNoNode);
-  EXPECT_EQ(c.m().det_wrap, Op::Abs);
-  ASSERT_NE(d.m().det, kNoNode);
-  EXPECT_EQ(d.m().det_wrap, Op::Neg);
-  EXPECT_EQ(e.m().det, kNoNode);
-}
+using namespace ivm::fixture;
 
 // ---- natural --------------------------------------------------------------------------
 
 // The natural enclosure contains the true value at sampled points of random
 // boxes, for the expression and for bounds that depend on variables.
-TEST(VerifierSteps, NaturalEnclosesSampledValues) {
+TEST(Bounders, NaturalEnclosesSampledValues) {
   const std::string text = "uncertain u in [-1, 1];\nconstraints\n  c: u - 1 <= sin(3*T) * exp(u) - sqr(u - T) / (2 + cos(u)) <= T*u + 2;\n";
   Spec s(text, "c");
   const RealFn f = [](const Values& v) {
@@ -276,7 +43,7 @@ TEST(VerifierSteps, NaturalEnclosesSampledValues) {
   }
 }
 
-TEST(VerifierSteps, NaturalMissingBoundsAreEntire) {
+TEST(Bounders, NaturalMissingBoundsAreEntire) {
   Spec s("constraints\n  c: T^2 <= 0.5;\n", "c");
   const steps::Enclosure en = s.natural(s.box({{"T", Interval(0.25, 0.5)}}));
   EXPECT_EQ(en.lo, Interval::entire());
@@ -285,7 +52,7 @@ TEST(VerifierSteps, NaturalMissingBoundsAreEntire) {
   EXPECT_GE(en.expr.hi(), 0.25);
 }
 
-TEST(VerifierSteps, NaturalDomainFlags) {
+TEST(Bounders, NaturalDomainFlags) {
   const std::string text =
       "uncertain x in [-2, 2];\nconstraints\n  r: sqrt(x) <= 10;\n  l: log(x) <= 10;\n  d: 1/x <= 10;\n"
       "  s: sign(x) <= 10;\n  a: abs(x) <= 10;\n";
@@ -324,7 +91,7 @@ TEST(VerifierSteps, NaturalDomainFlags) {
   EXPECT_TRUE(ab.continuous);
 }
 
-TEST(VerifierSteps, NaturalWithGradientEnclosesTheDerivative) {
+TEST(Bounders, NaturalWithGradientEnclosesTheDerivative) {
   Spec s("uncertain u in [-1, 1];\nconstraints\n  c: sin(T*u) + T^3 <= 5;\n", "c");
   const std::size_t iT = s.var("T"), iu = s.var("u");
   ASSERT_EQ(s.m().vars.size(), 2u);
@@ -349,7 +116,7 @@ TEST(VerifierSteps, NaturalWithGradientEnclosesTheDerivative) {
 
 // ---- midpoint ------------------------------------------------------------------------
 
-TEST(VerifierSteps, MidpointLiesInEachCoordinate) {
+TEST(Bounders, MidpointLiesInEachCoordinate) {
   const Box b{Interval(0.0, 1.0), Interval(-3.0, -3.0), Interval(1e300, 1.7e308), Interval(-1e-300, 5e-324)};
   const std::vector<double> m = steps::midpoint(b);
   ASSERT_EQ(m.size(), b.size());
@@ -363,7 +130,7 @@ TEST(VerifierSteps, MidpointLiesInEachCoordinate) {
 
 // ---- mean_value ------------------------------------------------------------------------
 
-TEST(VerifierSteps, MeanValueContainsTheTrueRangeOnRandomBoxes) {
+TEST(Bounders, MeanValueContainsTheTrueRangeOnRandomBoxes) {
   const std::string text = smooth_spec();
   test::Random rnd(3);
   for (const Smooth& e : smooth_expressions()) {
@@ -388,7 +155,7 @@ TEST(VerifierSteps, MeanValueContainsTheTrueRangeOnRandomBoxes) {
   }
 }
 
-TEST(VerifierSteps, MeanValueBeatsNaturalOnTheDependencyCase) {
+TEST(Bounders, MeanValueBeatsNaturalOnTheDependencyCase) {
   // x - x^2 on [0.4, 0.6]: natural [0.4 - 0.36, 0.6 - 0.16] = [0.04, 0.44];
   // mean value 0.25 + [-0.2, 0.2] * [-0.1, 0.1] = [0.23, 0.27]; true [0.24, 0.25].
   Spec s("uncertain x in [0, 1];\nconstraints\n  c: x - x^2 <= 0.3;\n", "c");
@@ -406,7 +173,7 @@ TEST(VerifierSteps, MeanValueBeatsNaturalOnTheDependencyCase) {
   EXPECT_EQ(judge(s.c(), mv, nat.lo, nat.hi), Judgement::Satisfied);
 }
 
-TEST(VerifierSteps, MeanValueFallsBackToNatural) {
+TEST(Bounders, MeanValueFallsBackToNatural) {
   Spec s("uncertain x in [0, 1];\nconstraints\n  c: x - x^2 <= 0.3;\n", "c");
   const Box b = s.box({{"x", Interval(0.4, 0.6)}});
   const Interval nat(0.0, 1.0);
@@ -458,15 +225,15 @@ void check_monotone_case(const MonotoneCase& k) {
 
 }  // namespace
 
-TEST(VerifierSteps, MonotoneIncreasingInTime) {
+TEST(Bounders, MonotoneIncreasingInTime) {
   check_monotone_case({"T", [](const Values& v) { return v.at("T"); }, 0.0625, 0.0});
 }
 
-TEST(VerifierSteps, MonotoneDecreasingInTime) {
+TEST(Bounders, MonotoneDecreasingInTime) {
   check_monotone_case({"-T", [](const Values& v) { return -v.at("T"); }, 0.0, -0.0625});
 }
 
-TEST(VerifierSteps, MonotoneWithAnUncertainVariable) {
+TEST(Bounders, MonotoneWithAnUncertainVariable) {
   // Increasing in T, decreasing in u; then the reverse.
   check_monotone_case({"T - 2*u", [](const Values& v) { return v.at("T") - Real(2) * v.at("u"); }, 0.2625, -0.2});
   check_monotone_case({"4*u - 8*T", [](const Values& v) { return Real(4) * v.at("u") - Real(8) * v.at("T"); }, 0.4, -0.9});
@@ -476,7 +243,7 @@ TEST(VerifierSteps, MonotoneWithAnUncertainVariable) {
                        e16 * 1.1, 0.9});
 }
 
-TEST(VerifierSteps, MonotoneCatchesASideMixUpOnOneSidedConstraints) {
+TEST(Bounders, MonotoneCatchesASideMixUpOnOneSidedConstraints) {
   // The same question as the verifier asks it: `T >= 0.01` on [0, 1/16] is
   // violated at T = 0, so the Lower enclosure must reach below 0.01.
   Spec s("constraints\n  c: T >= 0.01;\n", "c");
@@ -495,7 +262,7 @@ TEST(VerifierSteps, MonotoneCatchesASideMixUpOnOneSidedConstraints) {
   EXPECT_FALSE(side_holds(d.c(), Side::Upper, intersect(ed.expr, up), ed.hi));
 }
 
-TEST(VerifierSteps, MonotoneConstantInAVariable) {
+TEST(Bounders, MonotoneConstantInAVariable) {
   // The bounds depend on u, the expression does not: its partial in u is 0,
   // u may be pinned anywhere. T is not monotone (sqr(T - 0.25) on [0, 1]).
   Spec s("uncertain u in [-1, 1];\nconstraints\n  c: u - 1 <= sqr(T - 0.25) <= u + 2;\n", "c");
@@ -513,7 +280,7 @@ TEST(VerifierSteps, MonotoneConstantInAVariable) {
   check_monotone_case({"u - u - T", [](const Values& v) { return -v.at("T"); }, 0.0, -0.0625});
 }
 
-TEST(VerifierSteps, MonotoneNonMonotoneVariableIsNotPinned) {
+TEST(Bounders, MonotoneNonMonotoneVariableIsNotPinned) {
   Spec s("constraints\n  c: -1 <= sqr(T - 0.5) <= 0.2;\n", "c");
   const Box b = s.box({{"T", Interval(0.0, 1.0)}});
   for (Side side : {Side::Upper, Side::Lower}) {
@@ -540,7 +307,7 @@ TEST(VerifierSteps, MonotoneNonMonotoneVariableIsNotPinned) {
 
 // Property: on random boxes of the smooth expressions, the Upper result is
 // above every sampled value, the Lower result below, the far side open.
-TEST(VerifierSteps, MonotoneIsValidOnRandomBoxes) {
+TEST(Bounders, MonotoneIsValidOnRandomBoxes) {
   const std::string text = smooth_spec();
   test::Random rnd(6);
   int pinned = 0;
@@ -593,7 +360,7 @@ void det3_range(const Box& b, std::size_t iT, std::size_t iu, double& lo, double
 
 }  // namespace
 
-TEST(VerifierSteps, CentredRegularProvesARegularMatrix) {
+TEST(Bounders, CentredRegularProvesARegularMatrix) {
   // 2x2: det = (1 + u)(2 + T) - v w >= 0.9 * 2 - 0.01 > 0 on the box.
   Spec s("uncertain u in [-0.1, 0.1]; v in [-0.1, 0.1]; w in [-0.1, 0.1];\n"
          "constraints\n  s: det([[1 + u, v], [w, 2 + T]]) != 0;\n", "s");
@@ -608,7 +375,7 @@ TEST(VerifierSteps, CentredRegularProvesARegularMatrix) {
   EXPECT_TRUE(r.centred_regular(r.box({{"T", Interval(0.0, 0.125)}})));
 }
 
-TEST(VerifierSteps, CentredRegularRefusesABoxWithASingularMatrix) {
+TEST(Bounders, CentredRegularRefusesABoxWithASingularMatrix) {
   Spec s("time T in [0, 2];\nconstraints\n  s: det([[T, 1], [1, T]]) != 0;\n", "s");
   EXPECT_FALSE(s.centred_regular(s.box({{"T", Interval(0.9, 1.1)}})));      // T = 1 inside
   EXPECT_FALSE(s.centred_regular(s.box({{"T", Interval(1.0, 1.0)}})));      // singular point
@@ -632,13 +399,13 @@ TEST(VerifierSteps, CentredRegularRefusesABoxWithASingularMatrix) {
 // there: rounded to nearest it came out below 1 and the box was "proven"
 // regular (`verify` answered safe). Called here without any guard, as the
 // verifier calls it.
-TEST(VerifierSteps, CentredRegularRefusesASingularEndOfTheBox) {
+TEST(Bounders, CentredRegularRefusesASingularEndOfTheBox) {
   Spec s("time T in [0, 2];\nconstraints\n  s: det([[T, 1], [1, T]]) != 0;\n", "s");
   const Box b = s.box({{"T", Interval(1.0, 1.0625)}});
   EXPECT_FALSE(s.centred_regular(b)) << "det([[T, 1], [1, T]]) = 0 at T = 1";
 }
 
-TEST(VerifierSteps, CentredRegularRefusesASingularEndOfTheBoxInUpwardRounding) {
+TEST(Bounders, CentredRegularRefusesASingularEndOfTheBoxInUpwardRounding) {
   // The same question inside a RoundingUpward guard (what the linear algebra
   // requires): refused, as it must be.
   Spec s("time T in [0, 2];\nconstraints\n  s: det([[T, 1], [1, T]]) != 0;\n", "s");
@@ -650,7 +417,7 @@ TEST(VerifierSteps, CentredRegularRefusesASingularEndOfTheBoxInUpwardRounding) {
 // Property: on random boxes of the 3x3, centred_regular is never true on a box
 // that contains a singular matrix, and when true the sampled determinants all
 // have one non-zero sign. It does conclude on many boxes.
-TEST(VerifierSteps, CentredRegularIsSoundOnRandomBoxes) {
+TEST(Bounders, CentredRegularIsSoundOnRandomBoxes) {
   Spec s(kDet3, "s");
   const std::size_t iT = s.var("T"), iu = s.var("u");
   test::Random rnd(7);
@@ -684,7 +451,7 @@ TEST(VerifierSteps, CentredRegularIsSoundOnRandomBoxes) {
 
 // ---- centred_det ----------------------------------------------------------------------------
 
-TEST(VerifierSteps, CentredDetEnclosesTheDeterminantAndItsWrappings) {
+TEST(Bounders, CentredDetEnclosesTheDeterminantAndItsWrappings) {
   Spec d(kDet3, "d"), a(kDet3, "a"), n(kDet3, "n");
   test::Random rnd(8);
   int positive = 0, negative = 0, mixed = 0;
@@ -717,7 +484,7 @@ TEST(VerifierSteps, CentredDetEnclosesTheDeterminantAndItsWrappings) {
   EXPECT_GT(mixed, 20);
 }
 
-TEST(VerifierSteps, CentredDetSignsOfTheWrappings) {
+TEST(Bounders, CentredDetSignsOfTheWrappings) {
   // det = 2 - 2 T^2 - u^2 is about -0.9 on T in [1.15, 1.2], u in [0, 0.01].
   Spec d(kDet3, "d"), a(kDet3, "a"), n(kDet3, "n");
   const Box b = d.box({{"T", Interval(1.15, 1.2)}, {"u", Interval(0.0, 0.01)}});
@@ -733,7 +500,7 @@ TEST(VerifierSteps, CentredDetSignsOfTheWrappings) {
   EXPECT_LE(rn.lo(), 0.645);
 }
 
-TEST(VerifierSteps, CentredDetIsEntireForOtherExpressions) {
+TEST(Bounders, CentredDetIsEntireForOtherExpressions) {
   Spec o(kDet3, "o");
   EXPECT_EQ(o.centred_det(o.p().domain()), Interval::entire());
   Spec e("uncertain u in [-0.1, 0.1];\nconstraints\n  e: det([[1 + u, T], [T, 2]]) + 1 <= 5;\n"
@@ -744,121 +511,3 @@ TEST(VerifierSteps, CentredDetIsEntireForOtherExpressions) {
   EXPECT_EQ(q.centred_det(q.p().domain()), Interval::entire());
 }
 
-// ---- evaluate_point ---------------------------------------------------------------------------
-
-TEST(VerifierSteps, EvaluatePointTwoSided) {
-  Spec s("constraints\n  c: 0.25 <= T <= 0.75;\n", "c");
-  auto at = [&s](double t) { return s.evaluate_point(s.point({{"T", t}})); };
-  const steps::PointValue above = at(0.8);
-  EXPECT_EQ(above.judgement, Judgement::Violated);
-  EXPECT_FALSE(above.undefined);
-  EXPECT_TRUE(side_fails(s.c(), Side::Upper, above.at.expr, above.at.hi));
-  EXPECT_FALSE(side_fails(s.c(), Side::Lower, above.at.expr, above.at.lo));
-  const steps::PointValue below = at(0.1);
-  EXPECT_EQ(below.judgement, Judgement::Violated);
-  EXPECT_TRUE(side_fails(s.c(), Side::Lower, below.at.expr, below.at.lo));
-  EXPECT_FALSE(side_fails(s.c(), Side::Upper, below.at.expr, below.at.hi));
-  EXPECT_EQ(at(0.5).judgement, Judgement::Satisfied);
-  // Exactly on the non-strict bounds: not violated.
-  EXPECT_EQ(at(0.75).judgement, Judgement::Satisfied);
-  EXPECT_EQ(at(0.25).judgement, Judgement::Satisfied);
-  EXPECT_EQ(at(std::nextafter(0.75, 1.0)).judgement, Judgement::Violated);
-  EXPECT_EQ(at(std::nextafter(0.25, 0.0)).judgement, Judgement::Violated);
-}
-
-TEST(VerifierSteps, EvaluatePointStrictBoundsAtEquality) {
-  Spec s("constraints\n  c: 0.25 < T < 0.75;\n", "c");
-  auto at = [&s](double t) { return s.evaluate_point(s.point({{"T", t}})); };
-  const steps::PointValue hi = at(0.75);
-  EXPECT_EQ(hi.judgement, Judgement::Violated);
-  EXPECT_TRUE(side_fails(s.c(), Side::Upper, hi.at.expr, hi.at.hi));
-  EXPECT_FALSE(side_fails(s.c(), Side::Lower, hi.at.expr, hi.at.lo));
-  const steps::PointValue lo = at(0.25);
-  EXPECT_EQ(lo.judgement, Judgement::Violated);
-  EXPECT_TRUE(side_fails(s.c(), Side::Lower, lo.at.expr, lo.at.lo));
-  EXPECT_FALSE(side_fails(s.c(), Side::Upper, lo.at.expr, lo.at.hi));
-  EXPECT_EQ(at(0.5).judgement, Judgement::Satisfied);
-  EXPECT_EQ(at(std::nextafter(0.75, 0.0)).judgement, Judgement::Satisfied);
-}
-
-TEST(VerifierSteps, EvaluatePointWithBoundsThatAreNotDoubles) {
-  // 0.7 is not a double: at the double nearest to it, T <= 0.7 may or may not
-  // hold, so nothing is certain.
-  Spec s("constraints\n  c: T <= 0.7;\n", "c");
-  const double below = 0.7, above = std::nextafter(0.7, 1.0);  // the doubles around the real 0.7
-  ASSERT_TRUE(Real(below) < Real::decimal("0.7") && Real::decimal("0.7") < Real(above));
-  // Below the real 0.7: holds, and the enclosure of 0.7 shows it.
-  EXPECT_EQ(s.evaluate_point(s.point({{"T", below}})).judgement, Judgement::Satisfied);
-  // Above it: fails, but the enclosure of 0.7 reaches `above`: not certain.
-  EXPECT_EQ(s.evaluate_point(s.point({{"T", above}})).judgement, Judgement::Undecided);
-  EXPECT_EQ(s.evaluate_point(s.point({{"T", std::nextafter(above, 1.0)}})).judgement, Judgement::Violated);
-  // The real 0.1 + 0.9 is 1; its enclosure is wide. At T = 1, T < 1 fails,
-  // but the enclosure cannot show it; it must never be called satisfied.
-  Spec d("constraints\n  d: T < 0.1 + 0.9;\n", "d");
-  EXPECT_NE(d.evaluate_point(d.point({{"T", 1.0}})).judgement, Judgement::Satisfied);
-  Spec f("constraints\n  f: T < max(1, 0.1 + 0.9);\n", "f");
-  const steps::PointValue vf = f.evaluate_point(f.point({{"T", 1.0}}));
-  EXPECT_NE(vf.judgement, Judgement::Satisfied) << format_interval(vf.at.hi);
-  Spec e("constraints\n  e: T <= max(1, 0.1 + 0.9);\n", "e");
-  EXPECT_EQ(e.evaluate_point(e.point({{"T", 1.0}})).judgement, Judgement::Satisfied);
-}
-
-TEST(VerifierSteps, EvaluatePointWithABoundOnAVariable) {
-  Spec s("uncertain u in [0, 1];\nconstraints\n  c: u - 0.5 <= T <= u;\n", "c");
-  EXPECT_EQ(s.evaluate_point(s.point({{"T", 0.5}, {"u", 0.5}})).judgement, Judgement::Satisfied);
-  EXPECT_EQ(s.evaluate_point(s.point({{"T", 0.0}, {"u", 0.5}})).judgement, Judgement::Satisfied);
-  const steps::PointValue hi = s.evaluate_point(s.point({{"T", 0.75}, {"u", 0.5}}));
-  EXPECT_EQ(hi.judgement, Judgement::Violated);
-  EXPECT_TRUE(side_fails(s.c(), Side::Upper, hi.at.expr, hi.at.hi));
-  const steps::PointValue lo = s.evaluate_point(s.point({{"T", 0.25}, {"u", 1.0}}));
-  EXPECT_EQ(lo.judgement, Judgement::Violated);
-  EXPECT_TRUE(side_fails(s.c(), Side::Lower, lo.at.expr, lo.at.lo));
-  EXPECT_FALSE(side_fails(s.c(), Side::Upper, lo.at.expr, lo.at.hi));
-}
-
-TEST(VerifierSteps, EvaluatePointUndefinedIsViolated) {
-  const std::string text =
-      "constraints\n  l: log(T) >= -100;\n  d: 1/(T - 0.5) <= 100;\n  r: sqrt(T - 1) >= 0;\n"
-      "  ok: sqrt(T) >= 0;\n";
-  // (constraint, a point where it is undefined, one where it is defined)
-  const std::vector<std::tuple<std::string, double, double>> cases{{"l", 0.0, 0.75}, {"d", 0.5, 0.75}, {"r", 0.0, 1.0}};
-  for (const auto& [name, t, defined] : cases) {
-    Spec s(text, name);
-    SCOPED_TRACE(name);
-    const steps::PointValue v = s.evaluate_point(s.point({{"T", t}}));
-    EXPECT_TRUE(v.undefined);
-    EXPECT_EQ(v.judgement, Judgement::Violated);
-    // Defined elsewhere: not undefined.
-    const steps::PointValue w = s.evaluate_point(s.point({{"T", defined}}));
-    EXPECT_FALSE(w.undefined);
-    EXPECT_NE(w.judgement, Judgement::Violated);
-  }
-  Spec ok(text, "ok");
-  const steps::PointValue z = ok.evaluate_point(ok.point({{"T", 0.0}}));
-  EXPECT_FALSE(z.undefined);
-  EXPECT_EQ(z.judgement, Judgement::Satisfied);
-}
-
-TEST(VerifierSteps, EvaluatePointNotZeroSign) {
-  const std::string text = "constraints\n  c: T - 0.5 != 0;\n  d: T - 0.1 != 0;\n";
-  Spec s(text, "c");
-  const steps::PointValue pos = s.evaluate_point(s.point({{"T", 0.75}}));
-  EXPECT_EQ(pos.sign, 1);
-  EXPECT_EQ(pos.judgement, Judgement::Satisfied);
-  const steps::PointValue neg = s.evaluate_point(s.point({{"T", 0.25}}));
-  EXPECT_EQ(neg.sign, -1);
-  EXPECT_EQ(neg.judgement, Judgement::Satisfied);
-  const steps::PointValue zero = s.evaluate_point(s.point({{"T", 0.5}}));
-  EXPECT_EQ(zero.sign, 0);
-  EXPECT_EQ(zero.judgement, Judgement::Violated);
-  EXPECT_FALSE(zero.undefined);
-  // The double 0.1 is not the real 0.1: T - 0.1 is not certainly zero there,
-  // and its sign is not certain either.
-  Spec d(text, "d");
-  const steps::PointValue near = d.evaluate_point(d.point({{"T", 0.1}}));
-  EXPECT_EQ(near.sign, 0);
-  EXPECT_EQ(near.judgement, Judgement::Undecided);
-  // Bounds constraints report no sign.
-  Spec b("constraints\n  c: T - 0.5 <= 1;\n", "c");
-  EXPECT_EQ(b.evaluate_point(b.point({{"T", 0.75}})).sign, 0);
-}

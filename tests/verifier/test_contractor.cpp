@@ -1,0 +1,84 @@
+// The contractor (verifier/contractor.hpp): HC4 on the negated constraint
+// keeps every violating point of the box, on either side of a bound, and
+// proves what it removes.
+#include "verifier/contractor.hpp"
+#include "verifier/fixture.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace ivm;
+using namespace ivm::fixture;
+
+namespace {
+
+steps::Contraction contract_on(Spec& s, const Box& b) {
+  const steps::Enclosure en = s.natural(b);
+  return steps::contract_negation(s.p(), s.m(), b, en, steps::SearchPolicy{}.shrink_ratio, s.ws());
+}
+
+}  // namespace
+
+TEST(Contractor, KeepsTheViolatingPartOfEitherSide) {
+  const std::string text = "uncertain u in [0, 1];\nconstraints\n  up: T + u <= 1.5;\n  lo: T + u >= 0.5;\n";
+  Spec up(text, "up");
+  const steps::Contraction a = contract_on(up, up.p().domain());
+  ASSERT_EQ(a.result, steps::Contraction::Result::Shrunk);
+  // T + u > 1.5 needs T > 0.5 and u > 0.5.
+  EXPECT_GE(a.box[up.var("T")].lo(), 0.49);
+  EXPECT_LE(a.box[up.var("T")].lo(), 0.5);
+  EXPECT_EQ(a.box[up.var("T")].hi(), 1.0);
+  // The removed points satisfy the constraint: their values are <= 1.5.
+  EXPECT_LE(a.removed.hi(), 1.5);
+  Spec lo(text, "lo");
+  const steps::Contraction b = contract_on(lo, lo.p().domain());
+  ASSERT_EQ(b.result, steps::Contraction::Result::Shrunk);
+  EXPECT_EQ(b.box[lo.var("T")].lo(), 0.0);
+  EXPECT_GE(b.box[lo.var("T")].hi(), 0.5);
+  EXPECT_LE(b.box[lo.var("T")].hi(), 0.51);
+  EXPECT_GE(b.removed.lo(), 0.5);
+}
+
+TEST(Contractor, ProvesABoxWithNoViolatingPoint) {
+  // Given a loose enclosure (as a bounder may give), the negation T^2 >= 2
+  // has no point in T in [0, 1].
+  Spec s("constraints\n  c: T^2 <= 2;\n", "c");
+  const Box b = s.p().domain();
+  steps::Enclosure loose = s.natural(b);
+  loose.expr = Interval(0.0, 5.0);
+  const steps::Contraction k = steps::contract_negation(s.p(), s.m(), b, loose, 0.9, s.ws());
+  EXPECT_EQ(k.result, steps::Contraction::Result::Proven);
+  EXPECT_EQ(k.removed, Interval(0.0, 2.0));  // the values left out of the target [2, inf)
+}
+
+TEST(Contractor, LeavesABoxWherePointsMayBeUndefined) {
+  // At T < 0.5 sqrt has no value: those points violate the constraint, and
+  // a projection would drop them.
+  Spec s("constraints\n  c: sqrt(T - 0.5) <= 2;\n", "c");
+  const steps::Contraction k = contract_on(s, s.p().domain());
+  EXPECT_EQ(k.result, steps::Contraction::Result::Unchanged);
+  EXPECT_TRUE(k.removed.is_empty());
+}
+
+TEST(Contractor, KeepsEveryViolatingPointOfRandomBoxes) {
+  const std::string text =
+      "uncertain u in [-1, 1];\nconstraints\n  a: sin(3*T) * cos(u) + u <= 0.7;\n"
+      "  b: exp(T - u) / (2 + u) >= 0.6;\n  c: 0.1 <= T*u - T^2 <= 0.3;\n";
+  test::Random rnd(11);
+  for (const char* name : {"a", "b", "c"}) {
+    Spec s(text, name);
+    SCOPED_TRACE(name);
+    for (int trial = 0; trial < 300; ++trial) {
+      const Box b = sub_box(s.p().domain(), rnd);
+      const steps::Contraction k = contract_on(s, b);
+      for (int i = 0; i < 20; ++i) {
+        Box x(b.size());
+        for (std::size_t v = 0; v < b.size(); ++v) x[v] = Interval(rnd.uniform(b[v].lo(), b[v].hi()));
+        if (s.evaluate_point(x).judgement != Judgement::Violated) continue;
+        ASSERT_NE(k.result, steps::Contraction::Result::Proven) << show(b) << " loses " << show(x);
+        if (k.result == steps::Contraction::Result::Shrunk) {
+          for (std::size_t v = 0; v < b.size(); ++v) ASSERT_TRUE(subset(x[v], k.box[v])) << show(x);
+        }
+      }
+    }
+  }
+}

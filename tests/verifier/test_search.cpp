@@ -1,0 +1,116 @@
+// The search (verifier/search.hpp): depth-first over one root with its box
+// budget; the ranges it reports against the true violation set of cases
+// solved by hand, on both sides of a bound, and its budgets.
+#include "verifier/fixture.hpp"
+#include "verifier/search.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace ivm;
+using namespace ivm::fixture;
+
+namespace {
+
+struct Searcher {
+  explicit Searcher(Spec& s, VerifyOptions o = {})
+      : options(std::move(o)), run(s.p(), options), plan(steps::make_plan(s.p(), s.c(), 0, run.policy)), spec(s) {}
+  steps::SliceResult search(const Box& root, std::size_t budget) {
+    return steps::Search(run, plan, spec.ws()).run(root, budget, 1.0);
+  }
+  VerifyOptions options;
+  steps::RunState run;
+  steps::ConstraintPlan plan;
+  Spec& spec;
+};
+
+bool inside(const TimeRange& r, double lo, double hi) { return lo <= r.lo && r.hi <= hi; }
+bool meets(const TimeRange& r, double lo, double hi) { return r.lo <= hi && lo <= r.hi; }
+
+// Every reported range is honest about where the constraint fails: [lo, hi].
+void check_ranges(const steps::SliceResult& r, double lo, double hi) {
+  ASSERT_TRUE(r.witness);
+  EXPECT_FALSE(r.proven_violated.empty());
+  for (const TimeRange& p : r.proven_violated) EXPECT_TRUE(inside(p, lo, hi)) << p.lo << " " << p.hi;
+  for (const TimeRange& v : r.violated) EXPECT_TRUE(meets(v, lo, hi)) << v.lo << " " << v.hi;
+  // Violated or undecided: all of the true set, up to the mapping resolution.
+  std::vector<TimeRange> all = r.violated;
+  all.insert(all.end(), r.unknown.begin(), r.unknown.end());
+  steps::merge_ranges(all);
+  double covered = 0;
+  for (const TimeRange& a : all) covered += std::max(0.0, std::min(a.hi, hi) - std::max(a.lo, lo));
+  EXPECT_GT(covered, (hi - lo) - 2.0 / 8192);
+}
+
+}  // namespace
+
+TEST(Search, MapsAnUpperBoundBrokenFromInsideToTheEnd) {
+  Spec s("uncertain u in [0, 0.1];\nconstraints\n  c: T + u <= 0.8;\n", "c");
+  Searcher k(s);
+  const steps::SliceResult r = k.search(s.p().domain(), 100000);
+  check_ranges(r, 0.7, 1.0);  // T + u > 0.8 for some u iff T > 0.7
+  EXPECT_EQ(r.broken, +1);
+  EXPECT_FALSE(r.budget_exhausted);
+}
+
+TEST(Search, MapsALowerBoundBrokenFromTheStart) {
+  Spec s("uncertain u in [0, 0.1];\nconstraints\n  c: T - u >= 0.2;\n", "c");
+  Searcher k(s);
+  const steps::SliceResult r = k.search(s.p().domain(), 100000);
+  check_ranges(r, 0.0, 0.3);  // T - u < 0.2 for some u iff T < 0.3
+  EXPECT_EQ(r.broken, -1);
+}
+
+TEST(Search, ProvesASafeRootWithinItsBudget) {
+  Spec s("constraints\n  c: T*T - T <= 0;\n", "c");
+  Searcher k(s);
+  const steps::SliceResult r = k.search(s.p().domain(), 100000);
+  EXPECT_FALSE(r.witness);
+  EXPECT_TRUE(r.unknown.empty());
+  EXPECT_GT(r.boxes, 1u);
+  // The reported range encloses the true one, [-1/4, 0], and not much more.
+  EXPECT_LE(r.range.lo(), -0.25);
+  EXPECT_GE(r.range.lo(), -0.5);
+  EXPECT_GE(r.range.hi(), 0.0);
+  EXPECT_LE(r.range.hi(), 0.01);
+}
+
+TEST(Search, StopsAtItsBudgetAndSaysSo) {
+  Spec s("constraints\n  c: T*T - T <= 0;\n", "c");
+  Searcher k(s);
+  const steps::SliceResult r = k.search(s.p().domain(), 2);
+  EXPECT_EQ(r.boxes, 2u);
+  EXPECT_TRUE(r.budget_exhausted);
+  EXPECT_FALSE(r.unknown.empty());
+}
+
+TEST(Search, MappingAfterTheFirstWitnessHasItsOwnBudget) {
+  Spec s("uncertain u in [0, 0.1];\nconstraints\n  c: sin(40*T) + u <= 0.9;\n", "c");
+  Searcher k(s);
+  const steps::SliceResult r = k.search(s.p().domain(), 1000000);
+  ASSERT_TRUE(r.witness);
+  EXPECT_LE(r.boxes, k.plan.mapping_budget + 1000);
+}
+
+TEST(Search, ProbeSettlesOnlyWhatItsFirstBoxDecides) {
+  Spec easy("constraints\n  c: T <= 2;\n", "c");
+  Searcher a(easy);
+  bool settled = false;
+  steps::Search(a.run, a.plan, easy.ws()).probe(easy.p().domain(), settled);
+  EXPECT_TRUE(settled);
+  Spec hard("constraints\n  c: T*T - T <= 0;\n", "c");
+  Searcher b(hard);
+  const steps::SliceResult r = steps::Search(b.run, b.plan, hard.ws()).probe(hard.p().domain(), settled);
+  EXPECT_FALSE(settled);
+  EXPECT_EQ(r.boxes, 1u);
+}
+
+TEST(Search, FirstViolationStopsTheRun) {
+  Spec s("constraints\n  c: T <= 0.5;\n", "c");
+  VerifyOptions o;
+  o.first_violation = true;
+  Searcher k(s, o);
+  const steps::SliceResult r = k.search(s.p().domain(), 100000);
+  EXPECT_TRUE(r.witness);
+  EXPECT_TRUE(k.run.stop.load());
+  EXPECT_EQ(k.run.stop_reason, "first violation found (--first)");
+}
