@@ -1,6 +1,7 @@
 #include "cli/check.hpp"
 
 #include "cli/output.hpp"
+#include "cli/units.hpp"
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -17,12 +18,6 @@ const char* kind_name(VarKind k) {
     case VarKind::Free: return "free";
   }
   return "?";
-}
-std::string in_unit(const std::string& unit) { return unit.empty() ? std::string() : " " + unit; }
-
-nlohmann::json unit_json(const std::string& unit) {
-  if (unit.empty()) return nullptr;
-  return unit;
 }
 }  // namespace
 

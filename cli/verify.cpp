@@ -2,6 +2,7 @@
 
 #include "cli/check.hpp"
 #include "cli/output.hpp"
+#include "cli/units.hpp"
 #include "cli/plot.hpp"
 
 #include <fmt/core.h>
@@ -21,14 +22,6 @@ std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted.store(true); }
 
 std::string num(double x) { return fmt::format("{:.10g}", x); }
-
-// " m" after a number, or nothing without a unit.
-std::string in_unit(const std::string& unit) { return unit.empty() ? std::string() : " " + unit; }
-
-nlohmann::json unit_json(const std::string& unit) {
-  if (unit.empty()) return nullptr;
-  return unit;
-}
 
 std::string time_ranges(const std::vector<TimeRange>& r, std::size_t max_shown = 4) {
   std::string s;

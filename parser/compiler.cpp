@@ -25,32 +25,6 @@
 
 namespace ivm {
 
-std::string SpecError::format() const {
-  std::string sites;
-  for (const IncludeSite& s : included_from_)
-    sites += "  included from " + s.file + ":" + std::to_string(s.where.line) + ":" +
-             std::to_string(s.where.column) + "\n";
-  // Line 0: an error about the file itself (cannot be opened), no line to show.
-  if (where_.line == 0) return file_ + ": error: " + what() + "\n" + sites;
-  const std::string head = file_ + ":" + std::to_string(where_.line) + ":" + std::to_string(where_.column) +
-                           ": error: " + what() + "\n";
-  // The line as a terminal can show it: bytes that are not printable (binary
-  // garbage, a stray control character) are shown as '?', long lines cut.
-  constexpr std::size_t kMaxShown = 200;
-  std::string shown;
-  for (std::size_t i = 0; i < line_text_.size() && i < kMaxShown; ++i) {
-    const unsigned char ch = static_cast<unsigned char>(line_text_[i]);
-    shown += ch == '\t' || (ch >= 0x20 && ch != 0x7f) ? static_cast<char>(ch) : '?';
-  }
-  if (line_text_.size() > kMaxShown) shown += " ...";
-  std::string caret(where_.column > 0 ? static_cast<std::size_t>(where_.column - 1) : 0, ' ');
-  // Keep tabs under tabs so that the caret lines up in a terminal.
-  for (std::size_t i = 0; i < caret.size() && i < line_text_.size(); ++i)
-    if (line_text_[i] == '\t') caret[i] = '\t';
-  if (caret.size() > kMaxShown + 4) caret.assign(kMaxShown + 4, ' ');
-  return head + shown + "\n" + caret + "^\n" + sites;
-}
-
 namespace spec {
 namespace {
 
@@ -255,7 +229,7 @@ class Compiler {
 
   Ast& ast_;
   std::vector<Stmt> stmts_;
-  Problem p_;
+  Problem problem_;
   std::unordered_map<std::string, Symbol> names_;
   std::unordered_map<std::string, std::pair<std::uint32_t, std::uint32_t>> later_;  // every definition
   std::unordered_map<std::string, std::pair<std::uint32_t, std::uint32_t>> constraint_names_;
@@ -895,7 +869,7 @@ void Compiler::add_constraint(const Stmt& s) {
     if (c.lo != kNoNode && c.hi != kNoNode && is_const(c.lo) && is_const(c.hi) &&
         b_.node(c.lo).value.lo() > b_.node(c.hi).value.hi())
       error(first_expr, "empty range: the lower bound is greater than the upper bound");
-    p_.constraints.push_back(std::move(c));
+    problem_.constraints.push_back(std::move(c));
   }
 }
 
@@ -904,11 +878,11 @@ Problem Compiler::run() {
   std::size_t count = 1;
   for (const Stmt& s : stmts_)
     if (s.kind == StmtKind::Uncertain || s.kind == StmtKind::Free) ++count;
-  p_.vars.resize(count);
-  p_.time_var = 0;
+  problem_.vars.resize(count);
+  problem_.time_var = 0;
   define_builtins();
   if (!has_time_line_) {
-    Variable& t = p_.vars[0];
+    Variable& t = problem_.vars[0];
     t.name = "T";
     t.kind = VarKind::Time;
     t.outer = t.inner = Interval(0.0, 1.0);
@@ -964,7 +938,7 @@ Problem Compiler::run() {
         if (s.kind == StmtKind::Time && !(U.lo() > L.hi()))
           error(ast_.exprs[s.exprs[0]], "the time domain must have positive width (lower < upper)");
         const std::size_t k = var_index_[i];
-        Variable& v = p_.vars[k];
+        Variable& v = problem_.vars[k];
         v.name = stmt_name(s);
         v.kind = s.kind == StmtKind::Time ? VarKind::Time
                                           : (s.kind == StmtKind::Free ? VarKind::Free : VarKind::Uncertain);
@@ -993,7 +967,7 @@ Problem Compiler::run() {
         body.body_begin = skip_blanks(ast_.files[s.file].text, s.begin + 8);
         o.text = normalized_text(body);
         o.where = locate(ast_.files[s.file], s.begin);
-        p_.objective = o;
+        problem_.objective = o;
         break;
       }
       case StmtKind::Include: break;  // resolved before compilation
@@ -1002,14 +976,14 @@ Problem Compiler::run() {
       error_at(s.file, s.begin, node_limit_message(b_.max_nodes()));
     }
   }
-  if (p_.constraints.empty()) {
+  if (problem_.constraints.empty()) {
     if (stmts_.empty()) error_at(0, 0, "empty file: no constraints");
     error_at(0, 0, "no constraints (a spec needs a 'constraints' section)");
   }
-  p_.file = ast_.files[0].name;
+  problem_.file = ast_.files[0].name;
   make_constant_scope();
-  p_.dag = b_.finish();
-  return std::move(p_);
+  problem_.dag = b_.finish();
+  return std::move(problem_);
 }
 
 void Compiler::define_builtins() {
@@ -1029,7 +1003,7 @@ void Compiler::make_constant_scope() {
     if (name == "pi" || name == "deg") continue;  // predefined in every scope
     ScopeEntry e;
     if (!sym.constant) {
-      e.unusable = name == "T" || (!p_.vars.empty() && p_.vars[p_.time_var].name == name)
+      e.unusable = name == "T" || (!problem_.vars.empty() && problem_.vars[problem_.time_var].name == name)
                        ? "'" + name + "' is the time parameter, not a constant"
                        : "'" + name + "' is not a constant (only the spec's constants, numbers, pi and deg can be used here)";
     } else {

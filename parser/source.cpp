@@ -5,6 +5,36 @@
 #include <algorithm>
 #include <cstdio>
 
+namespace ivm {
+
+std::string SpecError::format() const {
+  std::string sites;
+  for (const IncludeSite& s : included_from_)
+    sites += "  included from " + s.file + ":" + std::to_string(s.where.line) + ":" +
+             std::to_string(s.where.column) + "\n";
+  // Line 0: an error about the file itself (cannot be opened), no line to show.
+  if (where_.line == 0) return file_ + ": error: " + what() + "\n" + sites;
+  const std::string head = file_ + ":" + std::to_string(where_.line) + ":" + std::to_string(where_.column) +
+                           ": error: " + what() + "\n";
+  // The line as a terminal can show it: bytes that are not printable (binary
+  // garbage, a stray control character) are shown as '?', long lines cut.
+  constexpr std::size_t kMaxShown = 200;
+  std::string shown;
+  for (std::size_t i = 0; i < line_text_.size() && i < kMaxShown; ++i) {
+    const unsigned char ch = static_cast<unsigned char>(line_text_[i]);
+    shown += ch == '\t' || (ch >= 0x20 && ch != 0x7f) ? static_cast<char>(ch) : '?';
+  }
+  if (line_text_.size() > kMaxShown) shown += " ...";
+  std::string caret(where_.column > 0 ? static_cast<std::size_t>(where_.column - 1) : 0, ' ');
+  // Keep tabs under tabs so that the caret lines up in a terminal.
+  for (std::size_t i = 0; i < caret.size() && i < line_text_.size(); ++i)
+    if (line_text_[i] == '\t') caret[i] = '\t';
+  if (caret.size() > kMaxShown + 4) caret.assign(kMaxShown + 4, ' ');
+  return head + shown + "\n" + caret + "^\n" + sites;
+}
+
+}  // namespace ivm
+
 namespace ivm::spec {
 
 namespace {

@@ -42,8 +42,9 @@ class SpecError : public std::runtime_error {
 // Parses, checks and compiles a spec. Throws SpecError for any invalid input.
 Problem compile_spec(std::string_view text, const std::string& file_name);
 
-// Reads FILE and compiles it; an unreadable or non-text file is a SpecError
-// at 1:1 (or at the offending byte).
+// Reads FILE and compiles it. A file that cannot be opened (or is a
+// directory) is a SpecError at line 0 (no position: "FILE: error: WHAT");
+// a non-text file is one at its offending byte.
 Problem compile_spec_file(const std::string& path);
 
 }  // namespace ivm

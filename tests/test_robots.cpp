@@ -250,10 +250,13 @@ TEST(Robots, EveryRobotFileCompiles) {
     for (const auto& c : full.constraints) {
       const Interval e = v[c.name];
       EXPECT_FALSE(e.is_empty()) << c.name;
-      if (!wide || c.name.rfind("leg", 0) == 0 || c.name.rfind("joint", 0) == 0)
+      if (!wide || c.name.rfind("leg", 0) == 0 || c.name.rfind("joint", 0) == 0) {
         EXPECT_TRUE(std::isfinite(e.lo()) && std::isfinite(e.hi())) << c.name;
+      }
     }
-    if (!wide) EXPECT_FALSE(v["regular"].lo() <= 0 && v["regular"].hi() >= 0) << "det(Jinv) at home";
+    if (!wide) {
+      EXPECT_FALSE(v["regular"].lo() <= 0 && v["regular"].hi() >= 0) << "det(Jinv) at home";
+    }
     for (int i = 1; i <= 6; ++i) {
       // cos of the joint angles at home: 1 up to the tolerances
       EXPECT_GT(v["joint_base" + std::to_string(i)].lo(), wide ? 0.9 : 0.999);
@@ -329,7 +332,9 @@ TEST(Trajectories, SeedCircleExtremesAtTheirWitnesses) {
         EXPECT_GT(r.lo(), 0.763006783);  // rho_max of seed_circle_tight_violated.ivm
         EXPECT_LT(r.hi(), 0.763008783);  // rho_max of seed_circle_tight.ivm
       }
-      if (!worst) EXPECT_NEAR(expected, 0.7626980860, 1e-10);
+      if (!worst) {
+        EXPECT_NEAR(expected, 0.7626980860, 1e-10);
+      }
       if (worst) {
         EXPECT_GT(r.lo(), 0.76285);  // seed_circle_tolerance.ivm: violated at the corner
       } else {

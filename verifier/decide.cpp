@@ -11,7 +11,7 @@ namespace {
 class Decider {
  public:
   Decider(const DecideContext& ctx, Cell cell, Workspace& ws)
-      : ctx_(ctx), m_(ctx.model), c_(*ctx.model.c), ws_(ws), finder_(ctx.problem, ctx.model, ctx.policy, ws) {
+      : ctx_(ctx), model_(ctx.model), constraint_(*ctx.model.c), ws_(ws), finder_(ctx.problem, ctx.model, ctx.policy, ws) {
     d_.cell = std::move(cell);
   }
 
@@ -22,7 +22,7 @@ class Decider {
       // 1. Natural enclosure: the cheapest proof, tried first. A box where
       // some sub-expression has no value at any point violates the
       // constraint at each of its points.
-      const Enclosure nat = natural(p, m_, box, ws_);
+      const Enclosure nat = natural(p, model_, box, ws_);
       d_.current = nat.expr;
       if (nat.undefined)
         if (auto f = finder_.certify(midpoint(box))) return violated(std::move(*f), true, false);
@@ -31,7 +31,7 @@ class Decider {
       // 2. Derivatives: mean-value form, centred determinant and
       // regularity, monotonicity.
       std::vector<Interval> g;
-      Enclosure en = natural_with_gradient(p, m_, box, ws_, g);
+      Enclosure en = natural_with_gradient(p, model_, box, ws_, g);
       const std::vector<double> mid = midpoint(box);
       if (en.continuous && sharpen(box, mid, g, en)) return kind(Decision::Kind::Proven);
 
@@ -43,10 +43,10 @@ class Decider {
       // A constant that may be undefined forbids every proof; where the
       // defined part satisfies the constraint no split can find a witness by
       // value either: the box stays undecided as it is.
-      if (m_.maybe_undefined_constant && satisfied(en)) return kind(Decision::Kind::Undecided);
+      if (model_.maybe_undefined_constant && satisfied(en)) return kind(Decision::Kind::Undecided);
 
       // 4. HC4 on the negated constraint: what it removes is proven to hold.
-      const Contraction k = contract_negation(p, m_, box, en, ctx_.policy.shrink_ratio, ws_);
+      const Contraction k = contract_negation(p, model_, box, en, ctx_.policy.shrink_ratio, ws_);
       d_.removed = hull(d_.removed, k.removed);
       if (k.result == Contraction::Result::Proven) {
         d_.current = Interval::empty();
@@ -60,37 +60,37 @@ class Decider {
       return split_or_leaf(g);
     }
     std::vector<Interval> g;
-    d_.current = natural_with_gradient(p, m_, box, ws_, g).expr;
+    d_.current = natural_with_gradient(p, model_, box, ws_, g).expr;
     return split_or_leaf(g);
   }
 
  private:
-  bool satisfied(const Enclosure& e) const { return judge(c_, e.expr, e.lo, e.hi) == Judgement::Satisfied; }
+  bool satisfied(const Enclosure& e) const { return judge(constraint_, e.expr, e.lo, e.hi) == Judgement::Satisfied; }
 
   // Sharpens en.expr with the derivative-based bounders (the box's best
   // enclosure becomes d_.current); true when that proves the constraint.
   bool sharpen(const Box& box, const std::vector<double>& mid, const std::vector<Interval>& g, Enclosure& en) {
     const Problem& p = ctx_.problem;
-    en.expr = mean_value(p, m_, box, mid, g, en.expr, ws_);
+    en.expr = mean_value(p, model_, box, mid, g, en.expr, ws_);
     d_.current = en.expr;
-    if (m_.det != kNoNode) {
-      const Interval sharp = intersect(en.expr, centred_det(p, m_, box, ws_));
+    if (model_.det != kNoNode) {
+      const Interval sharp = intersect(en.expr, centred_det(p, model_, box, ws_));
       if (!sharp.is_empty()) en.expr = d_.current = sharp;
-      if (satisfied(en) || centred_regular(p, m_, box, ws_)) return true;
+      if (satisfied(en) || centred_regular(p, model_, box, ws_)) return true;
     }
     if (satisfied(en)) return true;
-    if (c_.kind != Constraint::Kind::Bounds) return false;
+    if (constraint_.kind != Constraint::Kind::Bounds) return false;
     for (Side side : {Side::Upper, Side::Lower}) {
       const Interval& bound = side == Side::Upper ? en.hi : en.lo;
-      if (side_holds(c_, side, en.expr, bound)) continue;
-      const Interval sharp = intersect(en.expr, monotone(p, m_, box, g, side, ws_));
+      if (side_holds(constraint_, side, en.expr, bound)) continue;
+      const Interval sharp = intersect(en.expr, monotone(p, model_, box, g, side, ws_));
       if (!sharp.is_empty()) en.expr = d_.current = sharp;
     }
     return satisfied(en);
   }
 
   Decision split_or_leaf(const std::vector<Interval>& g) {
-    if (auto var = choose_var(ctx_.problem, m_, d_.cell, g, ctx_.resolution, ctx_.policy)) {
+    if (auto var = choose_var(ctx_.problem, model_, d_.cell, g, ctx_.resolution, ctx_.policy)) {
       d_.var = *var;
       return kind(Decision::Kind::Split);
     }
@@ -115,8 +115,8 @@ class Decider {
   }
 
   const DecideContext& ctx_;
-  const ConstraintModel& m_;
-  const Constraint& c_;
+  const ConstraintModel& model_;
+  const Constraint& constraint_;
   Workspace& ws_;
   WitnessFinder finder_;
   Decision d_;

@@ -26,20 +26,20 @@ PointValue evaluate_point(const Problem& p, const ConstraintModel& m, const Box&
 }
 
 Interval WitnessFinder::time_domain() const {
-  const Variable& t = p_.vars[time_var()];
+  const Variable& t = problem_.vars[time_var()];
   return t.inner.is_empty() ? t.outer : t.inner;
 }
 
 // A variable's coordinate in a witness box: the point clamped into the inner
 // domain; the outer enclosure for a single real that is no double.
 Interval WitnessFinder::witness_coordinate(std::size_t var, double x) const {
-  const Variable& v = p_.vars[var];
+  const Variable& v = problem_.vars[var];
   if (v.inner.is_empty()) return v.outer;
   return Interval(std::clamp(x, v.inner.lo(), v.inner.hi()));
 }
 
 Box WitnessFinder::witness_box(const std::vector<double>& x) const {
-  Box w(p_.vars.size());
+  Box w(problem_.vars.size());
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = witness_coordinate(i, x[i]);
   return w;
 }
@@ -52,7 +52,7 @@ bool WitnessFinder::both_inside(const Box& a, const Box& b, const Box& box) {
 
 std::optional<Found> WitnessFinder::certify(const std::vector<double>& x, PointValue* value, Box* where) {
   const Box w = witness_box(x);
-  const PointValue v = evaluate_point(p_, m_, w, ws_);
+  const PointValue v = evaluate_point(problem_, model_, w, ws_);
   if (value) *value = v;
   if (where) *where = w;
   if (v.judgement != Judgement::Violated) return std::nullopt;
@@ -62,8 +62,8 @@ std::optional<Found> WitnessFinder::certify(const std::vector<double>& x, PointV
   f.witness = Witness{w, v.at.expr, v.undefined, maybe_undefined, std::nullopt, Interval()};
   if (v.undefined) {
     f.excess = Interval::inf();
-  } else if (c_.kind != Constraint::Kind::NotZero) {
-    const Side side = side_fails(c_, Side::Upper, v.at.expr, v.at.hi) ? Side::Upper : Side::Lower;
+  } else if (constraint_.kind != Constraint::Kind::NotZero) {
+    const Side side = side_fails(constraint_, Side::Upper, v.at.expr, v.at.hi) ? Side::Upper : Side::Lower;
     const Interval& bound = side == Side::Upper ? v.at.hi : v.at.lo;
     f.broken = static_cast<int>(side);
     f.excess = certified_excess(side, v.at.expr, bound);
@@ -75,8 +75,8 @@ std::vector<double> WitnessFinder::corner(const Box& box, const std::vector<Inte
                                           bool move_time) const {
   std::vector<double> x = midpoint(box);
   const double dir = side == Side::Upper ? 1.0 : -1.0;
-  for (std::size_t j = 0; j < m_.vars.size() && j < g.size(); ++j) {
-    const std::uint32_t v = m_.vars[j];
+  for (std::size_t j = 0; j < model_.vars.size() && j < g.size(); ++j) {
+    const std::uint32_t v = model_.vars[j];
     if (v == time_var() && !move_time) continue;
     const double s = g[j].is_empty() || !g[j].is_bounded() ? 0.0 : g[j].mid() * dir;
     if (s > 0) x[v] = box[v].hi();
@@ -90,7 +90,7 @@ std::optional<Found> WitnessFinder::at_candidates(const Box& box, const std::vec
   std::vector<double> t_lo = mid, t_hi = mid;
   t_lo[time_var()] = box[time_var()].lo();
   t_hi[time_var()] = box[time_var()].hi();
-  if (c_.kind == Constraint::Kind::NotZero) {
+  if (constraint_.kind == Constraint::Kind::NotZero) {
     const std::vector<std::vector<double>> candidates{mid, t_lo, t_hi, corner(box, g, Side::Upper, true),
                                                       corner(box, g, Side::Lower, true)};
     std::vector<PointValue> value(candidates.size());
@@ -107,14 +107,14 @@ std::optional<Found> WitnessFinder::at_candidates(const Box& box, const std::vec
                        std::nullopt};
     return std::nullopt;
   }
-  const bool upper_open = !side_holds(c_, Side::Upper, en.expr, en.hi);
-  const bool lower_open = !side_holds(c_, Side::Lower, en.expr, en.lo);
+  const bool upper_open = !side_holds(constraint_, Side::Upper, en.expr, en.hi);
+  const bool lower_open = !side_holds(constraint_, Side::Lower, en.expr, en.lo);
   // Where some operation may be undefined, an undefined point is a
   // counterexample too: the ends of the box are where poles and domain edges
   // usually sit (log(T) at T = 0).
   if (!en.defined) {
     std::vector<double> all_lo = mid, all_hi = mid;
-    for (std::uint32_t v : m_.vars) {
+    for (std::uint32_t v : model_.vars) {
       all_lo[v] = box[v].lo();
       all_hi[v] = box[v].hi();
     }
@@ -133,20 +133,20 @@ std::optional<Found> WitnessFinder::at_candidates(const Box& box, const std::vec
 }
 
 bool WitnessFinder::proven_on_slab(const Box& box, const Box& point) {
-  if (c_.kind != Constraint::Kind::Bounds || point.empty()) return false;
+  if (constraint_.kind != Constraint::Kind::Bounds || point.empty()) return false;
   Box slab = point;
   slab[time_var()] = box[time_var()];
-  const Enclosure nat = natural(p_, m_, slab, ws_);
-  if (nat.undefined || judge(c_, nat.expr, nat.lo, nat.hi) == Judgement::Violated) return true;
+  const Enclosure nat = natural(problem_, model_, slab, ws_);
+  if (nat.undefined || judge(constraint_, nat.expr, nat.lo, nat.hi) == Judgement::Violated) return true;
   if (!nat.continuous) return false;
   std::vector<Interval> g;
-  Enclosure en = natural_with_gradient(p_, m_, slab, ws_, g);
-  en.expr = mean_value(p_, m_, slab, midpoint(slab), g, en.expr, ws_);
-  return judge(c_, en.expr, en.lo, en.hi) == Judgement::Violated;
+  Enclosure en = natural_with_gradient(problem_, model_, slab, ws_, g);
+  en.expr = mean_value(problem_, model_, slab, midpoint(slab), g, en.expr, ws_);
+  return judge(constraint_, en.expr, en.lo, en.hi) == Judgement::Violated;
 }
 
 std::optional<Found> WitnessFinder::sign_change_between(double a, double b, const Box& region) {
-  if (!natural(p_, m_, region, ws_).continuous) return std::nullopt;
+  if (!natural(problem_, model_, region, ws_).continuous) return std::nullopt;
   std::vector<double> xa = midpoint(region), xb = xa;
   xa[time_var()] = a;
   xb[time_var()] = b;
@@ -160,7 +160,7 @@ std::optional<Found> WitnessFinder::sign_change_between(double a, double b, cons
 }
 
 std::optional<Found> WitnessFinder::sign_change_across(const Box& box, double resolution) {
-  if (c_.kind != Constraint::Kind::NotZero) return std::nullopt;
+  if (constraint_.kind != Constraint::Kind::NotZero) return std::nullopt;
   const Interval dom = time_domain();
   const Interval t = box[time_var()];
   double w = t.width();
@@ -176,7 +176,7 @@ std::optional<Found> WitnessFinder::sign_change_across(const Box& box, double re
 }
 
 std::optional<Found> WitnessFinder::sign_change_over(const Box& domain) {
-  if (c_.kind != Constraint::Kind::NotZero) return std::nullopt;
+  if (constraint_.kind != Constraint::Kind::NotZero) return std::nullopt;
   const Interval dom = time_domain();
   return sign_change_between(dom.lo(), dom.hi(), domain);
 }
@@ -208,16 +208,16 @@ void run_cobyla(F& f, const std::vector<double>& lb, const std::vector<double>& 
 }  // namespace
 
 std::optional<Found> WitnessFinder::refined(const Box& box, const std::vector<Interval>& g) {
-  if (c_.kind == Constraint::Kind::NotZero) return std::nullopt;
+  if (constraint_.kind == Constraint::Kind::NotZero) return std::nullopt;
   for (Side side : {Side::Upper, Side::Lower}) {
-    if (!has_side(c_, side)) continue;
+    if (!has_side(constraint_, side)) continue;
     std::vector<double> full = corner(box, g, side, false);
     // Only the variables with room to move are optimised: COBYLA is not
     // dependable on zero-width bounds.
     std::vector<std::uint32_t> moving;
     std::vector<double> lb, ub, z, step;
-    for (std::uint32_t v : m_.vars) {
-      const Interval dom = p_.vars[v].inner.is_empty() ? p_.vars[v].outer : p_.vars[v].inner;
+    for (std::uint32_t v : model_.vars) {
+      const Interval dom = problem_.vars[v].inner.is_empty() ? problem_.vars[v].outer : problem_.vars[v].inner;
       const Interval b = intersect(box[v], dom);
       if (b.is_empty()) return std::nullopt;
       full[v] = std::clamp(full[v], b.lo(), b.hi());
@@ -229,13 +229,13 @@ std::optional<Found> WitnessFinder::refined(const Box& box, const std::vector<In
       step.push_back(0.25 * (b.hi() - b.lo()));
     }
     if (moving.empty()) continue;
-    const NodeId bound_node = side == Side::Upper ? c_.hi : c_.lo;
+    const NodeId bound_node = side == Side::Upper ? constraint_.hi : constraint_.lo;
     // How far the point lies beyond the bound (positive: violated), in
     // doubles: only a guide for the search.
     auto objective = [&](const double* y) {
       for (std::size_t j = 0; j < moving.size(); ++j) full[moving[j]] = y[j];
-      forward_point(p_.dag, full, ws_, m_.cone);
-      const double e = ws_.point[c_.expr];
+      forward_point(problem_.dag, full, ws_, model_.cone);
+      const double e = ws_.point[constraint_.expr];
       const double bound = ws_.point[bound_node];
       const double r = side == Side::Upper ? e - bound : bound - e;
       return std::isfinite(r) ? r : -1e300;

@@ -42,7 +42,7 @@ struct Found {
 class WitnessFinder {
  public:
   WitnessFinder(const Problem& p, const ConstraintModel& m, const SearchPolicy& policy, Workspace& ws)
-      : p_(p), m_(m), c_(*m.c), policy_(policy), ws_(ws) {}
+      : problem_(p), model_(m), constraint_(*m.c), policy_(policy), ws_(ws) {}
 
   // Certifies the point x (clamped into the inner domain). `value` and
   // `where` receive the point's evaluation and box, found or not.
@@ -86,15 +86,15 @@ class WitnessFinder {
   static bool both_inside(const Box& a, const Box& b, const Box& box);
 
  private:
-  std::size_t time_var() const { return p_.time_var; }
+  std::size_t time_var() const { return problem_.time_var; }
   Interval time_domain() const;
   Interval witness_coordinate(std::size_t var, double x) const;
   Box witness_box(const std::vector<double>& x) const;
   std::optional<Found> sign_change_between(double a, double b, const Box& box);
 
-  const Problem& p_;
-  const ConstraintModel& m_;
-  const Constraint& c_;
+  const Problem& problem_;
+  const ConstraintModel& model_;
+  const Constraint& constraint_;
   const SearchPolicy& policy_;
   Workspace& ws_;
 };
