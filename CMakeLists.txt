@@ -55,6 +55,7 @@ add_library(ivmotion_lib
   verifier/bounders.cpp
   verifier/contractor.cpp
   verifier/witness.cpp
+  verifier/refiner.cpp
   verifier/bisector.cpp
   verifier/decide.cpp
   verifier/search.cpp
@@ -71,7 +72,9 @@ target_include_directories(ivmotion_lib PUBLIC
 target_compile_options(ivmotion_lib PUBLIC ${IVM_RIGOUR_FLAGS} PRIVATE ${IVM_WARNINGS})
 target_link_libraries(ivmotion_lib
   PUBLIC Boost::boost Eigen3::Eigen
-  PRIVATE fmt::fmt-header-only nlohmann_json::nlohmann_json NLopt::nlopt Threads::Threads)
+  PRIVATE fmt::fmt-header-only nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+# NLopt's header only: the library is loaded on first use (verifier/refiner.hpp).
+target_include_directories(ivmotion_lib PRIVATE $<TARGET_PROPERTY:NLopt::nlopt,INTERFACE_INCLUDE_DIRECTORIES>)
 
 # ---- the command ---------------------------------------------------------------
 add_executable(ivmotion_cli

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <string_view>
 #include <exception>
 #include <vector>
 #include <iostream>
@@ -66,6 +67,12 @@ std::string fixed_twice(const std::vector<std::string>& fixes) {
 
 int main(int argc, char** argv) {
   using namespace ivm::cli;
+  // `ivmotion --version` alone answers before the command line parser is
+  // built (its construction is most of what the process costs then).
+  if (argc == 2 && std::string_view(argv[1]) == "--version") {
+    std::printf("ivmotion %s\n", IVM_VERSION);
+    return 0;
+  }
   CLI::App app{"ivmotion: certified verification of robot trajectories with interval analysis"};
   app.set_version_flag("--version", std::string("ivmotion ") + IVM_VERSION);
   app.require_subcommand(1);

@@ -40,5 +40,5 @@ target_compile_options(test_verifier_parts PRIVATE ${IVM_WARNINGS})
 target_compile_definitions(test_verifier_parts PRIVATE
   IVM_SOURCE_DIR="${IVM_SOURCE_DIR}" IVM_TEST_DATA="${IVM_TEST_DATA}" IVM_BINARY="$<TARGET_FILE:ivmotion_cli>")
 target_link_libraries(test_verifier_parts PRIVATE ivmotion_lib GTest::gtest GTest::gtest_main
-                      ${MPFR_LIBRARY} ${GMP_LIBRARY} NLopt::nlopt)
+                      ${MPFR_LIBRARY} ${GMP_LIBRARY})
 add_test(NAME test_verifier_parts COMMAND test_verifier_parts WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -1,10 +1,11 @@
 #include "verifier/witness.hpp"
 
-#include <nlopt.hpp>
+#include "verifier/refiner.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <initializer_list>
 
 namespace ivm::steps {
@@ -181,32 +182,6 @@ std::optional<Found> WitnessFinder::sign_change_over(const Box& domain) {
   return sign_change_between(dom.lo(), dom.hi(), domain);
 }
 
-namespace {
-
-// NLopt's COBYLA (derivative-free, bounded), maximising f from z, with at
-// most `evaluations` evaluations (no time budget: results must not depend on
-// the machine load); z ends at its best point. Failures are harmless:
-// whatever point comes out is certified (or not) afterwards.
-template <class F>
-void run_cobyla(F& f, const std::vector<double>& lb, const std::vector<double>& ub, const std::vector<double>& step,
-                int evaluations, std::vector<double>& z) {
-  try {
-    nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(z.size()));
-    opt.set_lower_bounds(lb);
-    opt.set_upper_bounds(ub);
-    opt.set_initial_step(step);
-    opt.set_maxeval(evaluations);
-    opt.set_xtol_rel(1e-15);
-    opt.set_max_objective(
-        [](unsigned, const double* y, double*, void* data) -> double { return (*static_cast<F*>(data))(y); }, &f);
-    double best = 0;
-    opt.optimize(z, best);
-  } catch (const std::exception&) {
-  }
-}
-
-}  // namespace
-
 std::optional<Found> WitnessFinder::refined(const Box& box, const std::vector<Interval>& g) {
   if (constraint_.kind == Constraint::Kind::NotZero) return std::nullopt;
   for (Side side : {Side::Upper, Side::Lower}) {
@@ -232,7 +207,7 @@ std::optional<Found> WitnessFinder::refined(const Box& box, const std::vector<In
     const NodeId bound_node = side == Side::Upper ? constraint_.hi : constraint_.lo;
     // How far the point lies beyond the bound (positive: violated), in
     // doubles: only a guide for the search.
-    auto objective = [&](const double* y) {
+    const std::function<double(const double*)> objective = [&](const double* y) {
       for (std::size_t j = 0; j < moving.size(); ++j) full[moving[j]] = y[j];
       forward_point(problem_.dag, full, ws_, model_.cone);
       const double e = ws_.point[constraint_.expr];
@@ -242,7 +217,7 @@ std::optional<Found> WitnessFinder::refined(const Box& box, const std::vector<In
     };
     const int evaluations =
         policy_.cobyla_evaluations + policy_.cobyla_evaluations_per_var * static_cast<int>(z.size());
-    run_cobyla(objective, lb, ub, step, evaluations, z);
+    maximise_cobyla(objective, lb, ub, step, evaluations, z);
     for (std::size_t j = 0; j < moving.size(); ++j) full[moving[j]] = z[j];
     if (auto f = certify(full)) return f;
   }
