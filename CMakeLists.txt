@@ -48,9 +48,11 @@ add_library(ivmotion_lib
   core/evaluate.cpp
   core/linalg.cpp
   core/problem.cpp
+  core/law.cpp
   parser/grammar.cpp
   parser/compiler.cpp
   parser/source.cpp
+  parser/law.cpp
   verifier/model.cpp
   verifier/bounders.cpp
   verifier/contractor.cpp
@@ -62,6 +64,7 @@ add_library(ivmotion_lib
   verifier/scheduler.cpp
   verifier/report.cpp
   verifier/verifier.cpp
+  verifier/law.cpp
 )
 set_target_properties(ivmotion_lib PROPERTIES OUTPUT_NAME ivmotion EXPORT_NAME ivmotion
                       POSITION_INDEPENDENT_CODE ON)

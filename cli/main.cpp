@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
                      "boxes one constraint may process before what is left stays unknown (default 1e6, fewer for costly constraints)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 50));
   verify->add_option("--fix", vc.fixes, "fix a free (or uncertain) variable: NAME=VALUE, VALUE a number or constant expression (phi=pi/4); once per NAME");
+  verify->add_option("--law", vc.law_path, "the free variables follow TABLE.csv (columns T, phi, ...; linear between rows)");
   verify->add_flag("--first", vc.options.first_violation, "stop at the first certified violation");
   verify->add_option("--only", vc.only, "verify and plot only these constraints (NAME,...)")->delimiter(',');
 

@@ -4,6 +4,9 @@
 #include "cli/output.hpp"
 #include "cli/units.hpp"
 #include "cli/plot.hpp"
+#include "core/law.hpp"
+#include "parser/law.hpp"
+#include "verifier/law.hpp"
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -219,6 +222,13 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
     }
   }
   if (!command.only.empty()) select_constraints(problem, command.only);
+  std::vector<VariableLaw> laws;
+  if (!command.law_path.empty()) {
+    std::vector<std::string> fixed;
+    for (const std::string& f : command.fixes) fixed.push_back(f.substr(0, f.find('=')));
+    laws = bind_law(problem, read_law_table(command.law_path), fixed);
+    if (laws.empty()) throw BadOption("--law " + command.law_path + ": the spec has no free variable left to follow it");
+  }
   check_output_path(command.json_path);  // before the run, not after
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
 
@@ -243,7 +253,7 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
     printed_progress = true;
   };
   std::signal(SIGINT, on_sigint);
-  const VerifyReport report = verify(problem, options);
+  const VerifyReport report = laws.empty() ? verify(problem, options) : verify_law(problem, laws, options);
   std::signal(SIGINT, SIG_DFL);
   if (printed_progress && tty) std::fputs("\n", stderr);
 
@@ -255,6 +265,17 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
   std::string text = fmt::format("{}: {} constraints over {} in {}{}\n", problem.file, problem.constraints.size(),
                                  problem.vars[problem.time_var].name, show(problem.vars[problem.time_var].outer),
                                  in_unit(problem.vars[problem.time_var].unit));
+  if (!laws.empty()) {
+    std::string names;
+    nlohmann::json jl = {{"file", command.law_path}, {"segments", law_segments(laws)}};
+    for (const VariableLaw& law : laws) {
+      names += (names.empty() ? "" : ", ") + problem.vars[law.var].name;
+      jl["variables"].push_back(problem.vars[law.var].name);
+    }
+    j["law"] = jl;
+    text += fmt::format("{} {} the law of {} ({} segments)\n", names, laws.size() == 1 ? "follows" : "follow",
+                        command.law_path, law_segments(laws));
+  }
   std::size_t width = 14;  // the name column holds the longest name
   for (const auto& r : report.constraints) width = std::max(width, r.name.size());
   for (std::size_t i = 0; i < report.constraints.size(); ++i) {
@@ -319,7 +340,8 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
     if (!command.json_path.empty()) failed.attempt([&] { write_output(command.json_path, j.dump(2) + "\n"); });
     std::fputs(text.c_str(), stdout);
   }
-  if (!command.plot_path.empty()) failed.attempt([&] { write_plot(problem, report, command.plot_path); });
+  if (!command.plot_path.empty())
+    failed.attempt([&] { write_plot(laws.empty() ? problem : law_problem(problem, laws), report, command.plot_path); });
   if (const int code = failed.report()) return code;
   switch (report.verdict) {
     case Verdict::Safe: return kSafe;

@@ -19,6 +19,9 @@ struct VerifyCommand {
   VerifyOptions options;
   std::string json_path;
   std::string plot_path;
+  // --law TABLE.csv: the free variables follow the table (linear
+  // interpolation between rows); "" for none.
+  std::string law_path;
   std::vector<std::string> fixes;  // NAME=VALUE
   // --only NAME,...: the constraints to verify and plot (a vector
   // constraint's name selects all its components); empty: all.

@@ -72,3 +72,51 @@ ConstraintReport aggregate(const std::string& name, std::span<const SliceResult*
 }
 
 }  // namespace ivm::steps
+
+namespace ivm {
+
+VerifyReport merge_reports(const std::vector<VerifyReport>& parts, std::size_t time_var) {
+  VerifyReport out;
+  if (parts.empty()) return out;
+  out.constraints.resize(parts.front().constraints.size());
+  for (const VerifyReport& part : parts) {
+    out.boxes += part.boxes;
+    out.seconds += part.seconds;
+    if (part.stopped && !out.stopped) {
+      out.stopped = true;
+      out.stop_reason = part.stop_reason;
+    }
+    for (std::size_t ci = 0; ci < part.constraints.size(); ++ci) {
+      const ConstraintReport& r = part.constraints[ci];
+      ConstraintReport& m = out.constraints[ci];
+      m.name = r.name;
+      if (m.vars.empty()) m.vars = r.vars;
+      m.max_boxes = std::max(m.max_boxes, r.max_boxes);
+      m.boxes += r.boxes;
+      m.budget_exhausted |= r.budget_exhausted;
+      m.mapping_stopped |= r.mapping_stopped;
+      m.range = hull(m.range, r.range);
+      m.violated.insert(m.violated.end(), r.violated.begin(), r.violated.end());
+      m.proven_violated.insert(m.proven_violated.end(), r.proven_violated.begin(), r.proven_violated.end());
+      m.unknown.insert(m.unknown.end(), r.unknown.begin(), r.unknown.end());
+      if (r.witness && (!m.witness || steps::better_witness(*r.witness, r.excess, *m.witness, m.excess, time_var))) {
+        m.witness = r.witness;
+        m.excess = r.excess;
+        m.broken_bound = r.broken_bound;
+      }
+    }
+  }
+  bool any_violated = false, any_unknown = false;
+  for (ConstraintReport& m : out.constraints) {
+    steps::merge_ranges(m.violated);
+    steps::merge_ranges(m.proven_violated);
+    steps::merge_ranges(m.unknown);
+    m.verdict = m.witness ? Verdict::Violated : !m.unknown.empty() ? Verdict::Unknown : Verdict::Safe;
+    any_violated |= m.verdict == Verdict::Violated;
+    any_unknown |= m.verdict == Verdict::Unknown;
+  }
+  out.verdict = any_violated ? Verdict::Violated : any_unknown ? Verdict::Unknown : Verdict::Safe;
+  return out;
+}
+
+}  // namespace ivm

@@ -40,3 +40,13 @@ ConstraintReport aggregate(const std::string& name, std::span<const SliceResult*
                            const SliceResult& whole, std::size_t time_var);
 
 }  // namespace ivm::steps
+
+namespace ivm {
+
+// The report of one question run in parts (the segments of a law: the same
+// constraints over consecutive time ranges): per constraint, the union of
+// the ranges, the best witness, the sums of boxes; the verdicts combined as
+// for the constraints of one run. `time_var` indexes the time in witnesses.
+VerifyReport merge_reports(const std::vector<VerifyReport>& parts, std::size_t time_var);
+
+}  // namespace ivm

@@ -1,0 +1,155 @@
+#include "core/law.hpp"
+
+#include <algorithm>
+
+namespace ivm {
+
+namespace {
+
+// The slope of segment j, enclosed (guarded).
+Interval slope(const VariableLaw& law, std::size_t j) {
+  RoundingUpward up;
+  const LawKnot &a = law.knots[j], &b = law.knots[j + 1];
+  return (b.value - a.value) / (b.t - a.t);
+}
+
+// The law of `law` on segment k as a node of `b`, of the time node `T`.
+NodeId segment_expression(DagBuilder& b, const VariableLaw& law, std::size_t k, NodeId T) {
+  const std::size_t n = law.knots.size();
+  const Interval s = slope(law, k);
+  const NodeId zero = b.constant(Interval(0.0));
+  auto since = [&](std::size_t j) { return b.binary(Op::Sub, T, b.constant(law.knots[j].t)); };  // T - t_j
+  NodeId e = b.binary(Op::Add, b.constant(law.knots[k].value), b.binary(Op::Mul, b.constant(s), since(k)));
+  RoundingUpward up;
+  if (k > 0) {
+    const Interval bend = slope(law, k - 1) - s;
+    e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Min, zero, since(k))));
+  }
+  if (k + 2 < n) {
+    const Interval bend = slope(law, k + 1) - s;
+    e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Max, zero, since(k + 1))));
+  }
+  return e;
+}
+
+// A copy of `dag` in `b` where the Var node of each variable v with
+// replace[v] != kNoNode becomes replace[v]; map[id] is the new id of node id.
+std::vector<NodeId> copy_replacing(const Dag& dag, DagBuilder& b, const std::vector<NodeId>& replace) {
+  std::vector<NodeId> map(dag.size(), kNoNode);
+  std::vector<std::vector<NodeId>> solved(dag.size());
+  std::vector<NodeId> args;
+  for (NodeId id = 0; id < dag.size(); ++id) {
+    const Node& n = dag.node(id);
+    args.clear();
+    for (NodeId c : dag.args(n)) args.push_back(map[c]);
+    switch (n.op) {
+      case Op::Const: map[id] = b.constant(n.value); break;
+      case Op::Var:
+        map[id] = replace[n.k] != kNoNode ? replace[n.k] : b.variable(static_cast<std::size_t>(n.k));
+        break;
+      case Op::Pown: map[id] = b.pown(map[n.a], n.k); break;
+      case Op::Det: map[id] = b.det(args, n.k); break;
+      case Op::Solve: {
+        const std::size_t m = static_cast<std::size_t>(n.k) * n.k;
+        solved[id] = b.solve(std::span(args).first(m), std::span(args).subspan(m), n.k);
+        break;
+      }
+      case Op::Pick: map[id] = solved[n.a][n.k]; break;
+      default:
+        map[id] = op_arity(n.op) == 1 ? b.unary(n.op, map[n.a]) : b.binary(n.op, map[n.a], map[n.b]);
+    }
+  }
+  return map;
+}
+
+// The whole law of `law` as a node of `b`, of the time node `T`.
+NodeId whole_expression(DagBuilder& b, const VariableLaw& law, NodeId T) {
+  const NodeId zero = b.constant(Interval(0.0));
+  auto since = [&](std::size_t j) { return b.binary(Op::Sub, T, b.constant(law.knots[j].t)); };
+  NodeId e = b.binary(Op::Add, b.constant(law.knots[0].value), b.binary(Op::Mul, b.constant(slope(law, 0)), since(0)));
+  for (std::size_t i = 1; i + 1 < law.knots.size(); ++i) {
+    Interval bend;
+    {
+      RoundingUpward up;
+      bend = slope(law, i) - slope(law, i - 1);
+    }
+    e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Max, zero, since(i))));
+  }
+  return e;
+}
+
+// `problem` with its Dag rebuilt by `build` (which gets the builder and the
+// time node and returns the replacement node of each variable, kNoNode to
+// keep it) and every node id remapped.
+template <class Build>
+Problem rebuilt(const Problem& problem, Build build) {
+  Problem p;
+  p.file = problem.file;
+  p.vars = problem.vars;
+  p.time_var = problem.time_var;
+  p.enclose_constant = problem.enclose_constant;
+  DagBuilder b(problem.dag.num_vars());
+  const std::vector<NodeId> replace = build(b, b.variable(problem.time_var));
+  const std::vector<NodeId> map = copy_replacing(problem.dag, b, replace);
+  auto remap = [&map](NodeId id) { return id == kNoNode ? kNoNode : map[id]; };
+  p.constraints = problem.constraints;
+  for (Constraint& c : p.constraints) {
+    c.expr = remap(c.expr);
+    c.lo = remap(c.lo);
+    c.hi = remap(c.hi);
+  }
+  p.objective = problem.objective;
+  if (p.objective) p.objective->expr = remap(p.objective->expr);
+  p.dag = b.finish();
+  return p;
+}
+
+}  // namespace
+
+std::size_t law_segments(const std::vector<VariableLaw>& laws) {
+  return laws.empty() ? 0 : laws.front().knots.size() - 1;
+}
+
+LawSegment law_segment(const Problem& problem, const std::vector<VariableLaw>& laws, std::size_t k) {
+  LawSegment out;
+  out.problem = rebuilt(problem, [&](DagBuilder& b, NodeId T) {
+    std::vector<NodeId> replace(problem.dag.num_vars(), kNoNode);
+    for (const VariableLaw& law : laws) replace[law.var] = segment_expression(b, law, k, T);
+    return replace;
+  });
+  // The segment's time range.
+  const Interval seg(laws.front().knots[k].t.lo(), laws.front().knots[k + 1].t.hi());
+  Variable& time = out.problem.vars[out.problem.time_var];
+  time.outer = intersect(time.outer, seg);
+  time.inner = intersect(time.inner, seg);
+  out.empty = time.outer.is_empty();
+  if (!out.empty) {
+    time.lo_bound = Interval(time.outer.lo());
+    time.hi_bound = Interval(time.outer.hi());
+    time.lo_exact.clear();
+    time.hi_exact.clear();
+  }
+  return out;
+}
+
+Problem law_problem(const Problem& problem, const std::vector<VariableLaw>& laws) {
+  return rebuilt(problem, [&](DagBuilder& b, NodeId T) {
+    std::vector<NodeId> replace(problem.dag.num_vars(), kNoNode);
+    for (const VariableLaw& law : laws) replace[law.var] = whole_expression(b, law, T);
+    return replace;
+  });
+}
+
+Interval law_value(const VariableLaw& law, const Interval& t) {
+  RoundingUpward up;
+  Interval r = Interval::empty();
+  for (std::size_t j = 0; j + 1 < law.knots.size(); ++j) {
+    const LawKnot &a = law.knots[j], &b = law.knots[j + 1];
+    const Interval part = intersect(t, Interval(a.t.lo(), b.t.hi()));
+    if (part.is_empty()) continue;
+    r = hull(r, a.value + (b.value - a.value) / (b.t - a.t) * (part - a.t));
+  }
+  return r;
+}
+
+}  // namespace ivm

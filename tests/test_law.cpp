@@ -1,0 +1,188 @@
+// Time laws (core/law.hpp, parser/law.hpp): the CSV table and its errors at
+// their place, the binding to a spec, and the segment expressions, which must
+// be the law itself on each segment and around its knots (checked in exact
+// rational arithmetic with MPFR at points of every segment, the knots'
+// neighbourhoods included).
+#include "core/law.hpp"
+#include "parser/law.hpp"
+#include "parser/spec.hpp"
+#include "support/mpfr_reference.hpp"
+
+#include <gtest/gtest.h>
+#include <mpfr.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+using namespace ivm;
+
+namespace {
+
+const char* kSpec =
+    "time T in [0, 1];\nfree phi in [-4, 4];\nfree psi in [-4, 4];\n"
+    "constraints\n  c: phi + psi <= 10;\n  d: phi - T >= -10;\n";
+
+std::string brief(const std::string& table, const std::vector<std::string>& fixed = {}) {
+  try {
+    const Problem p = compile_spec(kSpec, "s.ivm");
+    bind_law(p, parse_law_table(table, "law.csv"), fixed);
+  } catch (const SpecError& e) {
+    return std::to_string(e.where().line) + ":" + std::to_string(e.where().column) + ": " + e.what();
+  }
+  return "no error";
+}
+
+// The law's real value at the double t, in MPFR (exact for these decimals up
+// to 256 bits, far below any gap tested).
+double exact_law(const std::vector<std::pair<double, double>>& knots, double t) {
+  mpfr_t a, r;
+  mpfr_inits2(256, a, r, (mpfr_ptr)nullptr);
+  std::size_t j = 0;
+  while (j + 2 < knots.size() && t > knots[j + 1].first) ++j;
+  // v_j + (v_j+1 - v_j) (t - t_j) / (t_j+1 - t_j)
+  mpfr_set_d(r, knots[j + 1].second, MPFR_RNDN);
+  mpfr_sub_d(r, r, knots[j].second, MPFR_RNDN);
+  mpfr_set_d(a, t, MPFR_RNDN);
+  mpfr_sub_d(a, a, knots[j].first, MPFR_RNDN);
+  mpfr_mul(r, r, a, MPFR_RNDN);
+  mpfr_set_d(a, knots[j + 1].first, MPFR_RNDN);
+  mpfr_sub_d(a, a, knots[j].first, MPFR_RNDN);
+  mpfr_div(r, r, a, MPFR_RNDN);
+  mpfr_add_d(r, r, knots[j].second, MPFR_RNDN);
+  const double out = mpfr_get_d(r, MPFR_RNDN);
+  mpfr_clears(a, r, (mpfr_ptr)nullptr);
+  return out;
+}
+
+}  // namespace
+
+TEST(LawTable, ReadsFieldsQuotesCommentsAndBlankLines) {
+  const LawTable t = parse_law_table(
+      "# a law\nT, phi ,psi,note\n\n0,1,2,\"a, \"\"b\"\"\"\n  0.5 ,1.5,2.5,x\n1,2,3,\n", "law.csv");
+  ASSERT_EQ(t.header.size(), 4u);
+  EXPECT_EQ(t.header[1].text, "phi");
+  ASSERT_EQ(t.rows.size(), 3u);
+  EXPECT_EQ(t.rows[0][3].text, "a, \"b\"");
+  EXPECT_EQ(t.rows[1][0].text, "0.5");
+  EXPECT_EQ(t.rows[1][0].where.line, 5);
+  EXPECT_EQ(t.rows[1][0].where.column, 3);
+  EXPECT_EQ(t.rows[2][3].text, "");
+}
+
+TEST(LawTable, SyntaxErrorsAtTheirPlace) {
+  auto at = [](const std::string& text) {
+    try {
+      parse_law_table(text, "law.csv");
+    } catch (const SpecError& e) {
+      return std::to_string(e.where().line) + ":" + std::to_string(e.where().column) + ": " + e.what();
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(at(""), "1:1: empty table: no header line");
+  EXPECT_EQ(at("# only a comment\n"), "1:1: empty table: no header line");
+  EXPECT_EQ(at("T,phi\n"), "1:1: no data row after the header");
+  EXPECT_EQ(at("T\n0\n"), "1:1: the header needs the time and at least one more column");
+  EXPECT_EQ(at("T,phi,phi\n0,1,2\n"), "1:7: column 'phi' given twice");
+  EXPECT_EQ(at("T,,x\n0,1,2\n"), "1:3: empty column name");
+  EXPECT_EQ(at("T,phi\n0,1,2\n"), "2:5: 3 fields, the header has 2");
+  EXPECT_EQ(at("T,phi,x\n0,1\n"), "2:3: 2 fields, the header has 3");
+  EXPECT_EQ(at("T,phi\n0,\"1\n"), "2:3: unterminated quoted field");
+  EXPECT_EQ(at("T,phi\n0,1\"2\n"), "2:4: a quote inside an unquoted field");
+  EXPECT_EQ(at("T,phi\n0,\"1\" 2\n"), "2:7: expected ',' after a quoted field");
+  EXPECT_EQ(at(std::string("T,phi\n0,1\x01\n")), "2:4: not a text file (control byte)");
+}
+
+TEST(LawBinding, ErrorsAtTheirPlace) {
+  EXPECT_EQ(brief("t,phi,psi\n0,0,0\n1,0,0\n"), "1:1: the first column must be the time 'T', not 't'");
+  EXPECT_EQ(brief("T,phi\n0,0\n1,0\n"),
+            "1:3: no column for the free variable 'psi' (give it a column, or fix it with --fix)");
+  EXPECT_EQ(brief("T,phi\n0,0\n1,0\n", {"psi"}), "no error");
+  EXPECT_EQ(brief("T,phi,psi\n0,0,0\n0.5,0,0\n0.5,0,0\n1,0,0\n"), "4:1: times must increase strictly: 0.5 after 0.5");
+  EXPECT_EQ(brief("T,phi,psi\n0,0,0\n0.1,0,0\n0.10000000000000000001,0,0\n1,0,0\n"),
+            "4:1: times 0.1 and 0.10000000000000000001 are closer than the precision of a double");
+  EXPECT_EQ(brief("T,phi,psi\n0.001,0,0\n1,0,0\n"),
+            "2:1: the table starts at 0.001, after the start of the time range of 'T' (0)");
+  EXPECT_EQ(brief("T,phi,psi\n-1,0,0\n0.999,0,0\n"),
+            "3:1: the table ends at 0.999, before the end of the time range of 'T' (1)");
+  EXPECT_EQ(brief("T,phi,psi\n0,0,0\n1,x,0\n"), "3:3: 'x' is not a finite decimal number");
+  EXPECT_EQ(brief("T,phi,psi\n0,0,0\n1,1e400,0\n"), "3:3: '1e400' is not a finite decimal number");
+  EXPECT_EQ(brief("T,phi,psi\ninf,0,0\n1,0,0\n"), "2:1: 'inf' is not a finite decimal number");
+  EXPECT_EQ(brief("T,phi,psi\n0,0,0\n1,0,4.5\n"), "3:5: '4.5' lies outside the domain of 'psi' [-4, 4]");
+  EXPECT_EQ(brief("T,phi,psi\n0,0,0\n"), "2:1: a law needs at least two rows");
+  // A wider table than the time range, and extra columns: fine.
+  EXPECT_EQ(brief("T,phi,psi,bound\n-1,0,0,x\n2,0,0,\"[1, 2]\"\n"), "no error");
+}
+
+TEST(LawBinding, KnotsAreTheDecimalsEnclosed) {
+  const Problem p = compile_spec(kSpec, "s.ivm");
+  const auto laws = bind_law(p, parse_law_table("T,psi,phi\n0,0.1,-1\n1,0.3,2\n", "law.csv"));
+  ASSERT_EQ(laws.size(), 2u);
+  EXPECT_EQ(p.vars[laws[0].var].name, "phi");  // in the spec's order
+  EXPECT_EQ(laws[1].knots[0].value, enclose_decimal("0.1"));
+  EXPECT_FALSE(laws[1].knots[0].value.is_degenerate());  // 0.1 is no double
+  EXPECT_EQ(laws[0].knots[1].t, Interval(1.0));
+}
+
+TEST(LawSegments, EachSegmentIsTheLawAroundItsKnots) {
+  // Knots that are doubles, so that the law's exact value is known in MPFR.
+  const std::vector<std::pair<double, double>> knots{{0.0, 1.0}, {0.25, -2.0}, {0.5, 0.5}, {0.625, 3.0}, {1.0, 2.0}};
+  const Problem p = compile_spec(kSpec, "s.ivm");
+  std::string table = "T,phi,psi\n";
+  for (const auto& [t, v] : knots) table += std::to_string(t) + "," + std::to_string(v) + ",0\n";
+  const auto laws = bind_law(p, parse_law_table(table, "law.csv"));
+  ASSERT_EQ(law_segments(laws), 4u);
+  test::Random rnd(3);
+  for (std::size_t k = 0; k < law_segments(laws); ++k) {
+    const LawSegment seg = law_segment(p, laws, k);
+    ASSERT_FALSE(seg.empty);
+    const Interval time = seg.problem.vars[seg.problem.time_var].outer;
+    EXPECT_EQ(time, Interval(knots[k].first, knots[k + 1].first));
+    // The segment's expression of phi: the `d` constraint is phi - T.
+    const Constraint& d = seg.problem.constraints[1];
+    Workspace ws(seg.problem.dag);
+    std::vector<double> ts{knots[k].first, knots[k + 1].first};
+    for (int i = 0; i < 50; ++i) ts.push_back(rnd.uniform(knots[k].first, knots[k + 1].first));
+    // Beyond the segment's ends, around the knots (the neighbour's side).
+    if (k > 0) ts.push_back(std::nextafter(knots[k].first, -1.0)), ts.push_back(knots[k].first - 1e-3);
+    if (k + 2 < knots.size()) ts.push_back(std::nextafter(knots[k + 1].first, 2.0)), ts.push_back(knots[k + 1].first + 1e-3);
+    for (double t : ts) {
+      Box box = seg.problem.domain();
+      box[seg.problem.time_var] = Interval(t);
+      forward(seg.problem.dag, box, ws);
+      Interval phi;
+      {
+        RoundingUpward up;
+        phi = ws.values[d.expr] + Interval(t);
+      }
+      const double truth = exact_law(knots, t);
+      EXPECT_TRUE(phi.lo() <= truth && truth <= phi.hi()) << "segment " << k << " t " << t << " " << truth << " "
+                                                          << format_interval(phi);
+      EXPECT_LT(phi.width(), 1e-12);
+      // law_value encloses it too.
+      const Interval lv = law_value(laws[0], Interval(t));
+      EXPECT_TRUE(lv.lo() <= truth && truth <= lv.hi()) << t;
+    }
+  }
+  // The whole law, for plots: the same values everywhere on the span.
+  const Problem whole = law_problem(p, laws);
+  Workspace ws(whole.dag);
+  for (int i = 0; i < 200; ++i) {
+    const double t = rnd.uniform(0.0, 1.0);
+    Box box = whole.domain();
+    box[whole.time_var] = Interval(t);
+    forward(whole.dag, box, ws);
+    RoundingUpward up;
+    const Interval phi = ws.values[whole.constraints[1].expr] + Interval(t);
+    const double truth = exact_law(knots, t);
+    EXPECT_TRUE(phi.lo() <= truth && truth <= phi.hi()) << t;
+  }
+}
+
+TEST(LawSegments, ASegmentOutsideTheTimeRangeIsEmpty) {
+  const Problem p = compile_spec(kSpec, "s.ivm");
+  const auto laws = bind_law(p, parse_law_table("T,phi,psi\n-2,0,0\n-1,0,0\n0.5,0,0\n1,0,0\n", "law.csv"));
+  EXPECT_TRUE(law_segment(p, laws, 0).empty);
+  EXPECT_FALSE(law_segment(p, laws, 1).empty);
+  EXPECT_EQ(law_segment(p, laws, 1).problem.vars[0].outer, Interval(0.0, 0.5));
+}

@@ -1,0 +1,93 @@
+#include "verifier/law.hpp"
+
+#include "verifier/report.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+namespace ivm {
+
+namespace {
+
+// A segment not run: every constraint undecided over its time range.
+VerifyReport not_run(const Problem& segment, const std::string& why) {
+  VerifyReport r;
+  r.verdict = Verdict::Unknown;
+  r.stopped = true;
+  r.stop_reason = why;
+  const Interval t = segment.vars[segment.time_var].outer;
+  for (const Constraint& c : segment.constraints) {
+    ConstraintReport cr;
+    cr.name = c.name;
+    cr.verdict = Verdict::Unknown;
+    cr.unknown.push_back({t.lo(), t.hi()});
+    r.constraints.push_back(std::move(cr));
+  }
+  return r;
+}
+
+// The law variables' coordinates of a witness point: their law at its instant.
+void follow_laws(const std::vector<VariableLaw>& laws, std::size_t time_var, Box& point) {
+  for (const VariableLaw& law : laws) point[law.var] = law_value(law, point[time_var]);
+}
+
+}  // namespace
+
+VerifyReport verify_law(const Problem& problem, const std::vector<VariableLaw>& laws, const VerifyOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
+  const std::size_t n = law_segments(laws);
+  std::vector<VerifyReport> parts;
+  std::string stopped;
+  for (std::size_t k = 0; k < n; ++k) {
+    LawSegment seg = law_segment(problem, laws, k);
+    if (seg.empty) continue;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    if (stopped.empty() && options.interrupt && options.interrupt->load()) stopped = "interrupted";
+    if (stopped.empty() && options.time_limit > 0 && elapsed >= options.time_limit) stopped = "time limit reached";
+    if (!stopped.empty()) {
+      parts.push_back(not_run(seg.problem, stopped));
+      continue;
+    }
+    VerifyOptions o = options;
+    if (options.time_limit > 0) o.time_limit = options.time_limit - elapsed;
+    if (options.progress)
+      o.progress = [&options, k, n](const VerifyProgress& p) {
+        VerifyProgress whole = p;
+        whole.fraction_done = (static_cast<double>(k) + p.fraction_done) / static_cast<double>(n);
+        options.progress(whole);
+      };
+    VerifyReport r = verify(seg.problem, o);
+    for (ConstraintReport& c : r.constraints) {
+      if (c.witness) {
+        follow_laws(laws, problem.time_var, c.witness->point);
+        if (c.witness->other) follow_laws(laws, problem.time_var, *c.witness->other);
+      }
+    }
+    if (r.stopped) stopped = r.stop_reason;
+    if (options.first_violation && r.verdict == Verdict::Violated && stopped.empty())
+      stopped = "first violation found (--first)";
+    parts.push_back(std::move(r));
+  }
+  VerifyReport out = merge_reports(parts, problem.time_var);
+  // A law variable takes part in every constraint that depends on it.
+  for (std::size_t ci = 0; ci < out.constraints.size(); ++ci) {
+    std::vector<std::uint32_t>& vars = out.constraints[ci].vars;
+    const Constraint& c = problem.constraints[ci];
+    for (const VariableLaw& law : laws) {
+      const auto v = static_cast<std::uint32_t>(law.var);
+      const bool uses = problem.dag.depends_on(c.expr, v) || (c.lo != kNoNode && problem.dag.depends_on(c.lo, v)) ||
+                        (c.hi != kNoNode && problem.dag.depends_on(c.hi, v));
+      if (uses && std::find(vars.begin(), vars.end(), v) == vars.end()) vars.push_back(v);
+    }
+    std::sort(vars.begin(), vars.end());
+  }
+  if (!stopped.empty() && !out.stopped) {
+    out.stopped = true;
+    out.stop_reason = stopped;
+  }
+  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return out;
+}
+
+}  // namespace ivm
