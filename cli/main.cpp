@@ -1,5 +1,6 @@
 // The ivmotion command: check | verify (SPEC.md section 3).
 #include "cli/check.hpp"
+#include "cli/optimize.hpp"
 #include "cli/output.hpp"
 #include "cli/verify.hpp"
 #include "parser/spec.hpp"
@@ -101,6 +102,23 @@ int main(int argc, char** argv) {
   verify->add_flag("--first", vc.options.first_violation, "stop at the first certified violation");
   verify->add_option("--only", vc.only, "verify and plot only these constraints (NAME,...)")->delimiter(',');
 
+  OptimizeCommand oc;
+  auto* optimize = app.add_subcommand("optimize", "compute a certified time law of the free variables (a CSV table)");
+  optimize->add_option("SPEC", spec_path, "spec file (.ivm)")->required();
+  optimize->add_option("--table", oc.table_path, "write the law to FILE.csv (written only when a law is certified)")
+      ->required();
+  optimize->add_option("--json", json_path, "write the JSON report to FILE ('-' for stdout)");
+  optimize->add_option("--dt", oc.options.dt, "time step (default 1/100 of the time range)")->check(kFinitePositive);
+  optimize->add_option("--min-dt", oc.options.min_dt, "smallest step after halvings (default dt/64)")
+      ->check(kFinitePositive);
+  optimize->add_option("--alpha", oc.options.alpha, "tolerance on the objective (default 1e-3 of each step's bound)")
+      ->check(kFinitePositive);
+  optimize->add_option("--max-rate", oc.options.max_rate, "largest |d free / d T| of the law (default: none)")
+      ->check(kFinitePositive);
+  optimize->add_option("--threads", oc.options.threads, "worker threads (default: all cores)")
+      ->check(CLI::Range(1u, 4096u));
+  optimize->add_option("--fix", oc.fixes, "fix a free (or uncertain) variable: NAME=VALUE; once per NAME");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -115,10 +133,17 @@ int main(int argc, char** argv) {
   if (*verify)
     if (const std::string twice = fixed_twice(vc.fixes); !twice.empty())
       return bad_input("--fix " + twice + " given twice");
+  if (*optimize)
+    if (const std::string twice = fixed_twice(oc.fixes); !twice.empty())
+      return bad_input("--fix " + twice + " given twice");
 
   try {
     ivm::Problem problem = ivm::compile_spec_file(spec_path);
     if (*check) return run_check(problem, json_path);
+    if (*optimize) {
+      oc.json_path = json_path;
+      return run_optimize(problem, oc);
+    }
     vc.json_path = json_path;
     return run_verify(problem, vc);
   } catch (const ivm::SpecError& e) {

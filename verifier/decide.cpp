@@ -95,10 +95,11 @@ class Decider {
       return kind(Decision::Kind::Split);
     }
     const Box& box = d_.cell.box;
-    if (auto f = finder_.refined(box, g)) {
-      const bool everywhere = finder_.proven_on_slab(box, f->witness.point);
-      return violated(std::move(*f), everywhere, true);
-    }
+    if (ctx_.policy.refine_leaves)
+      if (auto f = finder_.refined(box, g)) {
+        const bool everywhere = finder_.proven_on_slab(box, f->witness.point);
+        return violated(std::move(*f), everywhere, true);
+      }
     if (auto f = finder_.sign_change_across(box, ctx_.resolution)) return violated(std::move(*f), false, true);
     return kind(Decision::Kind::Undecided);
   }

@@ -46,6 +46,10 @@ struct SearchPolicy {
   // variables (a count, never a time: results must not depend on the load).
   int cobyla_evaluations = 40;
   int cobyla_evaluations_per_var = 8;
+  // Whether leaves try the NLopt refinement at all (its cost grows with the
+  // cube of the moving variables: a search that only needs some witness, as
+  // the optimiser's, may go without).
+  bool refine_leaves = true;
 };
 
 }  // namespace ivm::steps

@@ -1,0 +1,170 @@
+#include "cli/optimize.hpp"
+
+#include "cli/check.hpp"
+#include "cli/output.hpp"
+#include "cli/verify.hpp"
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <unistd.h>
+
+namespace ivm::cli {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint_optimize(int) { g_interrupted.store(true); }
+
+std::string num(double x) { return fmt::format("{:.10g}", x); }
+
+nlohmann::json bound_json(double x) {
+  if (!std::isfinite(x)) return nullptr;
+  return x;
+}
+
+std::string time_range(const Interval& t) { return "[" + num(t.lo()) + ", " + num(t.hi()) + "]"; }
+
+}  // namespace
+
+int run_optimize(Problem& problem, const OptimizeCommand& command) {
+  for (const std::string& f : command.fixes) {
+    const auto eq = f.find('=');
+    if (eq == std::string::npos || eq == 0) throw BadOption("--fix " + f + ": expected NAME=VALUE");
+    try {
+      fix_variable(problem, f.substr(0, eq), f.substr(eq + 1));
+    } catch (const std::invalid_argument& e) {
+      throw BadOption(e.what());
+    }
+  }
+  const std::vector<std::size_t> free_vars = opt::free_variables(problem);
+  std::vector<std::size_t> open;
+  for (std::size_t v : free_vars)
+    if (!problem.vars[v].outer.is_degenerate()) open.push_back(v);
+  if (free_vars.empty()) throw BadOption(problem.file + " has no free variable to optimise (declare one with `free`)");
+  const Interval time = problem.vars[problem.time_var].outer;
+  const double width = time.hi() - time.lo();
+  const opt::OptimizeOptions& o0 = command.options;
+  if (o0.dt > 0 && o0.dt > width) throw BadOption("--dt " + num(o0.dt) + " is longer than the time range");
+  if (o0.min_dt > 0 && o0.dt > 0 && o0.min_dt > o0.dt) throw BadOption("--min-dt is larger than --dt");
+  check_output_path(command.table_path);
+  check_output_path(command.json_path);
+
+  opt::OptimizeOptions options = command.options;
+  options.interrupt = &g_interrupted;
+  const bool tty = isatty(fileno(stderr));
+  const auto start = std::chrono::steady_clock::now();
+  bool printed = false;
+  double last = 0;
+  options.progress = [&](const char* phase, double f) {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (s < 1.0 || (!tty && printed && s - last < 5.0) || (tty && s - last < 0.2)) return;
+    last = s;
+    std::fprintf(stderr, "%soptimize: %s %.0f%%, %.1f s%s", tty ? "\r" : "", phase, 100.0 * f, s,
+                 tty ? "        " : "\n");
+    std::fflush(stderr);
+    printed = true;
+  };
+  std::signal(SIGINT, on_sigint_optimize);
+  const opt::OptimizeReport r = opt::optimize(problem, options);
+  std::signal(SIGINT, SIG_DFL);
+  if (printed && tty) std::fputs("\n", stderr);
+
+  const std::string t_name = problem.vars[problem.time_var].name;
+  std::string names;
+  for (std::size_t v : free_vars) names += (names.empty() ? "" : ", ") + problem.vars[v].name;
+  nlohmann::json j;
+  j["file"] = problem.file;
+  j["free"] = nlohmann::json::array();
+  for (std::size_t v : free_vars) j["free"].push_back(problem.vars[v].name);
+  std::string text = fmt::format("{}: optimise {} over {} in {} ({} steps, {} halved)\n", problem.file, names, t_name,
+                                 show(time), r.steps.size(), r.steps_halved);
+  int code = kUnknown;
+  switch (r.outcome) {
+    case opt::OptimizeReport::Outcome::Law: {
+      j["outcome"] = "law";
+      code = kSafe;
+      nlohmann::json rows = nlohmann::json::array();
+      for (std::size_t k = 0; k < r.times.size(); ++k) {
+        nlohmann::json row = {{"T", r.times[k]}};
+        for (std::size_t i = 0; i < free_vars.size(); ++i) row[problem.vars[free_vars[i]].name] = r.values[k][i];
+        if (k < r.steps.size()) {
+          const opt::StepResult& s = r.steps[k];
+          row["objective_bound"] = bound_json(s.objective_upper);
+          row["best_lower_bound"] = bound_json(s.best_lower);
+          nlohmann::json adm = nlohmann::json::array();
+          for (const Box& b : s.admissible) {
+            nlohmann::json jb = nlohmann::json::array();
+            for (const Interval& x : b) jb.push_back({x.lo(), x.hi()});
+            adm.push_back(jb);
+          }
+          row["admissible"] = adm;
+          if (s.halved) row["halved"] = true;
+        }
+        rows.push_back(row);
+      }
+      j["law"] = rows;
+      j["peak_objective"] = bound_json(r.peak_law);
+      text += fmt::format("law: {} rows, every segment of the interpolated law verified", r.times.size());
+      if (!command.table_path.empty()) text += " (" + command.table_path + ")";
+      text += "\n";
+      if (problem.objective) {
+        text += fmt::format("peak of the objective {}: law <= {}", problem.objective->text, num(r.peak_law));
+        if (r.best_fixed) {
+          std::string at;
+          for (std::size_t i = 0; i < free_vars.size(); ++i)
+            at += (at.empty() ? "" : ", ") + problem.vars[free_vars[i]].name + " = " + num((*r.best_fixed)[i]);
+          const double gain = 100.0 * (r.peak_fixed - r.peak_law) / std::fabs(r.peak_fixed);
+          text += fmt::format("; best fixed {}: <= {}; gain {:.1f}%", at, num(r.peak_fixed), gain);
+          j["best_fixed"] = nlohmann::json::object();
+          for (std::size_t i = 0; i < free_vars.size(); ++i)
+            j["best_fixed"][problem.vars[free_vars[i]].name] = (*r.best_fixed)[i];
+          j["peak_objective_fixed"] = bound_json(r.peak_fixed);
+        } else {
+          text += "; no fixed value is admissible over the whole range";
+        }
+        text += "\n";
+      }
+      break;
+    }
+    case opt::OptimizeReport::Outcome::Infeasible: {
+      j["outcome"] = "infeasible";
+      code = kViolated;
+      std::string by;
+      for (const std::string& c : r.excluded_by) by += (by.empty() ? "" : ", ") + c;
+      text += fmt::format("infeasible: no admissible {} for {} in {}: every value is excluded by {}\n", names,
+                          t_name, time_range(r.where), by);
+      j["where"] = {r.where.lo(), r.where.hi()};
+      j["excluded_by"] = r.excluded_by;
+      break;
+    }
+    case opt::OptimizeReport::Outcome::Undecided:
+      j["outcome"] = "undecided";
+      code = kUnknown;
+      text += fmt::format("undecided for {} in {}: {}\n", t_name, time_range(r.where), r.reason);
+      if (!r.where.is_empty()) j["where"] = {r.where.lo(), r.where.hi()};
+      j["reason"] = r.reason;
+      break;
+  }
+  j["stats"] = {{"boxes", r.boxes},       {"seconds", r.seconds},     {"steps", r.steps.size()},
+                {"halved", r.steps_halved}, {"replans", r.replans}};
+  text += fmt::format("{} boxes, {:.3g} s\n", r.boxes, r.seconds);
+
+  OutputFailures failed;
+  if (r.outcome == opt::OptimizeReport::Outcome::Law && !command.table_path.empty())
+    failed.attempt([&] { write_output(command.table_path, opt::law_table(problem, r)); });
+  if (command.json_path == "-") {
+    write_output("-", j.dump(2) + "\n");
+  } else {
+    if (!command.json_path.empty()) failed.attempt([&] { write_output(command.json_path, j.dump(2) + "\n"); });
+    std::fputs(text.c_str(), stdout);
+  }
+  if (const int f = failed.report()) return f;
+  return code;
+}
+
+}  // namespace ivm::cli

@@ -1,0 +1,23 @@
+#pragma once
+
+#include "core/problem.hpp"
+#include "optimizer/optimizer.hpp"
+
+#include <string>
+#include <vector>
+
+namespace ivm::cli {
+
+struct OptimizeCommand {
+  opt::OptimizeOptions options;
+  std::string table_path;  // --table FILE.csv (required)
+  std::string json_path;
+  std::vector<std::string> fixes;  // NAME=VALUE
+};
+
+// `ivmotion optimize`: computes and certifies the law, writes the table
+// (whole or not at all; none unless a law is certified), the JSON report and
+// the summary. Returns the exit code.
+int run_optimize(Problem& problem, const OptimizeCommand& command);
+
+}  // namespace ivm::cli

@@ -1,0 +1,565 @@
+#include "optimizer/optimizer.hpp"
+
+#include "core/law.hpp"
+#include "optimizer/objective.hpp"
+#include "parser/law.hpp"
+#include "verifier/bounders.hpp"
+#include "verifier/scheduler.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <set>
+#include <thread>
+
+namespace ivm::opt {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---- boxes of free values ---------------------------------------------------------
+
+// Joins boxes that touch along one variable and agree in the others (the
+// halves a bisection left), so that a law may cross from one to the other.
+std::vector<Box> merged(std::vector<Box> boxes) {
+  for (bool joined = true; joined;) {
+    joined = false;
+    for (std::size_t i = 0; i < boxes.size() && !joined; ++i)
+      for (std::size_t j = i + 1; j < boxes.size() && !joined; ++j) {
+        int differ = -1, count = 0;
+        for (std::size_t v = 0; v < boxes[i].size(); ++v)
+          if (boxes[i][v] != boxes[j][v]) differ = static_cast<int>(v), ++count;
+        if (count != 1) continue;
+        const Interval &a = boxes[i][differ], &b = boxes[j][differ];
+        if (a.hi() == b.lo() || b.hi() == a.lo()) {
+          boxes[i][differ] = hull(a, b);
+          boxes.erase(boxes.begin() + static_cast<std::ptrdiff_t>(j));
+          joined = true;
+        }
+      }
+  }
+  return boxes;
+}
+
+bool inside(const std::vector<double>& x, const Box& b) {
+  for (std::size_t v = 0; v < b.size(); ++v)
+    if (!(b[v].lo() <= x[v] && x[v] <= b[v].hi())) return false;
+  return true;
+}
+
+// Does the segment from a to b stay in one box of `boxes`?
+bool segment_inside(const std::vector<double>& a, const std::vector<double>& b, const std::vector<Box>& boxes) {
+  for (const Box& box : boxes)
+    if (inside(a, box) && inside(b, box)) return true;
+  return false;
+}
+
+std::vector<Box> intersections(const std::vector<Box>& a, const std::vector<Box>& b) {
+  std::vector<Box> out;
+  for (const Box& x : a)
+    for (const Box& y : b) {
+      Box z(x.size());
+      bool empty = false;
+      for (std::size_t v = 0; v < x.size(); ++v) {
+        z[v] = intersect(x[v], y[v]);
+        empty |= z[v].is_empty();
+      }
+      if (!empty) out.push_back(std::move(z));
+    }
+  return out;
+}
+
+// Candidate values inside boxes: a lattice of `per` points per variable
+// (all the points for one variable; 3 per variable beyond), the widest
+// boxes first, at most `cap` in all.
+std::vector<std::vector<double>> candidates(std::vector<Box> boxes, int per, std::size_t cap) {
+  std::sort(boxes.begin(), boxes.end(), [](const Box& a, const Box& b) { return a[0].width() > b[0].width(); });
+  std::vector<std::vector<double>> out;
+  for (const Box& b : boxes) {
+    const int k = b.size() == 1 ? per : 3;
+    std::size_t total = 1;
+    for (std::size_t v = 0; v < b.size(); ++v) total *= static_cast<std::size_t>(k);
+    for (std::size_t idx = 0; idx < total && out.size() < cap; ++idx) {
+      std::vector<double> x(b.size());
+      std::size_t rest = idx;
+      for (std::size_t v = 0; v < b.size(); ++v) {
+        const double f = (static_cast<double>(rest % k) + 0.5) / k;
+        rest /= k;
+        x[v] = b[v].is_degenerate() ? b[v].lo() : b[v].lo() + (b[v].hi() - b[v].lo()) * f;
+      }
+      out.push_back(std::move(x));
+    }
+  }
+  return out;
+}
+
+// ---- the steps ----------------------------------------------------------------------
+
+std::vector<Interval> uniform_steps(const Interval& time, double dt) {
+  const double width = time.hi() - time.lo();
+  const auto n = static_cast<std::size_t>(std::max(1.0, std::ceil(width / dt - 1e-9)));
+  std::vector<Interval> steps;
+  double prev = time.lo();
+  for (std::size_t k = 1; k <= n; ++k) {
+    const double f = static_cast<double>(k) / static_cast<double>(n);
+    const double x = k == n ? time.hi() : std::clamp(time.lo() * (1 - f) + time.hi() * f, time.lo(), time.hi());
+    if (x > prev) steps.emplace_back(prev, x);
+    prev = std::max(prev, x);
+  }
+  return steps;
+}
+
+// ---- the plan -----------------------------------------------------------------------
+
+struct Plan {
+  std::vector<std::vector<std::vector<double>>> cand;  // per row, per candidate: the free values
+  std::vector<std::size_t> chosen;                      // per row
+};
+
+// The estimated worst case of the objective along the linear law from a to
+// b over `step` (uncertain values at their midpoints): the edge's cost.
+double edge_cost(const Problem& p, const ObjectiveModel& om, const std::vector<std::size_t>& free_vars,
+                 const Interval& step, const std::vector<double>& a, const std::vector<double>& b, Workspace& ws) {
+  std::vector<double> x = steps::midpoint(p.domain());
+  double worst = -kInf;
+  for (int s = 0; s <= 4; ++s) {
+    const double f = s / 4.0;
+    x[p.time_var] = step.lo() + (step.hi() - step.lo()) * f;
+    for (std::size_t j = 0; j < free_vars.size(); ++j) x[free_vars[j]] = a[j] + (b[j] - a[j]) * f;
+    double v = 0;
+    if (p.objective) {
+      forward_point(p.dag, x, ws, om.model.cone);
+      v = ws.point[om.constraint.expr];
+    } else {
+      v = 0;  // no objective: every admissible law is as good
+    }
+    worst = std::max(worst, std::isnan(v) ? kInf : v);
+  }
+  return worst;
+}
+
+// The bottleneck shortest path over the rows' candidates (smallest largest
+// edge cost, then smallest sum); false when no path exists.
+bool plan_path(const Problem& p, const ObjectiveModel& om, const std::vector<std::size_t>& free_vars,
+               const std::vector<StepResult>& steps, const std::vector<std::vector<Box>>& boxes, double max_rate,
+               const std::set<std::tuple<std::size_t, std::size_t, std::size_t>>& banned, Plan& plan, Workspace& ws) {
+  const std::size_t rows = steps.size() + 1;
+  std::vector<std::vector<std::pair<double, double>>> best(rows);  // (bottleneck, sum)
+  std::vector<std::vector<std::size_t>> from(rows);
+  best[0].assign(plan.cand[0].size(), {-kInf, 0.0});
+  for (std::size_t k = 0; k + 1 < rows; ++k) {
+    const std::size_t nj = plan.cand[k + 1].size();
+    best[k + 1].assign(nj, {kInf, kInf});
+    from[k + 1].assign(nj, 0);
+    const double dt = steps[k].time.hi() - steps[k].time.lo();
+    for (std::size_t i = 0; i < plan.cand[k].size(); ++i) {
+      if (best[k][i].first == kInf) continue;
+      const auto& a = plan.cand[k][i];
+      for (std::size_t j = 0; j < nj; ++j) {
+        const auto& b = plan.cand[k + 1][j];
+        if (banned.count({k, i, j}) || !segment_inside(a, b, boxes[k])) continue;
+        if (max_rate > 0) {
+          bool fast = false;
+          for (std::size_t v = 0; v < a.size(); ++v) fast |= std::fabs(b[v] - a[v]) > max_rate * dt;
+          if (fast) continue;
+        }
+        const double c = edge_cost(p, om, free_vars, steps[k].time, a, b, ws);
+        const std::pair<double, double> val{std::max(best[k][i].first, c), best[k][i].second + c};
+        if (val < best[k + 1][j]) {
+          best[k + 1][j] = val;
+          from[k + 1][j] = i;
+        }
+      }
+    }
+  }
+  const auto& last = best[rows - 1];
+  const auto it = std::min_element(last.begin(), last.end());
+  if (it == last.end() || it->first == kInf) return false;
+  plan.chosen.assign(rows, 0);
+  plan.chosen[rows - 1] = static_cast<std::size_t>(it - last.begin());
+  for (std::size_t k = rows - 1; k > 0; --k) plan.chosen[k - 1] = from[k][plan.chosen[k]];
+  return true;
+}
+
+// ---- texts of the table --------------------------------------------------------------
+
+std::string decimal_of(double x) { return fmt::format("{:.17g}", x); }
+
+// The row times as decimals: the spec's exact ends where known, so that the
+// table covers the time range; interior knots printed to 17 digits.
+std::vector<std::string> time_texts(const Problem& p, const std::vector<StepResult>& steps) {
+  const Variable& t = p.vars[p.time_var];
+  std::vector<std::string> out{t.lo_exact.empty() ? *decimal::of_double(t.outer.lo()) : t.lo_exact};
+  for (std::size_t k = 0; k + 1 < steps.size(); ++k) out.push_back(decimal_of(steps[k].time.hi()));
+  out.push_back(t.hi_exact.empty() ? *decimal::of_double(t.outer.hi()) : t.hi_exact);
+  return out;
+}
+
+std::string value_text(double x) { return fmt::format("{:.12g}", x); }
+
+// ---- lower bounds ------------------------------------------------------------------
+
+// A proven lower bound of the worst case of the objective over `step` for
+// any law: at instants of the step, with the uncertain values at their
+// midpoints, the smallest value over every box of free values (refined
+// while it lies below `target`).
+double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<steps::ConstraintModel>& constraints,
+                  const std::vector<std::size_t>& free_vars, const Interval& step, double target, double share,
+                  Workspace& ws) {
+  if (!p.objective) return 0;
+  // The uncertain values at their midpoints, lower ends and upper ends.
+  Box mid = p.domain();
+  const std::vector<double> c = steps::midpoint(mid);
+  for (std::size_t v = 0; v < mid.size(); ++v) mid[v] = Interval(c[v]);
+  std::vector<Box> points{mid, mid, mid};
+  for (std::size_t v = 0; v < mid.size(); ++v)
+    if (p.vars[v].kind == VarKind::Uncertain && !p.vars[v].inner.is_empty()) {
+      points[1][v] = Interval(p.vars[v].inner.lo());
+      points[2][v] = Interval(p.vars[v].inner.hi());
+    }
+  // For a box Q of free values at instant t: the smallest objective any law
+  // through Q can have there is at least the largest lower end of its
+  // enclosure over these uncertain values; and a box where some constraint
+  // fails at one of them is no admissible law's (+inf).
+  auto value = [&](const Box& q, double t) {
+    double best = -kInf;
+    for (Box at : points) {
+      at[p.time_var] = Interval(t);
+      for (std::size_t v : free_vars) at[v] = q[v];
+      for (const steps::ConstraintModel& m : constraints) {
+        const steps::Enclosure e = steps::natural(p, m, at, ws);
+        if (e.undefined || judge(*m.c, e.expr, e.lo, e.hi) == Judgement::Violated) return kInf;
+      }
+      const steps::Enclosure e = steps::natural(p, om.model, at, ws);
+      best = std::max(best, e.expr.is_empty() ? kInf : e.expr.lo());
+    }
+    return best;
+  };
+  double bound = -kInf;
+  for (double t : {step.lo(), step.mid(), step.hi()}) {
+    double low = kInf;
+    Box root(free_vars.size());
+    for (std::size_t j = 0; j < free_vars.size(); ++j) root[j] = p.vars[free_vars[j]].outer;
+    std::vector<Box> stack{root};
+    std::size_t evaluations = 0;
+    while (!stack.empty()) {
+      Box q = std::move(stack.back());
+      stack.pop_back();
+      Box full = p.domain();
+      for (std::size_t j = 0; j < free_vars.size(); ++j) full[free_vars[j]] = q[j];
+      const double lo = value(full, t);
+      ++evaluations;
+      int widest = -1;
+      double w = 0;
+      for (std::size_t j = 0; j < free_vars.size(); ++j) {
+        const double s = q[j].width() / std::max(p.vars[free_vars[j]].outer.width(), 1e-300);
+        if (s > share && s > w && q[j].lo() < q[j].mid() && q[j].mid() < q[j].hi()) w = s, widest = static_cast<int>(j);
+      }
+      if (lo >= target || widest < 0 || evaluations > 8192) {
+        low = std::min(low, lo);
+        continue;
+      }
+      Box l = q, r = q;
+      l[widest] = Interval(q[widest].lo(), q[widest].mid());
+      r[widest] = Interval(q[widest].mid(), q[widest].hi());
+      stack.push_back(std::move(r));
+      stack.push_back(std::move(l));
+    }
+    bound = std::max(bound, low);
+  }
+  return bound;
+}
+
+// ---- progress -------------------------------------------------------------------------
+
+class Progress {
+ public:
+  explicit Progress(const OptimizeOptions& o) : o_(o) {}
+  // A new phase of `n` tasks.
+  void phase(const char* name, std::size_t n) {
+    std::lock_guard<std::mutex> lock(m_);
+    name_ = name;
+    total_ = n;
+    done_ = 0;
+  }
+  void done_one() {
+    const std::size_t d = ++done_;
+    if (o_.progress) {
+      std::lock_guard<std::mutex> lock(m_);
+      o_.progress(name_, std::min(1.0, static_cast<double>(d) / static_cast<double>(std::max<std::size_t>(1, total_))));
+    }
+  }
+
+ private:
+  const OptimizeOptions& o_;
+  const char* name_ = "";
+  std::atomic<std::size_t> total_{0}, done_{0};
+  std::mutex m_;
+};
+
+}  // namespace
+
+OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) {
+  const Clock::time_point start = Clock::now();
+  OptimizeReport report;
+  report.free_vars = free_variables(problem);
+  const Interval time = problem.vars[problem.time_var].outer;
+  const double width = time.hi() - time.lo();
+  const double dt = options.dt > 0 ? options.dt : width / 100;
+  const double min_dt = options.min_dt > 0 ? options.min_dt : dt / 64;
+  const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  const ObjectiveModel om(problem);
+  std::vector<steps::ConstraintModel> constraint_models;
+  for (const Constraint& c : problem.constraints) constraint_models.push_back(steps::make_model(problem, c));
+  Progress progress(options);
+  auto stopped = [&] { return options.interrupt && options.interrupt->load(); };
+  auto finish = [&](OptimizeReport::Outcome o) {
+    report.outcome = o;
+    report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return report;
+  };
+
+  // 1. Admissible sets, halving steps that have none.
+  std::vector<StepResult> steps;
+  for (const Interval& s : uniform_steps(time, dt)) steps.push_back({s, {}, kInf, -kInf, false});
+  std::vector<char> pending(steps.size(), 1);
+  for (;;) {
+    std::vector<std::size_t> todo;
+    for (std::size_t k = 0; k < steps.size(); ++k)
+      if (pending[k]) todo.push_back(k);
+    if (todo.empty()) break;
+    progress.phase("admissible sets", todo.size());
+    std::vector<StepSet> sets(todo.size());
+    std::mutex boxes_mutex;
+    steps::run_tasks(
+        problem.dag, todo.size(), threads, std::chrono::milliseconds(0),
+        [&](std::size_t t, Workspace&) {
+          if (stopped()) return;
+          sets[t] = admissible_set(problem, steps[todo[t]].time, options.admissible);
+          progress.done_one();
+        },
+        [] {});
+    if (stopped()) {
+      report.reason = "interrupted";
+      return finish(OptimizeReport::Outcome::Undecided);
+    }
+    std::vector<StepResult> next;
+    std::vector<char> next_pending;
+    for (std::size_t k = 0, t = 0; k < steps.size(); ++k) {
+      if (!pending[k]) {
+        next.push_back(steps[k]);
+        next_pending.push_back(0);
+        continue;
+      }
+      StepSet& s = sets[t++];
+      report.boxes += s.boxes;
+      if (!s.admissible.empty()) {
+        steps[k].admissible = merged(std::move(s.admissible));
+        next.push_back(steps[k]);
+        next_pending.push_back(0);
+        continue;
+      }
+      if (s.infeasible()) {
+        report.where = steps[k].time;
+        std::set<std::string> names(s.excluded_by.begin(), s.excluded_by.end());
+        report.excluded_by.assign(names.begin(), names.end());
+        report.reason = "no admissible value: every free value is excluded at some instant of the step";
+        return finish(OptimizeReport::Outcome::Infeasible);
+      }
+      const Interval st = steps[k].time;
+      if ((st.hi() - st.lo()) / 2 < min_dt || !(st.lo() < st.mid() && st.mid() < st.hi())) {
+        report.where = st;
+        report.reason = "no admissible value proven, down to the smallest step";
+        return finish(OptimizeReport::Outcome::Undecided);
+      }
+      ++report.steps_halved;
+      for (const Interval& half : {Interval(st.lo(), st.mid()), Interval(st.mid(), st.hi())}) {
+        next.push_back({half, {}, kInf, -kInf, true});
+        next_pending.push_back(1);
+      }
+    }
+    steps = std::move(next);
+    pending = std::move(next_pending);
+  }
+
+  // 2. Candidates at each row: in the admissible sets of both steps it joins.
+  Plan plan;
+  plan.cand.resize(steps.size() + 1);
+  std::vector<std::vector<Box>> boxes(steps.size());
+  for (std::size_t k = 0; k < steps.size(); ++k) boxes[k] = steps[k].admissible;
+  for (std::size_t r = 0; r <= steps.size(); ++r) {
+    const std::vector<Box> at = r == 0               ? boxes[0]
+                                : r == steps.size() ? boxes[r - 1]
+                                                    : intersections(boxes[r - 1], boxes[r]);
+    plan.cand[r] = candidates(at, options.candidates, 48);
+    // And in each box, the value best for the objective at the row's
+    // instant (estimated on a grid): the law can follow the pointwise best.
+    if (problem.objective) {
+      Workspace ws(problem.dag);
+      const double t = r < steps.size() ? steps[r].time.lo() : steps[r - 1].time.hi();
+      for (const Box& b : at) {
+        double best = kInf;
+        std::vector<double> arg;
+        for (const auto& x : candidates({b}, 64, 64)) {
+          const double c = edge_cost(problem, om, report.free_vars, Interval(t), x, x, ws);
+          if (c < best) best = c, arg = x;
+        }
+        if (!arg.empty()) plan.cand[r].push_back(arg);
+      }
+    }
+    if (plan.cand[r].empty()) {
+      report.where = Interval(steps[std::min(r, steps.size() - 1)].time.lo());
+      report.reason = "the admissible values of the steps that meet there do not overlap: no continuous law";
+      report.steps = steps;
+      return finish(OptimizeReport::Outcome::Undecided);
+    }
+  }
+
+  // 3. Plan, certify the interpolated law, and plan again without the
+  // segments that could not be proven.
+  std::set<std::tuple<std::size_t, std::size_t, std::size_t>> banned;
+  const std::vector<std::string> times = time_texts(problem, steps);
+  for (int attempt = 0;; ++attempt) {
+    Workspace ws(problem.dag);
+    if (!plan_path(problem, om, report.free_vars, steps, boxes, options.max_rate, banned, plan, ws)) {
+      report.where = time;
+      report.reason = options.max_rate > 0 ? "no law within the admissible values and the largest rate"
+                                           : "no law within the admissible values could be certified";
+      report.steps = steps;
+      return finish(OptimizeReport::Outcome::Undecided);
+    }
+    // The table's texts, read back as a law exactly as `verify --law` reads it.
+    std::string csv = problem.vars[problem.time_var].name;
+    for (std::size_t v : report.free_vars) csv += "," + problem.vars[v].name;
+    csv += "\n";
+    std::vector<std::vector<std::string>> values(steps.size() + 1);
+    for (std::size_t r = 0; r <= steps.size(); ++r) {
+      csv += times[r];
+      for (double x : plan.cand[r][plan.chosen[r]]) {
+        values[r].push_back(value_text(x));
+        csv += "," + values[r].back();
+      }
+      csv += "\n";
+    }
+    const std::vector<VariableLaw> laws = bind_law(problem, parse_law_table(csv, "law"));
+    std::vector<char> proven(steps.size(), 0);
+    progress.phase("verifying the law", steps.size());
+    std::mutex boxes_mutex;
+    steps::run_tasks(
+        problem.dag, steps.size(), threads, std::chrono::milliseconds(0),
+        [&](std::size_t k, Workspace&) {
+          if (stopped()) return;
+          const LawSegment seg = law_segment(problem, laws, k);
+          VerifyOptions vo;
+          vo.threads = 1;
+          vo.interrupt = options.interrupt;
+          const VerifyReport vr = verify(seg.problem, vo);
+          std::size_t used = vr.boxes;
+          proven[k] = vr.verdict == Verdict::Safe;
+          if (proven[k]) {
+            const ObjectiveModel som(seg.problem);
+            Workspace sws(seg.problem.dag);
+            const Maximum mx = maximise(seg.problem, som, seg.problem.domain(), options.alpha / 2, 20000, sws);
+            used += mx.boxes;
+            steps[k].objective_upper = mx.upper;
+            const double alpha = options.alpha > 0 ? options.alpha : 1e-3 * std::fabs(mx.upper);
+            Workspace ows(problem.dag);
+            steps[k].best_lower = best_lower(problem, om, constraint_models, report.free_vars, steps[k].time,
+                                             mx.upper - alpha, 1.0 / 16384, ows);
+          }
+          std::lock_guard<std::mutex> lock(boxes_mutex);
+          report.boxes += used;
+          progress.done_one();
+        },
+        [] {});
+    if (stopped()) {
+      report.reason = "interrupted";
+      return finish(OptimizeReport::Outcome::Undecided);
+    }
+    bool all = true;
+    for (std::size_t k = 0; k < steps.size(); ++k)
+      if (!proven[k]) {
+        all = false;
+        banned.insert({k, plan.chosen[k], plan.chosen[k + 1]});
+      }
+    if (all) {
+      report.times = times;
+      report.values = std::move(values);
+      break;
+    }
+    ++report.replans;
+    if (attempt >= 16) {
+      report.where = time;
+      report.reason = "no planned law could be certified on every segment";
+      report.steps = steps;
+      return finish(OptimizeReport::Outcome::Undecided);
+    }
+  }
+  report.peak_law = -kInf;
+  for (const StepResult& s : steps) report.peak_law = std::max(report.peak_law, s.objective_upper);
+
+  // The best fixed value: admissible on every step, chosen by estimates,
+  // its peak certified.
+  std::vector<Box> common = steps[0].admissible;
+  for (std::size_t k = 1; k < steps.size() && !common.empty(); ++k) common = intersections(common, steps[k].admissible);
+  if (!common.empty() && problem.objective) {
+    Workspace ws(problem.dag);
+    double best = kInf;
+    std::vector<double> chosen;
+    for (const auto& x : candidates(common, 16, 64)) {
+      Box b = problem.domain();
+      for (std::size_t j = 0; j < x.size(); ++j) b[report.free_vars[j]] = Interval(x[j]);
+      double worst = -kInf;
+      for (const StepResult& s : steps) {
+        b[problem.time_var] = s.time;
+        worst = std::max(worst, estimate_maximum(problem, om, b, 4, ws));
+      }
+      if (worst < best) best = worst, chosen = x;
+    }
+    if (!chosen.empty()) {
+      Box b = problem.domain();
+      for (std::size_t j = 0; j < chosen.size(); ++j) b[report.free_vars[j]] = Interval(chosen[j]);
+      const Maximum mx = maximise(problem, om, b, options.alpha / 2, 200000, ws);
+      report.boxes += mx.boxes;
+      report.best_fixed = chosen;
+      report.peak_fixed = mx.upper;
+    }
+  }
+  report.steps = std::move(steps);
+  return finish(OptimizeReport::Outcome::Law);
+}
+
+std::string law_table(const Problem& problem, const OptimizeReport& report) {
+  std::string csv = problem.vars[problem.time_var].name;
+  for (std::size_t v : report.free_vars) csv += "," + problem.vars[v].name;
+  csv += ",objective_bound,best_lower_bound,admissible\n";
+  auto ranges = [&](const StepResult& s) {
+    std::string out;
+    for (const Box& b : s.admissible) {
+      std::string one;
+      for (const Interval& x : b) one += (one.empty() ? "" : " x ") + format_interval(x, 10);
+      out += (out.empty() ? "" : " ") + one;
+    }
+    return "\"" + out + "\"";
+  };
+  for (std::size_t r = 0; r < report.times.size(); ++r) {
+    csv += report.times[r];
+    for (const std::string& v : report.values[r]) csv += "," + v;
+    if (r < report.steps.size()) {
+      const StepResult& s = report.steps[r];
+      csv += "," + format_upper(s.objective_upper, 10) + "," + format_lower(s.best_lower, 10) + "," + ranges(s);
+    } else {
+      csv += ",,,";
+    }
+    csv += "\n";
+  }
+  return csv;
+}
+
+}  // namespace ivm::opt
