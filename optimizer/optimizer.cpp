@@ -128,8 +128,8 @@ double edge_cost(const Problem& p, const ObjectiveModel& om, const std::vector<s
                  const Interval& step, const std::vector<double>& a, const std::vector<double>& b, Workspace& ws) {
   std::vector<double> x = steps::midpoint(p.domain());
   double worst = -kInf;
-  for (int s = 0; s <= 4; ++s) {
-    const double f = s / 4.0;
+  for (int s = 0; s <= 2; ++s) {
+    const double f = s / 2.0;
     x[p.time_var] = step.lo() + (step.hi() - step.lo()) * f;
     for (std::size_t j = 0; j < free_vars.size(); ++j) x[free_vars[j]] = a[j] + (b[j] - a[j]) * f;
     double v = 0;
@@ -397,7 +397,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     const std::vector<Box> at = r == 0               ? boxes[0]
                                 : r == steps.size() ? boxes[r - 1]
                                                     : intersections(boxes[r - 1], boxes[r]);
-    plan.cand[r] = candidates(at, options.candidates, 48);
+    plan.cand[r] = candidates(at, options.candidates, 32);
     // And in each box, the value best for the objective at the row's
     // instant (estimated on a grid): the law can follow the pointwise best.
     if (problem.objective) {
@@ -418,6 +418,33 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
       report.reason = "the admissible values of the steps that meet there do not overlap: no continuous law";
       report.steps = steps;
       return finish(OptimizeReport::Outcome::Undecided);
+    }
+  }
+
+  // Values carried on from the previous row (unchanged, and as far as the
+  // largest rate allows either way) where they stay admissible, so that a
+  // slow or constant law exists whenever the sets allow one.
+  for (std::size_t r = 1; r <= steps.size(); ++r) {
+    const std::vector<Box> at = r == steps.size() ? boxes[r - 1] : intersections(boxes[r - 1], boxes[r]);
+    const double dt_r = steps[r - 1].time.hi() - steps[r - 1].time.lo();
+    std::vector<std::vector<double>> carried;
+    for (const auto& x : plan.cand[r - 1]) {
+      std::vector<std::vector<double>> moves{x};
+      if (options.max_rate > 0)
+        for (double sgn : {-1.0, 1.0}) {
+          std::vector<double> y = x;
+          for (double& c : y) c += sgn * options.max_rate * dt_r * 0.999;
+          moves.push_back(y);
+        }
+      for (const auto& y : moves) {
+        bool in_some = false;
+        for (const Box& b : at) in_some |= inside(y, b);
+        if (in_some && segment_inside(x, y, boxes[r - 1])) carried.push_back(y);
+      }
+    }
+    for (auto& y : carried) {
+      if (plan.cand[r].size() >= 64) break;
+      if (std::find(plan.cand[r].begin(), plan.cand[r].end(), y) == plan.cand[r].end()) plan.cand[r].push_back(std::move(y));
     }
   }
 

@@ -1,0 +1,223 @@
+// `ivmotion optimize` end to end, on small specs whose best laws are known
+// in closed form: the table is re-checked outside the optimiser (points at
+// and between its rows, `verify --law`), compared with the best fixed value
+// on a grid and with the best continuous law of a dense search; then an
+// infeasible stroke, --max-rate, two free variables, thread counts and bad
+// options. No test depends on timing.
+#include "support/test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using ivm::test::read_file;
+using ivm::test::run_ivmotion;
+using ivm::test::temp_dir;
+using ivm::test::write_temp;
+using nlohmann::json;
+
+namespace {
+
+// p must track sin(3T) within 0.6 (for every u); the objective wants p = T.
+const char* kTrack =
+    "time T in [0, 1];\nuncertain u in [-0.01, 0.01];\nfree p in [-2, 2];\nconstraints\n"
+    "  band: -0.6 <= p - sin(3*T) + u <= 0.6;\nobjective\n  minimize abs(p - T + u);\nend\n";
+
+struct Row {
+  double t;
+  std::vector<double> v;
+};
+
+std::vector<Row> read_law(const std::string& path, std::size_t nvars) {
+  std::istringstream in(read_file(path));
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    std::string cell;
+    Row r;
+    std::getline(f, cell, ',');
+    r.t = std::stod(cell);
+    for (std::size_t i = 0; i < nvars; ++i) {
+      std::getline(f, cell, ',');
+      r.v.push_back(std::stod(cell));
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+double law_at(const std::vector<Row>& rows, double t, std::size_t i = 0) {
+  for (std::size_t k = 0; k + 1 < rows.size(); ++k)
+    if (t <= rows[k + 1].t || k + 2 == rows.size())
+      return rows[k].v[i] + (rows[k + 1].v[i] - rows[k].v[i]) * (t - rows[k].t) / (rows[k + 1].t - rows[k].t);
+  return rows.back().v[i];
+}
+
+// The best continuous law's peak (dense search): at each instant, the
+// distance from T to the band that holds for every u, plus the worst u.
+double best_continuous_peak() {
+  double best = 0;
+  for (int i = 0; i <= 100000; ++i) {
+    const double t = i / 100000.0;
+    const double lo = std::sin(3 * t) - 0.59, hi = std::sin(3 * t) + 0.59;
+    const double d = t < lo ? lo - t : t > hi ? t - hi : 0.0;
+    best = std::max(best, d + 0.01);
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST(OptimizeE2E, TheLawIsSafeGoodAndCertified) {
+  const std::string spec = write_temp("track.ivm", kTrack);
+  const std::string table = temp_dir() + "/track.csv";
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.05 --json -");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["outcome"], "law");
+  const std::vector<Row> rows = read_law(table, 1);
+  ASSERT_EQ(rows.size(), 21u);
+  EXPECT_EQ(rows.front().t, 0.0);
+  EXPECT_EQ(rows.back().t, 1.0);
+  // Outside the optimiser: the band holds at the rows and between them, for the extreme u.
+  double peak = 0;
+  for (int i = 0; i <= 10000; ++i) {
+    const double t = i / 10000.0, p = law_at(rows, t);
+    for (double u : {-0.01, 0.0, 0.01}) {
+      const double e = p - std::sin(3 * t) + u;
+      ASSERT_LE(std::fabs(e), 0.6 + 1e-12) << "t " << t;
+      peak = std::max(peak, std::fabs(p - t + u));
+    }
+  }
+  // The certified peak bounds the dense one, and is near the best continuous law's.
+  const double certified = j["peak_objective"].get<double>();
+  EXPECT_GE(certified, peak - 1e-12);
+  const double best = best_continuous_peak();
+  EXPECT_LE(peak, best + 0.05) << "best continuous " << best;
+  // No admissible fixed value does better (grid over the fixed values that keep the band).
+  for (int i = 0; i <= 4000; ++i) {
+    const double p = -2 + 4.0 * i / 4000;
+    bool ok = true;
+    double worst = 0;
+    for (int k = 0; k <= 1000 && ok; ++k) {
+      const double t = k / 1000.0;
+      ok = std::fabs(p - std::sin(3 * t)) <= 0.59;
+      worst = std::max(worst, std::fabs(p - t) + 0.01);
+    }
+    if (ok) {
+      EXPECT_LE(peak, worst + 1e-12) << "fixed p = " << p;
+    }
+  }
+  ASSERT_TRUE(j.contains("peak_objective_fixed"));
+  EXPECT_LT(certified, j["peak_objective_fixed"].get<double>());
+  // Each row's step: its proven lower bound is below its certified bound.
+  for (const json& row : j["law"])
+    if (row.contains("objective_bound")) {
+      EXPECT_LE(row["best_lower_bound"].get<double>(), row["objective_bound"].get<double>());
+    }
+  // verify --law proves the table safe.
+  const auto v = run_ivmotion("verify '" + spec + "' --law '" + table + "'");
+  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+}
+
+TEST(OptimizeE2E, ARowMovedOutOfTheBandIsViolatedInItsStep) {
+  const std::string spec = write_temp("track2.ivm", kTrack);
+  const std::string table = temp_dir() + "/track2.csv";
+  ASSERT_EQ(run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.05").exit_code, 0);
+  // Row 11 (T = 0.5) moved to p = -1: sin(1.5) - (-1) > 0.6.
+  std::istringstream in(read_file(table));
+  std::string line, edited;
+  for (int n = 0; std::getline(in, line); ++n) {
+    if (n == 11) line = line.substr(0, line.find(',')) + ",-1" + line.substr(line.find(',', line.find(',') + 1));
+    edited += line + "\n";
+  }
+  const std::string bad = write_temp("track_bad.csv", edited);
+  const auto v = run_ivmotion("verify '" + spec + "' --law '" + bad + "' --json -");
+  EXPECT_EQ(v.exit_code, 1) << v.out << v.err;
+  const json j = json::parse(v.out);
+  const double t = j["constraints"][0]["witness"]["T"].get<double>();
+  EXPECT_GT(t, 0.45 - 1e-9);
+  EXPECT_LT(t, 0.55 + 1e-9);
+}
+
+TEST(OptimizeE2E, AnInfeasibleStrokeExitsOneNamingTimeAndConstraint) {
+  // p^2 <= T - 0.5 has no solution for T < 0.5.
+  const std::string spec = write_temp("stroke.ivm",
+                                      "time T in [0, 1];\nfree p in [-1, 1];\nconstraints\n  stroke: p*p <= T - 0.5;\n"
+                                      "  other: p <= 5;\nend\n");
+  const std::string table = temp_dir() + "/stroke.csv";
+  std::remove(table.c_str());
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.1");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("infeasible: no admissible p for T in [0, 0.1]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stroke"), std::string::npos);
+  EXPECT_EQ(r.out.find("other"), std::string::npos);
+  EXPECT_FALSE(std::ifstream(table).good()) << "no table is left behind";
+}
+
+TEST(OptimizeE2E, MaxRateIsHonoured) {
+  const std::string spec = write_temp("track_rate.ivm", kTrack);
+  const std::string table = temp_dir() + "/track_rate.csv";
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.05 --max-rate 0.4");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::vector<Row> rows = read_law(table, 1);
+  for (std::size_t k = 0; k + 1 < rows.size(); ++k)
+    EXPECT_LE(std::fabs(rows[k + 1].v[0] - rows[k].v[0]) / (rows[k + 1].t - rows[k].t), 0.4 + 1e-9) << k;
+  const auto v = run_ivmotion("verify '" + spec + "' --law '" + table + "'");
+  EXPECT_EQ(v.exit_code, 0);
+}
+
+TEST(OptimizeE2E, TwoFreeVariables) {
+  const std::string spec = write_temp(
+      "two.ivm",
+      "time T in [0, 1];\nfree p in [-2, 2];\nfree q in [-2, 2];\nconstraints\n"
+      "  a: -0.5 <= p - T <= 0.5;\n  b: -0.5 <= q + T <= 0.5;\n  c: p - q <= 1.8;\n"
+      "objective\n  minimize abs(p - 0.8*T) + abs(q + 0.8*T);\nend\n");
+  const std::string table = temp_dir() + "/two.csv";
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.1");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::vector<Row> rows = read_law(table, 2);
+  for (int i = 0; i <= 1000; ++i) {
+    const double t = i / 1000.0, p = law_at(rows, t, 0), q = law_at(rows, t, 1);
+    ASSERT_LE(std::fabs(p - t), 0.5 + 1e-12);
+    ASSERT_LE(std::fabs(q + t), 0.5 + 1e-12);
+    ASSERT_LE(p - q, 1.8 + 1e-12);
+  }
+  EXPECT_EQ(run_ivmotion("verify '" + spec + "' --law '" + table + "'").exit_code, 0);
+}
+
+TEST(OptimizeE2E, ThreadCountsGiveTheSameTable) {
+  const std::string spec = write_temp("track_threads.ivm", kTrack);
+  const std::string a = temp_dir() + "/t1.csv", b = temp_dir() + "/t2.csv";
+  ASSERT_EQ(run_ivmotion("optimize '" + spec + "' --table '" + a + "' --threads 1").exit_code, 0);
+  ASSERT_EQ(run_ivmotion("optimize '" + spec + "' --table '" + b + "' --threads 2").exit_code, 0);
+  EXPECT_EQ(read_file(a), read_file(b));
+}
+
+TEST(OptimizeE2E, BadOptionsExitThree) {
+  const std::string spec = write_temp("track_bad_opts.ivm", kTrack);
+  const std::string table = temp_dir() + "/bad.csv";
+  for (const std::string& opts : {std::string("--dt 0"), std::string("--dt -1"), std::string("--dt nan"),
+                                   std::string("--dt 2"), std::string("--alpha 0"), std::string("--max-rate inf"),
+                                   std::string("--dt 0.1 --min-dt 0.2"), std::string("--threads 0"),
+                                   std::string("--fix p=0 --fix p=1")}) {
+    const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' " + opts);
+    EXPECT_EQ(r.exit_code, 3) << opts << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("ivmotion: error: ", 0), 0u) << r.err;
+  }
+  EXPECT_EQ(run_ivmotion("optimize '" + spec + "'").exit_code, 3);  // --table is required
+  EXPECT_EQ(run_ivmotion("optimize '" + spec + "' --table /nonexistent/dir/t.csv").exit_code, 3);
+  const std::string nofree = write_temp("nofree.ivm", "time T in [0, 1];\nconstraints\n  c: T <= 2;\nend\n");
+  const auto r = run_ivmotion("optimize '" + nofree + "' --table '" + table + "'");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("no free variable"), std::string::npos) << r.err;
+}
