@@ -4,6 +4,8 @@
 //    evaluation of the same DAG (BM_ForwardInterval / BM_ForwardDouble);
 //  - HC4 contraction by one leg-length constraint: >= 1e6 per second on one
 //    core (BM_HC4LegLength, items_per_second).
+// Also timed, without a goal: the forward and reverse interval gradients of
+// one leg's cone (BM_ForwardGradientLeg, BM_ReverseGradientLeg).
 #include "core/dag.hpp"
 #include "parser/spec.hpp"
 
@@ -75,6 +77,61 @@ void BM_HC4LegLength(benchmark::State& state) {
   state.counters["cone"] = static_cast<double>(cone.size());
 }
 BENCHMARK(BM_HC4LegLength);
+
+// The gradient passes the mean-value and monotonicity steps use: leg 1's
+// cone, differentiated with respect to every variable it depends on.
+struct LegCone {
+  std::vector<ivm::NodeId> cone;
+  std::vector<std::uint32_t> vars;
+  ivm::NodeId root = ivm::kNoNode;
+};
+LegCone leg_cone(const ivm::Problem& p) {
+  LegCone l;
+  for (const auto& c : p.constraints)
+    if (c.name == "leg1") l.root = c.expr;
+  if (l.root == ivm::kNoNode) return l;
+  l.cone = ivm::cone(p.dag, std::span<const ivm::NodeId>(&l.root, 1));
+  for (std::uint32_t j = 0; j < p.dag.num_vars(); ++j)
+    if (p.dag.depends_on(l.root, j)) l.vars.push_back(j);
+  return l;
+}
+
+void BM_ForwardGradientLeg(benchmark::State& state) {
+  const ivm::Problem& p = model();
+  const LegCone l = leg_cone(p);
+  if (l.root == ivm::kNoNode) {
+    state.SkipWithError("no constraint leg1");
+    return;
+  }
+  ivm::Workspace ws(p.dag);
+  const ivm::Box box = bench_box(p);
+  for (auto _ : state) {
+    ivm::forward_gradient(p.dag, box, ws, l.cone, l.vars);
+    benchmark::DoNotOptimize(ws.grad.data());
+  }
+  state.counters["cone"] = static_cast<double>(l.cone.size());
+  state.counters["vars"] = static_cast<double>(l.vars.size());
+}
+BENCHMARK(BM_ForwardGradientLeg);
+
+void BM_ReverseGradientLeg(benchmark::State& state) {
+  const ivm::Problem& p = model();
+  const LegCone l = leg_cone(p);
+  if (l.root == ivm::kNoNode) {
+    state.SkipWithError("no constraint leg1");
+    return;
+  }
+  ivm::Workspace ws(p.dag);
+  const ivm::Box box = bench_box(p);
+  std::vector<ivm::Interval> g;
+  for (auto _ : state) {
+    ivm::reverse_gradient(p.dag, box, ws, l.cone, l.root, l.vars, g);
+    benchmark::DoNotOptimize(g.data());
+  }
+  state.counters["cone"] = static_cast<double>(l.cone.size());
+  state.counters["vars"] = static_cast<double>(l.vars.size());
+}
+BENCHMARK(BM_ReverseGradientLeg);
 
 }  // namespace
 
