@@ -8,50 +8,6 @@
 
 namespace ivm {
 
-const char* op_name(Op op) noexcept {
-  switch (op) {
-    case Op::Const: return "const";
-    case Op::Var: return "var";
-    case Op::Add: return "+";
-    case Op::Sub: return "-";
-    case Op::Mul: return "*";
-    case Op::Div: return "/";
-    case Op::Neg: return "neg";
-    case Op::Sqr: return "sqr";
-    case Op::Sqrt: return "sqrt";
-    case Op::Exp: return "exp";
-    case Op::Log: return "log";
-    case Op::Sin: return "sin";
-    case Op::Cos: return "cos";
-    case Op::Tan: return "tan";
-    case Op::Asin: return "asin";
-    case Op::Acos: return "acos";
-    case Op::Atan: return "atan";
-    case Op::Atan2: return "atan2";
-    case Op::Abs: return "abs";
-    case Op::Sign: return "sign";
-    case Op::Min: return "min";
-    case Op::Max: return "max";
-    case Op::Pow: return "pow";
-    case Op::Pown: return "^";
-    case Op::Det: return "det";
-    case Op::Solve: return "solve";
-    case Op::Pick: return "pick";
-  }
-  return "?";
-}
-
-int op_arity(Op op) noexcept {
-  switch (op) {
-    case Op::Const:
-    case Op::Var: return 0;
-    case Op::Add: case Op::Sub: case Op::Mul: case Op::Div:
-    case Op::Atan2: case Op::Min: case Op::Max: case Op::Pow: return 2;
-    case Op::Det: case Op::Solve: return -1;
-    default: return 1;
-  }
-}
-
 bool Dag::depends_on(NodeId id, std::size_t var) const noexcept {
   if (var >= num_vars_) return false;
   return (deps_[id * words_per_node_ + var / 64] >> (var % 64)) & 1u;
@@ -140,127 +96,78 @@ NodeId DagBuilder::variable(std::size_t index) {
   return intern(n);
 }
 
-namespace {
-Interval fold_unary(Op op, const Interval& x) {
-  switch (op) {
-    case Op::Neg: return -x;
-    case Op::Sqr: return sqr(x);
-    case Op::Sqrt: return sqrt(x);
-    case Op::Exp: return exp(x);
-    case Op::Log: return log(x);
-    case Op::Sin: return sin(x);
-    case Op::Cos: return cos(x);
-    case Op::Tan: return tan(x);
-    case Op::Asin: return asin(x);
-    case Op::Acos: return acos(x);
-    case Op::Atan: return atan(x);
-    case Op::Abs: return abs(x);
-    case Op::Sign: return sign(x);
-    default: return Interval::entire();
-  }
-}
-Interval fold_binary(Op op, const Interval& x, const Interval& y) {
-  switch (op) {
-    case Op::Add: return x + y;
-    case Op::Sub: return x - y;
-    case Op::Mul: return x * y;
-    case Op::Div: return x / y;
-    case Op::Atan2: return atan2(x, y);
-    case Op::Min: return min(x, y);
-    case Op::Max: return max(x, y);
-    case Op::Pow: return pow(x, y);
-    default: return Interval::entire();
-  }
-}
-// Does the natural domain of `op` contain all of its (non-empty) arguments?
-// The same predicates as the evaluator's domain flags (core/evaluate.cpp).
-bool inside_unary(Op op, const Interval& x) {
-  switch (op) {
-    case Op::Sqrt: return inside_domain_sqrt(x);
-    case Op::Log: return inside_domain_log(x);
-    case Op::Asin:
-    case Op::Acos: return inside_domain_asin(x);
-    case Op::Tan: return inside_domain_tan(x);
-    default: return true;  // neg sqr exp sin cos atan abs sign: defined everywhere
-  }
-}
-bool inside_binary(Op op, const Interval& x, const Interval& y) {
-  switch (op) {
-    case Op::Div: return inside_domain_div(y);
-    case Op::Atan2: return !(x.contains_zero() && y.contains_zero());  // atan2(0, 0) is undefined
-    case Op::Pow: return inside_domain_pow(x, y);
-    default: return true;  // + - * min max: defined everywhere
-  }
-}
-}  // namespace
-
 // Folding on constant arguments (see the class comment): an empty argument or
 // an empty result (arguments entirely outside the domain) gives the empty
-// constant; arguments entirely inside give the folded enclosure; otherwise
-// the node is kept.
-NodeId DagBuilder::unary(Op op, NodeId a) {
-  if (op_arity(op) != 1 || op == Op::Pown || op == Op::Pick)
-    throw std::invalid_argument("DagBuilder::unary: not a unary operation");
-  if (const Node& x = node(a); x.op == Op::Const) {
-    const Interval xv = x.value;
-    if (xv.is_empty()) return a;
-    Interval v;
-    {
-      RoundingUpward up;
-      v = fold_unary(op, xv);
+// constant; arguments entirely inside the domain (O::defined, the predicate
+// of the evaluator's domain flag) give the folded enclosure; otherwise the
+// node is kept.
+template <class O>
+NodeId DagBuilder::operation(Op op, NodeId a, NodeId b, std::int32_t k) {
+  if constexpr (O::kind == OpKind::Binary) {
+    // An empty operand makes the result empty whatever the other one is.
+    if (is_empty_constant(a)) return a;
+    if (is_empty_constant(b)) return b;
+    const Node& x = node(a);
+    const Node& y = node(b);
+    if (x.op == Op::Const && y.op == Op::Const) {
+      const Interval xv = x.value, yv = y.value;
+      Interval v;
+      bool inside;
+      {
+        RoundingUpward up;
+        v = O::forward(xv, yv);
+        inside = O::defined(xv, yv);
+      }
+      if (v.is_empty()) return constant(Interval::empty());
+      if (inside) return constant(v);
     }
-    if (v.is_empty()) return constant(Interval::empty());
-    if (inside_unary(op, xv)) return constant(v);
-  }
-  Node n;
-  n.op = op;
-  n.a = a;
-  return intern(n);
-}
-
-NodeId DagBuilder::binary(Op op, NodeId a, NodeId b) {
-  if (op_arity(op) != 2) throw std::invalid_argument("DagBuilder::binary: not a binary operation");
-  // An empty operand makes the result empty whatever the other one is.
-  if (is_empty_constant(a)) return a;
-  if (is_empty_constant(b)) return b;
-  const Node& x = node(a);
-  const Node& y = node(b);
-  if (x.op == Op::Const && y.op == Op::Const) {
-    const Interval xv = x.value, yv = y.value;
-    Interval v;
-    {
-      RoundingUpward up;
-      v = fold_binary(op, xv, yv);
+  } else {
+    if (const Node& x = node(a); x.op == Op::Const) {
+      const Interval xv = x.value;
+      if (xv.is_empty()) return a;
+      Interval v;
+      bool inside;
+      {
+        RoundingUpward up;
+        if constexpr (O::kind == OpKind::UnaryInt) {
+          v = O::forward(xv, k);
+          inside = O::defined(xv, k);
+        } else {
+          v = O::forward(xv);
+          inside = O::defined(xv);
+        }
+      }
+      if (v.is_empty()) return constant(Interval::empty());
+      if (inside) return constant(v);
     }
-    if (v.is_empty()) return constant(Interval::empty());
-    if (inside_binary(op, xv, yv)) return constant(v);
   }
   Node n;
   n.op = op;
   n.a = a;
   n.b = b;
-  return intern(n);
-}
-
-NodeId DagBuilder::pown(NodeId a, int k) {
-  if (const Node& x = node(a); x.op == Op::Const) {
-    const Interval xv = x.value;
-    if (xv.is_empty()) return a;
-    Interval v;
-    {
-      RoundingUpward up;
-      v = ivm::pown(xv, k);
-    }
-    if (v.is_empty()) return constant(Interval::empty());
-    // x^k for k < 0 is 1 / x^-k: undefined at 0.
-    if (k >= 0 || inside_domain_div(xv)) return constant(v);
-  }
-  Node n;
-  n.op = Op::Pown;
-  n.a = a;
   n.k = k;
   return intern(n);
 }
+
+NodeId DagBuilder::unary(Op op, NodeId a) {
+  if (!is_op(op)) throw std::invalid_argument("DagBuilder::unary: not an operation");
+  return visit_op(op, [&](auto o) -> NodeId {
+    using O = decltype(o);
+    if constexpr (O::kind == OpKind::Unary) return operation<O>(op, a, kNoNode, 0);
+    else throw std::invalid_argument("DagBuilder::unary: not a unary operation");
+  });
+}
+
+NodeId DagBuilder::binary(Op op, NodeId a, NodeId b) {
+  if (!is_op(op)) throw std::invalid_argument("DagBuilder::binary: not an operation");
+  return visit_op(op, [&](auto o) -> NodeId {
+    using O = decltype(o);
+    if constexpr (O::kind == OpKind::Binary) return operation<O>(op, a, b, 0);
+    else throw std::invalid_argument("DagBuilder::binary: not a binary operation");
+  });
+}
+
+NodeId DagBuilder::pown(NodeId a, int k) { return operation<ops::Pown>(Op::Pown, a, kNoNode, k); }
 
 NodeId DagBuilder::det(std::span<const NodeId> entries, int n) {
   if (n <= 0 || entries.size() != static_cast<std::size_t>(n) * n)

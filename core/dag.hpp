@@ -6,6 +6,7 @@
 #pragma once
 
 #include "core/interval.hpp"
+#include "core/operators.hpp"
 
 #include <cstdint>
 #include <span>
@@ -19,26 +20,9 @@ namespace ivm {
 using NodeId = std::uint32_t;
 inline constexpr NodeId kNoNode = 0xffffffffu;
 
-enum class Op : std::uint8_t {
-  Const,   // value
-  Var,     // k = variable index into the Box
-  Add, Sub, Mul, Div,          // a, b
-  Neg, Sqr, Sqrt, Exp, Log,    // a
-  Sin, Cos, Tan, Asin, Acos, Atan,
-  Atan2,   // a = y, b = x
-  Abs, Sign,
-  Min, Max,  // a, b
-  Pow,     // a = base, b = exponent (real)
-  Pown,    // a = base, k = integer exponent
-  Det,     // args = n*n entries by rows, k = n
-  Solve,   // args = n*n entries of M by rows, then n entries of b; k = n.
-           // Its own value is unused; Pick nodes read its components.
-  Pick,    // a = a Solve node, k = component index (0-based)
-};
+// Op, its kinds and op_name / op_arity: the operator table, core/operators.hpp.
 
-const char* op_name(Op op) noexcept;
-int op_arity(Op op) noexcept;  // 0, 1, 2, or -1 for n-ary (Det, Solve)
-
+// One node; which fields it uses depends on its operator's kind (OpKind).
 struct Node {
   Op op = Op::Const;
   NodeId a = kNoNode;
@@ -149,6 +133,9 @@ class DagBuilder {
 
  private:
   NodeId intern(Node n, std::span<const NodeId> args = {});
+  // A unary, integer-parameter or binary operation, folded on constants.
+  template <class O>
+  NodeId operation(Op op, NodeId a, NodeId b, std::int32_t k);
   // A constant's bounds are keyed by their bit patterns, so that equal empty
   // constants (NaN bounds) are one node too.
   struct Key {

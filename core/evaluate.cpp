@@ -28,58 +28,31 @@ IMatrix gather_matrix(const Dag& dag, const Node& n, const std::vector<Interval>
 // continuity flags. Must run inside RoundingUpward.
 inline Interval eval_node(const Dag& dag, const Node& n, const Box& box, Workspace& ws) {
   const std::vector<Interval>& v = ws.values;
-  switch (n.op) {
-    case Op::Const: return n.value;
-    case Op::Var: return box[n.k];
-    case Op::Add: return v[n.a] + v[n.b];
-    case Op::Sub: return v[n.a] - v[n.b];
-    case Op::Mul: return v[n.a] * v[n.b];
-    case Op::Div:
-      if (!inside_domain_div(v[n.b])) ws.domain_ok = false;
-      return v[n.a] / v[n.b];
-    case Op::Neg: return -v[n.a];
-    case Op::Sqr: return sqr(v[n.a]);
-    case Op::Sqrt:
-      if (!inside_domain_sqrt(v[n.a])) ws.domain_ok = false;
-      return sqrt(v[n.a]);
-    case Op::Exp: return exp(v[n.a]);
-    case Op::Log:
-      if (!inside_domain_log(v[n.a])) ws.domain_ok = false;
-      return log(v[n.a]);
-    case Op::Sin: return sin(v[n.a]);
-    case Op::Cos: return cos(v[n.a]);
-    case Op::Tan:
-      if (!inside_domain_tan(v[n.a])) ws.domain_ok = false;
-      return tan(v[n.a]);
-    case Op::Asin:
-      if (!inside_domain_asin(v[n.a])) ws.domain_ok = false;
-      return asin(v[n.a]);
-    case Op::Acos:
-      if (!inside_domain_asin(v[n.a])) ws.domain_ok = false;
-      return acos(v[n.a]);
-    case Op::Atan: return atan(v[n.a]);
-    case Op::Atan2: {
-      const Interval& y = v[n.a];
-      const Interval& x = v[n.b];
-      if (y.contains_zero() && x.contains_zero()) ws.domain_ok = false;
-      // The branch cut: atan2 jumps from pi to -pi across y = 0 for x < 0.
-      if (y.contains_zero() && x.lo() < 0) ws.continuous = false;
-      return atan2(y, x);
-    }
-    case Op::Abs: return abs(v[n.a]);
-    case Op::Sign:
-      if (v[n.a].contains_zero()) ws.continuous = false;
-      return sign(v[n.a]);
-    case Op::Min: return min(v[n.a], v[n.b]);
-    case Op::Max: return max(v[n.a], v[n.b]);
-    case Op::Pow:
-      if (!inside_domain_pow(v[n.a], v[n.b])) ws.domain_ok = false;
-      return pow(v[n.a], v[n.b]);
-    case Op::Pown:
-      if (n.k < 0 && !inside_domain_div(v[n.a])) ws.domain_ok = false;
-      return pown(v[n.a], n.k);
-    case Op::Det: return enclose_det(gather_matrix(dag, n, v));
-    case Op::Solve: {
+  return visit_op(n.op, [&](auto o) -> Interval {
+    using O = decltype(o);
+    if constexpr (O::kind == OpKind::Const) {
+      return n.value;
+    } else if constexpr (O::kind == OpKind::Var) {
+      return box[n.k];
+    } else if constexpr (O::kind == OpKind::Unary) {
+      const Interval& a = v[n.a];
+      if (!O::defined(a)) ws.domain_ok = false;
+      if (!O::continuous(a)) ws.continuous = false;
+      return O::forward(a);
+    } else if constexpr (O::kind == OpKind::UnaryInt) {
+      const Interval& a = v[n.a];
+      if (!O::defined(a, n.k)) ws.domain_ok = false;
+      if (!O::continuous(a, n.k)) ws.continuous = false;
+      return O::forward(a, n.k);
+    } else if constexpr (O::kind == OpKind::Binary) {
+      const Interval& a = v[n.a];
+      const Interval& b = v[n.b];
+      if (!O::defined(a, b)) ws.domain_ok = false;
+      if (!O::continuous(a, b)) ws.continuous = false;
+      return O::forward(a, b);
+    } else if constexpr (O::kind == OpKind::Det) {
+      return enclose_det(gather_matrix(dag, n, v));
+    } else if constexpr (O::kind == OpKind::Solve) {
       const int k = n.k;
       const auto args = dag.args(n);
       IVector rhs(k);
@@ -88,10 +61,11 @@ inline Interval eval_node(const Dag& dag, const Node& n, const Box& box, Workspa
       if (!enclose_solve(gather_matrix(dag, n, v), rhs, x)) ws.domain_ok = false;
       for (int i = 0; i < k; ++i) ws.aux[n.aux_begin + i] = x(i);
       return Interval::entire();
+    } else {
+      static_assert(O::kind == OpKind::Pick);
+      return ws.aux[dag.node(n.a).aux_begin + n.k];
     }
-    case Op::Pick: return ws.aux[dag.node(n.a).aux_begin + n.k];
-  }
-  return Interval::entire();
+  });
 }
 
 }  // namespace
@@ -174,45 +148,35 @@ bool contract(const Dag& dag, NodeId root, const Interval& target, Box& box, Wor
     const NodeId id = root_cone[idx];
     if (!live[id]) continue;
     const Node& n = dag.node(id);
-    if (n.op == Op::Det || n.op == Op::Solve || n.op == Op::Pick) continue;  // no projection
     const Interval& y = v[id];
     // A projection can only narrow a child when the node itself was
     // narrowed; and only a narrowed child needs its own projection.
-    const Interval a0 = n.a != kNoNode ? v[n.a] : Interval();
-    const Interval b0 = n.b != kNoNode ? v[n.b] : Interval();
-    bool ok = true;
-    switch (n.op) {
-      case Op::Const: ok = !intersect(n.value, y).is_empty(); break;
-      case Op::Var: break;
-      case Op::Add: ok = bwd_add(y, v[n.a], v[n.b]); break;
-      case Op::Sub: ok = bwd_sub(y, v[n.a], v[n.b]); break;
-      case Op::Mul: ok = bwd_mul(y, v[n.a], v[n.b]); break;
-      case Op::Div: ok = bwd_div(y, v[n.a], v[n.b]); break;
-      case Op::Neg: ok = bwd_neg(y, v[n.a]); break;
-      case Op::Sqr: ok = bwd_sqr(y, v[n.a]); break;
-      case Op::Sqrt: ok = bwd_sqrt(y, v[n.a]); break;
-      case Op::Exp: ok = bwd_exp(y, v[n.a]); break;
-      case Op::Log: ok = bwd_log(y, v[n.a]); break;
-      case Op::Sin: ok = bwd_sin(y, v[n.a]); break;
-      case Op::Cos: ok = bwd_cos(y, v[n.a]); break;
-      case Op::Tan: ok = bwd_tan(y, v[n.a]); break;
-      case Op::Asin: ok = bwd_asin(y, v[n.a]); break;
-      case Op::Acos: ok = bwd_acos(y, v[n.a]); break;
-      case Op::Atan: ok = bwd_atan(y, v[n.a]); break;
-      case Op::Atan2: ok = bwd_atan2(y, v[n.a], v[n.b]); break;
-      case Op::Abs: ok = bwd_abs(y, v[n.a]); break;
-      case Op::Sign: ok = bwd_sign(y, v[n.a]); break;
-      case Op::Min: ok = bwd_min(y, v[n.a], v[n.b]); break;
-      case Op::Max: ok = bwd_max(y, v[n.a], v[n.b]); break;
-      case Op::Pow: ok = bwd_pow(y, v[n.a], v[n.b]); break;
-      case Op::Pown: ok = bwd_pown(y, v[n.a], n.k); break;
-      case Op::Det:
-      case Op::Solve:
-      case Op::Pick: break;
-    }
+    const bool ok = visit_op(n.op, [&](auto o) -> bool {
+      using O = decltype(o);
+      if constexpr (O::kind == OpKind::Const) {
+        return !intersect(n.value, y).is_empty();
+      } else if constexpr (O::kind == OpKind::Unary || O::kind == OpKind::UnaryInt) {
+        Interval& a = v[n.a];
+        const Interval a0 = a;
+        bool kept;
+        if constexpr (O::kind == OpKind::Unary) kept = O::backward(y, a);
+        else kept = O::backward(y, a, n.k);
+        if (!kept) return false;
+        if (a != a0) live[n.a] = 1;
+        return true;
+      } else if constexpr (O::kind == OpKind::Binary) {
+        Interval& a = v[n.a];
+        Interval& b = v[n.b];
+        const Interval a0 = a, b0 = b;
+        if (!O::backward(y, a, b)) return false;
+        if (v[n.a] != a0) live[n.a] = 1;
+        if (v[n.b] != b0) live[n.b] = 1;
+        return true;
+      } else {
+        return true;  // Var: read below; Det, Solve, Pick: no projection
+      }
+    });
     if (!ok) return false;
-    if (n.a != kNoNode && v[n.a] != a0) live[n.a] = 1;
-    if (n.b != kNoNode && v[n.b] != b0) live[n.b] = 1;
   }
   // Var nodes carry the contracted ranges back into the box.
   for (NodeId id : root_cone) {
@@ -237,82 +201,17 @@ void forward_gradient(const Dag& dag, const Box& box, Workspace& ws) {
 namespace {
 
 // Interval partial derivatives fa = d node / d a and fb = d node / d b of a
-// unary or binary node over the box (a, b: the children's values, y: the
-// node's). False when unknown there: a pole, a kink that is not Lipschitz,
-// a discontinuity. Where a function is only Lipschitz (abs, min, max), the
-// generalised derivative keeps the mean-value enclosure valid.
-bool local_partials(const Node& n, const Interval& a, const Interval& b, const Interval& y, Interval& fa,
-                    Interval& fb) {
-  const Interval two(2.0), one(1.0), zero(0.0);
-  fb = zero;
-  switch (n.op) {
-    case Op::Add: fa = one; fb = one; return true;
-    case Op::Sub: fa = one; fb = -one; return true;
-    case Op::Mul: fa = b; fb = a; return true;
-    case Op::Div:
-      if (b.contains_zero()) return false;
-      fa = one / b;
-      fb = -(y / b);
-      return true;
-    case Op::Neg: fa = -one; return true;
-    case Op::Sqr: fa = two * a; return true;
-    case Op::Sqrt:
-      if (y.contains_zero() || a.lo() < 0) return false;
-      fa = one / (two * y);
-      return true;
-    case Op::Exp: fa = y; return true;
-    case Op::Log:
-      if (a.lo() <= 0) return false;
-      fa = one / a;
-      return true;
-    case Op::Sin: fa = cos(a); return true;
-    case Op::Cos: fa = -sin(a); return true;
-    case Op::Tan:
-      if (!inside_domain_tan(a)) return false;
-      fa = one + sqr(y);
-      return true;
-    case Op::Asin:
-    case Op::Acos: {
-      const Interval d = one - sqr(a);
-      if (d.lo() <= 0) return false;
-      fa = one / sqrt(d);
-      if (n.op == Op::Acos) fa = -fa;
-      return true;
-    }
-    case Op::Atan: fa = one / (one + sqr(a)); return true;
-    case Op::Atan2: {  // a = y, b = x
-      const Interval r2 = sqr(a) + sqr(b);
-      if (r2.lo() <= 0 || (a.contains_zero() && b.lo() < 0)) return false;
-      fa = b / r2;
-      fb = -(a / r2);
-      return true;
-    }
-    case Op::Abs: fa = a.lo() > 0 ? one : a.hi() < 0 ? -one : Interval(-1.0, 1.0); return true;
-    case Op::Sign:
-      if (a.contains_zero()) return false;
-      fa = zero;  // zero derivative away from 0
-      return true;
-    case Op::Min:
-    case Op::Max: {
-      const bool a_wins = n.op == Op::Min ? a.hi() < b.lo() : a.lo() > b.hi();
-      const bool b_wins = n.op == Op::Min ? b.hi() < a.lo() : b.lo() > a.hi();
-      if (a_wins) { fa = one; fb = zero; }
-      else if (b_wins) { fa = zero; fb = one; }
-      else { fa = Interval(0.0, 1.0); fb = Interval(0.0, 1.0); }  // a convex combination
-      return true;
-    }
-    case Op::Pow:
-      if (a.lo() <= 0) return false;
-      fa = b * (y / a);
-      fb = y * log(a);
-      return true;
-    case Op::Pown:
-      if (n.k == 0) { fa = zero; return true; }
-      if (n.k < 0 && a.contains_zero()) return false;
-      fa = Interval(static_cast<double>(n.k)) * pown(a, n.k - 1);
-      return true;
-    default: return false;
-  }
+// unary, integer-parameter or binary node over the box (y: the node's value;
+// see partials in core/operators.hpp). False when unknown there.
+// What forward_gradient does after a node's own part.
+enum class Chain : std::uint8_t { Done, Unknown, Unary, Binary };
+
+template <class O>
+inline bool local_partials(const Node& n, const std::vector<Interval>& v, const Interval& y, Interval& fa,
+                           Interval& fb) {
+  if constexpr (O::kind == OpKind::Binary) return O::partials(v[n.a], v[n.b], y, fa, fb);
+  else if constexpr (O::kind == OpKind::UnaryInt) return O::partials(v[n.a], n.k, y, fa);
+  else return O::partials(v[n.a], y, fa);
 }
 
 // An enclosure of A^-1 over the interval matrix A (false if A may be singular).
@@ -347,23 +246,24 @@ void forward_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
     const Node& n = dag.node(i);
     Interval* out = g(i);
     for (std::size_t j = 0; j < nv; ++j) out[j] = zero;
-    auto unknown = [&]() {
-      for (std::size_t j = 0; j < nv; ++j)
-        if (dag.depends_on(i, vars[j])) out[j] = Interval::entire();
-    };
-    switch (n.op) {
-      case Op::Const: break;
-      case Op::Var:
+    // The node's own work, or its local partials (chained below, in one
+    // place for every operator).
+    Interval fa, fb;
+    const Chain chain = visit_op(n.op, [&](auto o) -> Chain {
+      using O = decltype(o);
+      if constexpr (O::kind == OpKind::Const) {
+        return Chain::Done;
+      } else if constexpr (O::kind == OpKind::Var) {
         for (std::size_t j = 0; j < nv; ++j)
           if (vars[j] == static_cast<std::uint32_t>(n.k)) out[j] = one;
-        break;
-      case Op::Det: {
+        return Chain::Done;
+      } else if constexpr (O::kind == OpKind::Det) {
         // Jacobi's formula: d det(A) = det(A) tr(A^-1 dA), with A^-1
         // enclosed over the box (unknown when A may be singular there).
         const int k = n.k;
         const auto args = dag.args(n);
         IMatrix Ainv;
-        if (!v[i].is_bounded() || !enclose_inverse(gather_matrix(dag, n, v), Ainv)) { unknown(); break; }
+        if (!v[i].is_bounded() || !enclose_inverse(gather_matrix(dag, n, v), Ainv)) return Chain::Unknown;
         for (std::size_t j = 0; j < nv; ++j) {
           Interval tr(0.0);
           for (int r = 0; r < k; ++r)
@@ -374,23 +274,24 @@ void forward_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
             }
           out[j] = v[i] * tr;
         }
-        break;
+        return Chain::Done;
+      } else if constexpr (O::kind == OpKind::Solve || O::kind == OpKind::Pick) {
+        return Chain::Unknown;
+      } else {
+        if (!local_partials<O>(n, v, v[i], fa, fb)) return Chain::Unknown;
+        return O::kind == OpKind::Binary ? Chain::Binary : Chain::Unary;
       }
-      case Op::Solve:
-      case Op::Pick: unknown(); break;
-      default: {
-        const Interval a = v[n.a];
-        const Interval b = n.b != kNoNode ? v[n.b] : Interval();
-        Interval fa, fb;
-        if (!local_partials(n, a, b, v[i], fa, fb)) { unknown(); break; }
-        const Interval* ga = g(n.a);
-        if (n.b != kNoNode) {
-          const Interval* gb = g(n.b);
-          for (std::size_t j = 0; j < nv; ++j) out[j] = fa * ga[j] + fb * gb[j];
-        } else {
-          for (std::size_t j = 0; j < nv; ++j) out[j] = fa * ga[j];
-        }
-      }
+    });
+    if (chain == Chain::Unary) {
+      const Interval* ga = g(n.a);
+      for (std::size_t j = 0; j < nv; ++j) out[j] = fa * ga[j];
+    } else if (chain == Chain::Binary) {
+      const Interval* ga = g(n.a);
+      const Interval* gb = g(n.b);
+      for (std::size_t j = 0; j < nv; ++j) out[j] = fa * ga[j] + fb * gb[j];
+    } else if (chain == Chain::Unknown) {
+      for (std::size_t j = 0; j < nv; ++j)
+        if (dag.depends_on(i, vars[j])) out[j] = Interval::entire();
     }
   }
 }
@@ -414,10 +315,10 @@ void reverse_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
     const Node& n = dag.node(i);
     const Interval w = adj[i];
     if (is_zero(w)) continue;
-    switch (n.op) {
-      case Op::Const:
-      case Op::Var: break;
-      case Op::Det: {
+    visit_op(n.op, [&](auto o) {
+      using O = decltype(o);
+      if constexpr (O::kind == OpKind::Const || O::kind == OpKind::Var) {
+      } else if constexpr (O::kind == OpKind::Det) {
         // d det / d A(r, c) = det(A) (A^-1)(c, r).
         const int k = n.k;
         const auto args = dag.args(n);
@@ -425,24 +326,21 @@ void reverse_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
         const bool known = v[i].is_bounded() && enclose_inverse(gather_matrix(dag, n, v), Ainv);
         for (int r = 0; r < k; ++r)
           for (int c = 0; c < k; ++c) adj[args[r * k + c]] += known ? w * (v[i] * Ainv(c, r)) : entire;
-        break;
-      }
-      case Op::Pick:
+      } else if constexpr (O::kind == OpKind::Pick) {
         for (NodeId c : dag.args(dag.node(n.a))) adj[c] = entire;
-        break;
-      case Op::Solve: break;  // reached through its Pick nodes
-      default: {
+      } else if constexpr (O::kind == OpKind::Solve) {
+        // reached through its Pick nodes
+      } else {
         Interval fa, fb;
-        const Interval b = n.b != kNoNode ? v[n.b] : Interval();
-        if (!local_partials(n, v[n.a], b, v[i], fa, fb)) {
+        if (!local_partials<O>(n, v, v[i], fa, fb)) {
           adj[n.a] = entire;
-          if (n.b != kNoNode) adj[n.b] = entire;
-          break;
+          if constexpr (O::kind == OpKind::Binary) adj[n.b] = entire;
+          return;
         }
         adj[n.a] += w * fa;
-        if (n.b != kNoNode) adj[n.b] += w * fb;
+        if constexpr (O::kind == OpKind::Binary) adj[n.b] += w * fb;
       }
-    }
+    });
   }
   for (NodeId id : ids) {
     const Node& n = dag.node(id);
@@ -463,56 +361,43 @@ void forward_point(const Dag& dag, std::span<const double> x, Workspace& ws, std
   std::vector<double>& p = ws.point;
   std::vector<double>& aux = ws.point_aux;
   if (aux.size() < dag.aux_size()) aux.resize(dag.aux_size());
+  auto point_matrix = [&](const Node& n) {
+    const int k = n.k;
+    const auto args = dag.args(n);
+    Eigen::MatrixXd M(k, k);
+    for (int ii = 0; ii < k; ++ii)
+      for (int jj = 0; jj < k; ++jj) M(ii, jj) = p[args[ii * k + jj]];
+    return M;
+  };
   for (NodeId i : ids) {
     const Node& n = dag.node(i);
-    const double a = n.a != kNoNode && n.op != Op::Pick ? p[n.a] : 0.0;
-    const double b = n.b != kNoNode ? p[n.b] : 0.0;
-    double r = 0.0;
-    switch (n.op) {
-      case Op::Const: r = n.value.mid(); break;
-      case Op::Var: r = x[n.k]; break;
-      case Op::Add: r = a + b; break;
-      case Op::Sub: r = a - b; break;
-      case Op::Mul: r = a * b; break;
-      case Op::Div: r = a / b; break;
-      case Op::Neg: r = -a; break;
-      case Op::Sqr: r = a * a; break;
-      case Op::Sqrt: r = std::sqrt(a); break;
-      case Op::Exp: r = std::exp(a); break;
-      case Op::Log: r = std::log(a); break;
-      case Op::Sin: r = std::sin(a); break;
-      case Op::Cos: r = std::cos(a); break;
-      case Op::Tan: r = std::tan(a); break;
-      case Op::Asin: r = std::asin(a); break;
-      case Op::Acos: r = std::acos(a); break;
-      case Op::Atan: r = std::atan(a); break;
-      case Op::Atan2: r = std::atan2(a, b); break;
-      case Op::Abs: r = std::fabs(a); break;
-      case Op::Sign: r = a > 0 ? 1.0 : a < 0 ? -1.0 : 0.0; break;
-      case Op::Min: r = std::fmin(a, b); break;
-      case Op::Max: r = std::fmax(a, b); break;
-      case Op::Pow: r = std::pow(a, b); break;
-      case Op::Pown: r = std::pow(a, static_cast<double>(n.k)); break;
-      case Op::Det:
-      case Op::Solve: {
+    p[i] = visit_op(n.op, [&](auto o) -> double {
+      using O = decltype(o);
+      if constexpr (O::kind == OpKind::Const) {
+        return n.value.mid();
+      } else if constexpr (O::kind == OpKind::Var) {
+        return x[n.k];
+      } else if constexpr (O::kind == OpKind::Unary) {
+        return O::point(p[n.a]);
+      } else if constexpr (O::kind == OpKind::UnaryInt) {
+        return O::point(p[n.a], n.k);
+      } else if constexpr (O::kind == OpKind::Binary) {
+        return O::point(p[n.a], p[n.b]);
+      } else if constexpr (O::kind == OpKind::Det) {
+        return point_matrix(n).determinant();
+      } else if constexpr (O::kind == OpKind::Solve) {
         const int k = n.k;
         const auto args = dag.args(n);
-        Eigen::MatrixXd M(k, k);
-        for (int ii = 0; ii < k; ++ii)
-          for (int jj = 0; jj < k; ++jj) M(ii, jj) = p[args[ii * k + jj]];
-        if (n.op == Op::Det) {
-          r = M.determinant();
-        } else {
-          Eigen::VectorXd rhs(k);
-          for (int ii = 0; ii < k; ++ii) rhs(ii) = p[args[k * k + ii]];
-          const Eigen::VectorXd sol = M.partialPivLu().solve(rhs);
-          for (int ii = 0; ii < k; ++ii) aux[n.aux_begin + ii] = sol(ii);
-        }
-        break;
+        Eigen::VectorXd rhs(k);
+        for (int ii = 0; ii < k; ++ii) rhs(ii) = p[args[k * k + ii]];
+        const Eigen::VectorXd sol = point_matrix(n).partialPivLu().solve(rhs);
+        for (int ii = 0; ii < k; ++ii) aux[n.aux_begin + ii] = sol(ii);
+        return 0.0;
+      } else {
+        static_assert(O::kind == OpKind::Pick);
+        return aux[dag.node(n.a).aux_begin + n.k];
       }
-      case Op::Pick: r = aux[dag.node(n.a).aux_begin + n.k]; break;
-    }
-    p[i] = r;
+    });
   }
 }
 

@@ -515,24 +515,23 @@ Value Compiler::eval_call(const Expr& x) {
     error_at(x.file, x.name_begin,
              f + " expects " + want + " argument" + (lo == 1 && hi == lo ? "" : "s") + ", got " + std::to_string(x.count));
   };
-  static const std::unordered_map<std::string, Op> unary_ops = {
-      {"sqr", Op::Sqr},   {"sqrt", Op::Sqrt}, {"exp", Op::Exp},   {"log", Op::Log},   {"sin", Op::Sin},
-      {"cos", Op::Cos},   {"tan", Op::Tan},   {"asin", Op::Asin}, {"acos", Op::Acos}, {"atan", Op::Atan},
-      {"abs", Op::Abs},   {"sign", Op::Sign}};
-  if (auto it = unary_ops.find(f); it != unary_ops.end()) {
+  // The scalar functions, by name from the operator table (core/operators.hpp):
+  // unary ones componentwise, binary ones elementwise, min / max n-ary.
+  const std::optional<Op> scalar_op = function_op(f);
+  if (scalar_op && op_spelling(*scalar_op) == Spelling::Call && op_arity(*scalar_op) == 1) {
     arity(1, 1);
-    const Op op = it->second;
+    const Op op = *scalar_op;
     return map1(eval(ast_.kids[x.first]), [&](NodeId a) { return b_.unary(op, a); });
   }
-  if (f == "atan2" || f == "pow") {
+  if (scalar_op && op_spelling(*scalar_op) == Spelling::Call && op_arity(*scalar_op) == 2) {
     arity(2, 2);
-    const Op op = f == "pow" ? Op::Pow : Op::Atan2;
+    const Op op = *scalar_op;
     const Value a = eval(ast_.kids[x.first]), c = eval(ast_.kids[x.first + 1]);
     return map2(x, a, c, f, [&](NodeId p, NodeId q) { return b_.binary(op, p, q); });
   }
-  if (f == "min" || f == "max") {
+  if (scalar_op && op_spelling(*scalar_op) == Spelling::Fold) {
     arity(1, 0xffffffffu);
-    const Op op = f == "min" ? Op::Min : Op::Max;
+    const Op op = *scalar_op;
     Value acc = eval(ast_.kids[x.first]);
     if (x.count == 1) {
       NodeId r = acc.v[0];

@@ -130,3 +130,37 @@ TEST(Dag, ReverseAndForwardGradientsEncloseTheDerivative) {
   EXPECT_LT(rev[0].width(), 3.0);  // true range width 1.12
   EXPECT_LT(rev[1].width(), 3.0);
 }
+
+TEST(Dag, OperatorTableNamesAndKinds) {
+  EXPECT_STREQ(op_name(Op::Add), "+");
+  EXPECT_STREQ(op_name(Op::Pown), "^");
+  EXPECT_STREQ(op_name(Op::Atan2), "atan2");
+  EXPECT_STREQ(op_name(static_cast<Op>(kOpCount)), "?");
+  EXPECT_EQ(op_arity(Op::Var), 0);
+  EXPECT_EQ(op_arity(Op::Sqrt), 1);
+  EXPECT_EQ(op_arity(Op::Pown), 1);
+  EXPECT_EQ(op_arity(Op::Pick), 1);
+  EXPECT_EQ(op_arity(Op::Max), 2);
+  EXPECT_EQ(op_arity(Op::Solve), -1);
+  // The spec language's functions are looked up by name in the table; the
+  // operators with their own syntax are not functions.
+  EXPECT_EQ(function_op("sin"), Op::Sin);
+  EXPECT_EQ(function_op("sqr"), Op::Sqr);
+  EXPECT_EQ(function_op("atan2"), Op::Atan2);
+  EXPECT_EQ(function_op("min"), Op::Min);
+  EXPECT_EQ(op_spelling(Op::Min), Spelling::Fold);
+  for (const char* f : {"neg", "+", "^", "const", "var", "det", "solve", "pick", "sinus"})
+    EXPECT_FALSE(function_op(f).has_value()) << f;
+  // Every operator has one kind-consistent entry.
+  for (unsigned i = 0; i < kOpCount; ++i) {
+    const Op op = static_cast<Op>(i);
+    EXPECT_NE(std::string(op_name(op)), "?");
+    if (const auto f = function_op(op_name(op))) EXPECT_EQ(*f, op);
+  }
+  DagBuilder b(1);
+  const NodeId x = b.variable(0);
+  EXPECT_THROW(b.unary(Op::Add, x), std::invalid_argument);
+  EXPECT_THROW(b.unary(Op::Pown, x), std::invalid_argument);
+  EXPECT_THROW(b.binary(Op::Sin, x, x), std::invalid_argument);
+  EXPECT_THROW(b.unary(static_cast<Op>(kOpCount), x), std::invalid_argument);
+}
