@@ -2,6 +2,7 @@
 
 #include "core/linalg.hpp"
 
+#include <atomic>
 #include <bit>
 #include <cstring>
 #include <stdexcept>
@@ -204,9 +205,11 @@ std::vector<NodeId> DagBuilder::solve(std::span<const NodeId> matrix, std::span<
 }
 
 Dag DagBuilder::finish() {
+  static std::atomic<std::uint64_t> last_id{0};
   index_.clear();
   dag_.all_.resize(dag_.nodes_.size());
   for (NodeId i = 0; i < dag_.all_.size(); ++i) dag_.all_[i] = i;
+  dag_.id_ = ++last_id;
   Dag out = std::move(dag_);
   dag_ = Dag{};
   return out;

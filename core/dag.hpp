@@ -59,9 +59,14 @@ class Dag {
   // Does node `id` depend on some variable? A node that does not and is no
   // Const is a constant expression left unfolded because it may be undefined.
   bool depends_on_variables(NodeId id) const noexcept;
+  // Identifies the Dag a Workspace was sized for: a number given by
+  // DagBuilder::finish, unique in the process, kept by copies and moves (a
+  // copy is the same immutable graph); 0 for a default-constructed Dag.
+  std::uint64_t id() const noexcept { return id_; }
 
  private:
   friend class DagBuilder;
+  std::uint64_t id_ = 0;
   std::vector<Node> nodes_;
   std::vector<NodeId> args_;
   std::vector<NodeId> all_;
@@ -151,9 +156,13 @@ class DagBuilder {
 // A box: one interval per variable of the Dag.
 using Box = std::vector<Interval>;
 
-// Per-thread evaluation buffers, sized from one Dag.
+// Per-thread evaluation buffers, sized from one Dag. Every pass below checks
+// that the workspace was made for the Dag it is given (its id and size) and
+// throws std::invalid_argument otherwise: a programming error.
 struct Workspace {
   explicit Workspace(const Dag& dag);
+  // Was this workspace made for `dag` (or a copy of it)?
+  bool fits(const Dag& dag) const noexcept { return dag_id_ == dag.id() && dag_size_ == dag.size(); }
   std::vector<Interval> values;  // one per node
   std::vector<Interval> aux;     // Solve results
   // Set by forward(): false when some operation was applied to an argument
@@ -178,6 +187,10 @@ struct Workspace {
   std::vector<double> point_aux;  // forward_point's Solve results
   std::vector<char> live;     // scratch for contract()
   std::vector<Interval> adjoint;  // scratch for reverse_gradient()
+
+ private:
+  std::uint64_t dag_id_ = 0;
+  std::size_t dag_size_ = 0;
 };
 
 // Interval value of every node over `box` (guarded: takes one rounding guard

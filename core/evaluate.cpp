@@ -7,13 +7,22 @@
 #include <Eigen/LU>
 
 #include <cassert>
+#include <stdexcept>
 
 namespace ivm {
 
 Workspace::Workspace(const Dag& dag)
-    : values(dag.size()), aux(dag.aux_size()), point(dag.size()) {}
+    : values(dag.size()), aux(dag.aux_size()), point(dag.size()), dag_id_(dag.id()), dag_size_(dag.size()) {}
 
 namespace {
+
+[[noreturn, gnu::cold, gnu::noinline]] void workspace_mismatch() {
+  throw std::invalid_argument("ivm::Workspace: made for another Dag than the one evaluated");
+}
+// Once at the start of every pass.
+inline void check_workspace(const Dag& dag, const Workspace& ws) {
+  if (!ws.fits(dag)) [[unlikely]] workspace_mismatch();
+}
 
 IMatrix gather_matrix(const Dag& dag, const Node& n, const std::vector<Interval>& v) {
   const int k = n.k;
@@ -68,9 +77,26 @@ inline Interval eval_node(const Dag& dag, const Node& n, const Box& box, Workspa
   });
 }
 
+// forward() on a cone, the workspace already checked.
+void forward_nodes(const Dag& dag, const Box& box, Workspace& ws, std::span<const NodeId> ids) {
+  assert(box.size() == dag.num_vars());
+  RoundingUpward up;
+  ws.domain_ok = true;
+  ws.continuous = true;
+  ws.some_empty = false;
+  for (NodeId id : ids) {
+    Interval r = eval_node(dag, dag.node(id), box, ws);
+    if (r.is_empty()) ws.some_empty = true;
+    ws.values[id] = r;
+  }
+  if (ws.some_empty) ws.domain_ok = false;
+  if (!ws.domain_ok) ws.continuous = false;
+}
+
 }  // namespace
 
 void forward(const Dag& dag, const Box& box, Workspace& ws) {
+  check_workspace(dag, ws);
   assert(box.size() == dag.num_vars());
   RoundingUpward up;
   ws.domain_ok = true;
@@ -87,18 +113,8 @@ void forward(const Dag& dag, const Box& box, Workspace& ws) {
 }
 
 void forward(const Dag& dag, const Box& box, Workspace& ws, std::span<const NodeId> ids) {
-  assert(box.size() == dag.num_vars());
-  RoundingUpward up;
-  ws.domain_ok = true;
-  ws.continuous = true;
-  ws.some_empty = false;
-  for (NodeId id : ids) {
-    Interval r = eval_node(dag, dag.node(id), box, ws);
-    if (r.is_empty()) ws.some_empty = true;
-    ws.values[id] = r;
-  }
-  if (ws.some_empty) ws.domain_ok = false;
-  if (!ws.domain_ok) ws.continuous = false;
+  check_workspace(dag, ws);
+  forward_nodes(dag, box, ws, ids);
 }
 
 std::vector<NodeId> cone(const Dag& dag, std::span<const NodeId> roots) {
@@ -132,7 +148,8 @@ bool contract(const Dag& dag, NodeId root, const Interval& target, Box& box, Wor
 
 bool contract(const Dag& dag, NodeId root, const Interval& target, Box& box, Workspace& ws,
               std::span<const NodeId> root_cone) {
-  forward(dag, box, ws, root_cone);
+  check_workspace(dag, ws);
+  forward_nodes(dag, box, ws, root_cone);
   RoundingUpward up;
   std::vector<Interval>& v = ws.values;
   v[root] = intersect(v[root], target);
@@ -231,7 +248,8 @@ bool enclose_inverse(const IMatrix& A, IMatrix& inv) {
 
 void forward_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<const NodeId> ids,
                       std::span<const std::uint32_t> vars) {
-  forward(dag, box, ws, ids);
+  check_workspace(dag, ws);
+  forward_nodes(dag, box, ws, ids);
   const std::size_t nv = vars.size();
   // Rows along the cone: memory is cone x variables, whatever the Dag's size.
   if (ws.grad_row.size() < dag.size()) ws.grad_row.resize(dag.size());
@@ -298,7 +316,8 @@ void forward_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
 
 void reverse_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<const NodeId> ids, NodeId root,
                       std::span<const std::uint32_t> vars, std::vector<Interval>& gradient) {
-  forward(dag, box, ws, ids);
+  check_workspace(dag, ws);
+  forward_nodes(dag, box, ws, ids);
   gradient.assign(vars.size(), Interval(0.0));
   if (vars.empty()) return;
   RoundingUpward up;
@@ -357,6 +376,7 @@ void forward_point(const Dag& dag, std::span<const double> x, Workspace& ws) {
 }
 
 void forward_point(const Dag& dag, std::span<const double> x, Workspace& ws, std::span<const NodeId> ids) {
+  check_workspace(dag, ws);
   RoundingNearest nearest;
   std::vector<double>& p = ws.point;
   std::vector<double>& aux = ws.point_aux;

@@ -164,3 +164,52 @@ TEST(Dag, OperatorTableNamesAndKinds) {
   EXPECT_THROW(b.binary(Op::Sin, x, x), std::invalid_argument);
   EXPECT_THROW(b.unary(static_cast<Op>(kOpCount), x), std::invalid_argument);
 }
+
+TEST(Dag, AWorkspaceOfAnotherDagIsRefused) {
+  // Two Dags of the same size and variables: only the one the workspace was
+  // made for (or a copy, or the same Dag moved) may be evaluated into it.
+  auto build = [](Op op) {
+    DagBuilder b(1);
+    b.unary(op, b.variable(0));
+    return b.finish();
+  };
+  Dag mine = build(Op::Sin), other = build(Op::Cos);
+  ASSERT_EQ(mine.size(), other.size());
+  EXPECT_NE(mine.id(), other.id());
+  Workspace ws(mine);
+  EXPECT_TRUE(ws.fits(mine));
+  EXPECT_FALSE(ws.fits(other));
+  const Box box{Interval(0.0, 1.0)};
+  const NodeId root = 1;
+  const std::vector<NodeId> c = cone(other, std::span<const NodeId>(&root, 1));
+  const std::vector<std::uint32_t> vars{0};
+  const double x[] = {0.5};
+  std::vector<Interval> g;
+  Box b = box;
+  EXPECT_THROW(forward(other, box, ws), std::invalid_argument);
+  EXPECT_THROW(forward(other, box, ws, c), std::invalid_argument);
+  EXPECT_THROW(contract(other, root, Interval(0.0), b, ws), std::invalid_argument);
+  EXPECT_THROW(contract(other, root, Interval(0.0), b, ws, c), std::invalid_argument);
+  EXPECT_THROW(forward_gradient(other, box, ws), std::invalid_argument);
+  EXPECT_THROW(forward_gradient(other, box, ws, c, vars), std::invalid_argument);
+  EXPECT_THROW(reverse_gradient(other, box, ws, c, root, vars, g), std::invalid_argument);
+  EXPECT_THROW(forward_point(other, x, ws), std::invalid_argument);
+  EXPECT_THROW(forward_point(other, x, ws, c), std::invalid_argument);
+  EXPECT_EQ(b, box);  // nothing was touched
+  // A larger Dag, and a default-constructed one, are refused too.
+  DagBuilder big(1);
+  big.binary(Op::Add, big.unary(Op::Sin, big.variable(0)), big.constant(Interval(1.0)));
+  const Dag larger = big.finish();
+  EXPECT_THROW(forward(larger, box, ws), std::invalid_argument);
+  EXPECT_THROW(forward(Dag{}, Box{}, ws), std::invalid_argument);
+  // The Dag it was made for: also after a move (as inside a Problem) and in a copy.
+  EXPECT_NO_THROW(forward(mine, box, ws));
+  const Dag moved = std::move(mine);
+  EXPECT_TRUE(ws.fits(moved));
+  EXPECT_NO_THROW(forward(moved, box, ws));
+  const Dag copy = moved;
+  EXPECT_NO_THROW(forward(copy, box, ws));
+  EXPECT_NO_THROW(contract(copy, root, Interval(0.0, 0.5), b, ws));
+  EXPECT_NO_THROW(forward_point(copy, x, ws));
+  EXPECT_NEAR(ws.point[root], std::sin(0.5), 1e-15);
+}
