@@ -66,6 +66,8 @@ double lib_asin(double x) { return std::asin(x); }
 double lib_acos(double x) { return std::acos(x); }
 double lib_atan(double x) { return std::atan(x); }
 double lib_atan2(double y, double x) { return std::atan2(y, x); }
+double lib_sinh(double x) { return std::sinh(x); }
+double lib_asinh(double x) { return std::asinh(x); }
 double lib_pow(double x, double y) { return std::pow(x, y); }
 
 // Bounds of the quadrant number floor(t / (pi/2)) of a finite double t.
@@ -212,6 +214,22 @@ Interval atan(const Interval& x) noexcept {
   const double lo = x.lo() == 0 ? 0.0 : widen_dn(nearest(lib_atan, x.lo()));
   const double hi = x.hi() == 0 ? 0.0 : widen_up(nearest(lib_atan, x.hi()));
   return Interval(std::max(lo, -kHalfPiHi), std::min(hi, kHalfPiHi));
+}
+
+// sinh and asinh are increasing and odd, 0 at 0 (exact); an overflowed
+// libm sinh keeps a finite bound on the inner side (widen_dn / widen_up).
+Interval sinh(const Interval& x) noexcept {
+  if (x.is_empty()) return x;
+  const double lo = x.lo() == 0 ? 0.0 : widen_dn(nearest(lib_sinh, x.lo()));
+  const double hi = x.hi() == 0 ? 0.0 : widen_up(nearest(lib_sinh, x.hi()));
+  return Interval(lo, hi);
+}
+
+Interval asinh(const Interval& x) noexcept {
+  if (x.is_empty()) return x;
+  const double lo = x.lo() == 0 ? 0.0 : widen_dn(nearest(lib_asinh, x.lo()));
+  const double hi = x.hi() == 0 ? 0.0 : widen_up(nearest(lib_asinh, x.hi()));
+  return Interval(lo, hi);
 }
 
 namespace {

@@ -183,6 +183,8 @@ Interval tan(const Interval& x) noexcept;
 Interval asin(const Interval& x) noexcept;
 Interval acos(const Interval& x) noexcept;
 Interval atan(const Interval& x) noexcept;
+Interval sinh(const Interval& x) noexcept;
+Interval asinh(const Interval& x) noexcept;  // for sinh's projection
 Interval atan2(const Interval& y, const Interval& x) noexcept;
 Interval abs(const Interval& x) noexcept;
 Interval min(const Interval& a, const Interval& b) noexcept;

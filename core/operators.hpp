@@ -52,7 +52,7 @@ namespace ivm {
   X(Const) X(Var)                                          \
   X(Add) X(Sub) X(Mul) X(Div)                              \
   X(Neg) X(Sqr) X(Sqrt) X(Exp) X(Log)                      \
-  X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan)             \
+  X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan) X(Sinh)     \
   X(Atan2) X(Abs) X(Sign) X(Min) X(Max) X(Pow) X(Pown)     \
   X(Det) X(Solve) X(Pick)
 
@@ -339,6 +339,17 @@ struct Atan : UnaryOp {
   }
   static bool backward(const Interval& y, Interval& a) noexcept { return bwd_atan(y, a); }
   static double point(double a) noexcept { return std::atan(a); }
+};
+
+struct Sinh : UnaryOp {
+  static constexpr const char* name = "sinh";
+  static Interval forward(const Interval& a) noexcept { return ivm::sinh(a); }
+  static bool partials(const Interval&, const Interval& y, Interval& fa) noexcept {
+    fa = ivm::sqrt(Interval(1.0) + ivm::sqr(y));  // cosh = sqrt(1 + sinh^2), from the node's value
+    return true;
+  }
+  static bool backward(const Interval& y, Interval& a) noexcept { return bwd_sinh(y, a); }
+  static double point(double a) noexcept { return std::sinh(a); }
 };
 
 // atan2(y, x): a = y, b = x. Undefined at the origin; jumps from pi to -pi

@@ -246,6 +246,11 @@ bool bwd_atan(const Interval& y, Interval& a) noexcept {
   return keep(a);
 }
 
+bool bwd_sinh(const Interval& y, Interval& a) noexcept {
+  a = intersect(a, asinh(y));  // sinh is a bijection of the reals
+  return keep(a);
+}
+
 bool bwd_atan2(const Interval& r, Interval& y, Interval& x) noexcept {
   const Interval rr = intersect(r, Interval(-kPiHi, kPiHi));
   if (rr.is_empty() || y.is_empty() || x.is_empty()) {

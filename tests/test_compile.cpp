@@ -134,6 +134,55 @@ TEST(Compile, SpecExample) {
   EXPECT_TRUE(near(v[3], x - 2, 1e-12));
 }
 
+// Functions added through the operator table: callable by name in the
+// language, componentwise on vectors, enclosing the true value (MPFR), folded
+// to a constant on a constant argument.
+namespace {
+struct TableFunction {
+  const char* name;
+  test::MpfrFunction ref;
+};
+const TableFunction kTableFunctions[] = {
+    {"sinh", [](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr, mpfr_rnd_t d) { return mpfr_sinh(r, a, d); }},
+};
+}  // namespace
+
+TEST(Compile, TableFunctionsCompileEvaluateAndFold) {
+  for (const TableFunction& f : kTableFunctions) {
+    const std::string n = f.name;
+    SCOPED_TRACE(n);
+    const Problem p = compile_spec("time T in [0, 1];\nconstraints\n  c: " + n + "(T) <= 100;\n  v: " + n +
+                                       "([T, 2*T])[2] <= 100;\n  k: " + n + "(1) + T <= 100;\n",
+                                   "t.ivm");
+    ASSERT_EQ(p.constraints.size(), 3u);
+    EXPECT_EQ(p.dag.node(p.constraints[0].expr).op, function_op(n));
+    for (double t : {0.0, 0.25, 1.0}) {
+      const std::vector<Interval> v = eval_exprs(p, Box{Interval(t)});
+      for (int i : {0, 1}) {
+        double lo = 0, hi = 0;
+        ASSERT_TRUE(test::mpfr_bracket(f.ref, (i + 1) * t, 0.0, lo, hi));
+        EXPECT_TRUE(v[i].lo() <= lo && hi <= v[i].hi()) << format_interval(v[i]) << " at T = " << t;
+        EXPECT_LE(v[i].width(), 1e-12 * std::max(1.0, std::fabs(hi)));
+      }
+    }
+    // f(1) + T: a folded constant enclosing f(1), plus T.
+    const Node& k = p.dag.node(p.constraints[2].expr);
+    ASSERT_EQ(k.op, Op::Add);
+    const Interval* c = p.dag.constant(k.a) ? p.dag.constant(k.a) : p.dag.constant(k.b);
+    ASSERT_NE(c, nullptr);
+    double lo = 0, hi = 0;
+    ASSERT_TRUE(test::mpfr_bracket(f.ref, 1.0, 0.0, lo, hi));
+    EXPECT_TRUE(c->lo() <= lo && hi <= c->hi()) << format_interval(*c);
+    // One argument, and the name is the operator's.
+    try {
+      compile_spec("constraints\n  c: " + n + "(T, T) <= 1;\n", "t.ivm");
+      ADD_FAILURE() << "no error for two arguments";
+    } catch (const SpecError& e) {
+      EXPECT_NE(e.format().find(n + " expects 1 argument, got 2"), std::string::npos) << e.format();
+    }
+  }
+}
+
 TEST(Compile, DecimalLiteralsAreEnclosed) {
   const Problem p = compile_spec("constants a = 0.1;\nconstraints c: T <= a;", "t.ivm");
   const Interval& tenth = konst(p, p.constraints[0].hi);

@@ -157,6 +157,8 @@ bool compute(const Case& c, Interval& out, bool& exact) {
     else if (op == "atan") out = atan(I(0));
     else if (op == "atan2") out = atan2(I(0), I(1));
     else if (op == "pow") out = pow(I(0), I(1));
+    else if (op == "sinh") out = sinh(I(0));
+    else if (op == "asinh") out = asinh(I(0));
     else return false;
   }
   return true;
@@ -177,11 +179,14 @@ bool close_enough(const Interval& got, const Interval& want) {
   return lo_ok && hi_ok;
 }
 
-struct Tally { int passed = 0, failed = 0, skipped = 0; };
+struct Tally {
+  int passed = 0, failed = 0, skipped = 0;
+  std::map<std::string, int> per_op;  // passed cases per operation
+};
 
 Tally run_file(const std::string& file) {
   Tally t;
-  std::map<std::string, int> per_op;
+  std::map<std::string, int>& per_op = t.per_op;
   for (const Case& c : load(std::string(IVM_TEST_DATA) + "/" + file)) {
     Interval got;
     bool exact = false;
@@ -205,6 +210,10 @@ TEST(Itf1788, ElementaryVectors) {
   const Tally t = run_file("libieeep1788_tests_elem.itl");
   EXPECT_EQ(t.failed, 0);
   EXPECT_GT(t.passed, 2000);  // the parser really read the file
+  // The functions added through the operator table, and their inverses (used
+  // by the projections): every case of minimal_f_test and minimal_f_dec_test.
+  EXPECT_EQ(t.per_op.at("sinh"), 16);
+  EXPECT_EQ(t.per_op.at("asinh"), 16);
 }
 
 TEST(Itf1788, Atan2Vectors) {

@@ -140,6 +140,10 @@ std::vector<Op> operations() {
                    [n](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr, mpfr_rnd_t d) { return mpfr_pow_si(r, a, n, d); },
                    [n](double a, double) { return n >= 0 || a != 0; }});
   }
+  // Added through the operator table (after the others: their random boxes
+  // are drawn after the others', which keep theirs), with their inverses.
+  ops.push_back({"sinh", 1, [](auto& a, auto&) { return sinh(a); }, un(mpfr_sinh), always});
+  ops.push_back({"asinh", 1, [](auto& a, auto&) { return asinh(a); }, un(mpfr_asinh), always});
   return ops;
 }
 
@@ -204,6 +208,23 @@ TEST(IntervalMpfr, OutsideTheDomainIsEmpty) {
   // Partly outside: the defined part only.
   EXPECT_EQ(sqrt(Interval(-4.0, 4.0)), Interval(0.0, 2.0));
   EXPECT_EQ(log(Interval(-1.0, 1.0)), Interval(-kInf, 0.0));
+}
+
+TEST(IntervalMpfr, HyperbolicSpecialValues) {
+  RoundingUpward up;
+  const double max = std::numeric_limits<double>::max();
+  // Empty stays empty; exact values are not widened.
+  EXPECT_TRUE(sinh(Interval::empty()).is_empty());
+  EXPECT_TRUE(asinh(Interval::empty()).is_empty());
+  EXPECT_EQ(sinh(Interval(0.0)), Interval(0.0));
+  EXPECT_EQ(asinh(Interval(0.0)), Interval(0.0));
+  EXPECT_EQ(sinh(Interval::entire()), Interval::entire());
+  EXPECT_EQ(asinh(Interval::entire()), Interval::entire());
+  // libm overflows (inf) beyond about 710: the bound on the inner side stays finite.
+  EXPECT_EQ(sinh(Interval(1000.0, 1001.0)), Interval(max, kInf));
+  EXPECT_EQ(sinh(Interval(-1001.0, -1000.0)), Interval(-kInf, -max));
+  EXPECT_EQ(sinh(Interval(-1.0, 1000.0)).hi(), kInf);
+  EXPECT_LT(sinh(Interval(-1.0, 1000.0)).lo(), -1.175);
 }
 
 TEST(IntervalMpfr, PiEnclosureIsTheTwoDoublesAroundPi) {

@@ -147,6 +147,9 @@ std::vector<Proj> projections() {
                    return mpfr_pow_si(r, a, n, d);
                  }});
   }
+  // Added through the operator table (after the others, which keep their
+  // random cases).
+  p.push_back({"sinh", 1, [](const I& y, I& a, I&) { return bwd_sinh(y, a); }, un(mpfr_sinh)});
   return p;
 }
 
