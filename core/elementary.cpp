@@ -68,6 +68,8 @@ double lib_atan(double x) { return std::atan(x); }
 double lib_atan2(double y, double x) { return std::atan2(y, x); }
 double lib_sinh(double x) { return std::sinh(x); }
 double lib_asinh(double x) { return std::asinh(x); }
+double lib_cosh(double x) { return std::cosh(x); }
+double lib_acosh(double x) { return std::acosh(x); }
 double lib_pow(double x, double y) { return std::pow(x, y); }
 
 // Bounds of the quadrant number floor(t / (pi/2)) of a finite double t.
@@ -229,6 +231,25 @@ Interval asinh(const Interval& x) noexcept {
   if (x.is_empty()) return x;
   const double lo = x.lo() == 0 ? 0.0 : widen_dn(nearest(lib_asinh, x.lo()));
   const double hi = x.hi() == 0 ? 0.0 : widen_up(nearest(lib_asinh, x.hi()));
+  return Interval(lo, hi);
+}
+
+// cosh is even, decreasing then increasing, with its minimum cosh(0) = 1:
+// [cosh(mig x), cosh(mag x)], never below 1.
+Interval cosh(const Interval& x) noexcept {
+  if (x.is_empty()) return x;
+  const double m = x.mig(), M = x.mag();
+  const double lo = m == 0 ? 1.0 : std::max(1.0, widen_dn(nearest(lib_cosh, m)));
+  const double hi = M == 0 ? 1.0 : widen_up(nearest(lib_cosh, M));
+  return Interval(lo, hi);
+}
+
+// acosh on the part of x in [1, inf): increasing, acosh(1) = 0.
+Interval acosh(const Interval& x) noexcept {
+  const Interval d = intersect(x, Interval(1.0, kInf));
+  if (d.is_empty()) return d;
+  const double lo = d.lo() == 1 ? 0.0 : std::max(0.0, widen_dn(nearest(lib_acosh, d.lo())));
+  const double hi = d.hi() == 1 ? 0.0 : widen_up(nearest(lib_acosh, d.hi()));
   return Interval(lo, hi);
 }
 

@@ -52,7 +52,7 @@ namespace ivm {
   X(Const) X(Var)                                          \
   X(Add) X(Sub) X(Mul) X(Div)                              \
   X(Neg) X(Sqr) X(Sqrt) X(Exp) X(Log)                      \
-  X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan) X(Sinh)     \
+  X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan) X(Sinh) X(Cosh) \
   X(Atan2) X(Abs) X(Sign) X(Min) X(Max) X(Pow) X(Pown)     \
   X(Det) X(Solve) X(Pick)
 
@@ -350,6 +350,17 @@ struct Sinh : UnaryOp {
   }
   static bool backward(const Interval& y, Interval& a) noexcept { return bwd_sinh(y, a); }
   static double point(double a) noexcept { return std::sinh(a); }
+};
+
+struct Cosh : UnaryOp {
+  static constexpr const char* name = "cosh";
+  static Interval forward(const Interval& a) noexcept { return ivm::cosh(a); }
+  static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
+    fa = ivm::sinh(a);
+    return true;
+  }
+  static bool backward(const Interval& y, Interval& a) noexcept { return bwd_cosh(y, a); }
+  static double point(double a) noexcept { return std::cosh(a); }
 };
 
 // atan2(y, x): a = y, b = x. Undefined at the origin; jumps from pi to -pi

@@ -251,6 +251,14 @@ bool bwd_sinh(const Interval& y, Interval& a) noexcept {
   return keep(a);
 }
 
+bool bwd_cosh(const Interval& y, Interval& a) noexcept {
+  // cosh t in y  <=>  |t| in acosh(y) (empty for y < 1): both branches, as for sqr.
+  const Interval r = acosh(y);
+  if (r.is_empty()) { a = r; return false; }
+  a = hull(intersect(a, -r), intersect(a, r));
+  return keep(a);
+}
+
 bool bwd_atan2(const Interval& r, Interval& y, Interval& x) noexcept {
   const Interval rr = intersect(r, Interval(-kPiHi, kPiHi));
   if (rr.is_empty() || y.is_empty() || x.is_empty()) {

@@ -159,6 +159,8 @@ bool compute(const Case& c, Interval& out, bool& exact) {
     else if (op == "pow") out = pow(I(0), I(1));
     else if (op == "sinh") out = sinh(I(0));
     else if (op == "asinh") out = asinh(I(0));
+    else if (op == "cosh") out = cosh(I(0));
+    else if (op == "acosh") out = acosh(I(0));
     else return false;
   }
   return true;
@@ -214,6 +216,8 @@ TEST(Itf1788, ElementaryVectors) {
   // by the projections): every case of minimal_f_test and minimal_f_dec_test.
   EXPECT_EQ(t.per_op.at("sinh"), 16);
   EXPECT_EQ(t.per_op.at("asinh"), 16);
+  EXPECT_EQ(t.per_op.at("cosh"), 16);
+  EXPECT_EQ(t.per_op.at("acosh"), 19);
 }
 
 TEST(Itf1788, Atan2Vectors) {

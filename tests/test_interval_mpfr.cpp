@@ -144,6 +144,8 @@ std::vector<Op> operations() {
   // are drawn after the others', which keep theirs), with their inverses.
   ops.push_back({"sinh", 1, [](auto& a, auto&) { return sinh(a); }, un(mpfr_sinh), always});
   ops.push_back({"asinh", 1, [](auto& a, auto&) { return asinh(a); }, un(mpfr_asinh), always});
+  ops.push_back({"cosh", 1, [](auto& a, auto&) { return cosh(a); }, un(mpfr_cosh), always});
+  ops.push_back({"acosh", 1, [](auto& a, auto&) { return acosh(a); }, un(mpfr_acosh), [](double a, double) { return a >= 1; }});
   return ops;
 }
 
@@ -153,6 +155,7 @@ Interval box_for(const std::string& name) {
   Interval x = random_box();
   if ((name == "asin" || name == "acos") && pick(2)) x = intersect(x, Interval(-1.0, 1.0));
   if ((name == "sqrt" || name == "log" || name == "pow") && pick(2)) x = abs(x);
+  if (name == "acosh" && pick(2)) x = Interval(1 + x.mig(), 1 + x.mag());
   if (x.is_empty()) x = Interval(uniform(-1, 1));
   return x;
 }
@@ -225,6 +228,15 @@ TEST(IntervalMpfr, HyperbolicSpecialValues) {
   EXPECT_EQ(sinh(Interval(-1001.0, -1000.0)), Interval(-kInf, -max));
   EXPECT_EQ(sinh(Interval(-1.0, 1000.0)).hi(), kInf);
   EXPECT_LT(sinh(Interval(-1.0, 1000.0)).lo(), -1.175);
+  EXPECT_TRUE(cosh(Interval::empty()).is_empty());
+  EXPECT_EQ(cosh(Interval(0.0)), Interval(1.0));
+  EXPECT_EQ(cosh(Interval::entire()), Interval(1.0, kInf));
+  EXPECT_EQ(cosh(Interval(-2.0, 3.0)).lo(), 1.0);  // the minimum at 0, exactly
+  EXPECT_EQ(cosh(Interval(1000.0, 1001.0)), Interval(max, kInf));
+  EXPECT_EQ(cosh(Interval(-1001.0, -1000.0)), Interval(max, kInf));
+  EXPECT_EQ(acosh(Interval(-kInf, 1.0)), Interval(0.0));  // the domain's edge only
+  EXPECT_TRUE(acosh(Interval(-1.0, 0.5)).is_empty());
+  EXPECT_EQ(acosh(Interval::entire()), Interval(0.0, kInf));
 }
 
 TEST(IntervalMpfr, PiEnclosureIsTheTwoDoublesAroundPi) {

@@ -150,6 +150,7 @@ std::vector<Proj> projections() {
   // Added through the operator table (after the others, which keep their
   // random cases).
   p.push_back({"sinh", 1, [](const I& y, I& a, I&) { return bwd_sinh(y, a); }, un(mpfr_sinh)});
+  p.push_back({"cosh", 1, [](const I& y, I& a, I&) { return bwd_cosh(y, a); }, un(mpfr_cosh)});
   return p;
 }
 
@@ -257,6 +258,30 @@ TEST(Projections, EvenPowersKeepBothBranches) {
   Interval h(0.0, 5.0);
   ASSERT_TRUE(bwd_abs(Interval(1.0, 2.0), h));
   EXPECT_EQ(h, Interval(1.0, 2.0));
+}
+
+TEST(Projections, CoshKeepsBothBranches) {
+  RoundingUpward up;
+  // cosh t in [2, 3]: |t| in [acosh 2, acosh 3] = [1.3169.., 1.7627..].
+  const Interval y(2.0, 3.0);
+  Interval a(-5.0, 5.0);
+  ASSERT_TRUE(bwd_cosh(y, a));
+  EXPECT_LE(a.lo(), -std::acosh(3.0));
+  EXPECT_GT(a.lo(), -std::acosh(3.0) - 1e-12);
+  EXPECT_GE(a.hi(), std::acosh(3.0));
+  EXPECT_LT(a.hi(), std::acosh(3.0) + 1e-12);
+  Interval b(0.0, 5.0);  // one side only: the tighter branch
+  ASSERT_TRUE(bwd_cosh(y, b));
+  EXPECT_LE(b.lo(), std::acosh(2.0));
+  EXPECT_GT(b.lo(), std::acosh(2.0) - 1e-12);
+  Interval c(-5.0, -1.5);
+  ASSERT_TRUE(bwd_cosh(y, c));
+  EXPECT_LE(c.lo(), -std::acosh(3.0));
+  EXPECT_EQ(c.hi(), -1.5);
+  Interval d(-1.0, 1.0);  // between the branches
+  EXPECT_FALSE(bwd_cosh(y, d));
+  Interval e(-5.0, 5.0);  // cosh >= 1
+  EXPECT_FALSE(bwd_cosh(Interval(0.0, 0.5), e));
 }
 
 TEST(Projections, MulByZeroContainingInterval) {
