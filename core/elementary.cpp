@@ -70,6 +70,8 @@ double lib_sinh(double x) { return std::sinh(x); }
 double lib_asinh(double x) { return std::asinh(x); }
 double lib_cosh(double x) { return std::cosh(x); }
 double lib_acosh(double x) { return std::acosh(x); }
+double lib_tanh(double x) { return std::tanh(x); }
+double lib_atanh(double x) { return std::atanh(x); }
 double lib_pow(double x, double y) { return std::pow(x, y); }
 
 // Bounds of the quadrant number floor(t / (pi/2)) of a finite double t.
@@ -250,6 +252,24 @@ Interval acosh(const Interval& x) noexcept {
   if (d.is_empty()) return d;
   const double lo = d.lo() == 1 ? 0.0 : std::max(0.0, widen_dn(nearest(lib_acosh, d.lo())));
   const double hi = d.hi() == 1 ? 0.0 : widen_up(nearest(lib_acosh, d.hi()));
+  return Interval(lo, hi);
+}
+
+// tanh is increasing and odd, 0 at 0 (exact), with values in (-1, 1):
+// clamped to [-1, 1], the closure (tanh over [0, inf] is [0, 1]).
+Interval tanh(const Interval& x) noexcept {
+  if (x.is_empty()) return x;
+  const double lo = x.lo() == 0 ? 0.0 : std::max(-1.0, widen_dn(nearest(lib_tanh, x.lo())));
+  const double hi = x.hi() == 0 ? 0.0 : std::min(1.0, widen_up(nearest(lib_tanh, x.hi())));
+  return Interval(lo, hi);
+}
+
+// atanh on the part of x in (-1, 1): increasing, unbounded towards -1 and 1,
+// empty when x has no point inside (atanh(+-1) is undefined).
+Interval atanh(const Interval& x) noexcept {
+  if (x.is_empty() || x.hi() <= -1 || x.lo() >= 1) return Interval::empty();
+  const double lo = x.lo() <= -1 ? -kInf : x.lo() == 0 ? 0.0 : widen_dn(nearest(lib_atanh, x.lo()));
+  const double hi = x.hi() >= 1 ? kInf : x.hi() == 0 ? 0.0 : widen_up(nearest(lib_atanh, x.hi()));
   return Interval(lo, hi);
 }
 

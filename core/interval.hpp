@@ -187,6 +187,8 @@ Interval sinh(const Interval& x) noexcept;
 Interval asinh(const Interval& x) noexcept;  // for sinh's projection
 Interval cosh(const Interval& x) noexcept;
 Interval acosh(const Interval& x) noexcept;  // x >= 1 part; for cosh's projection
+Interval tanh(const Interval& x) noexcept;
+Interval atanh(const Interval& x) noexcept;  // -1 < x < 1 part; for tanh's projection
 Interval atan2(const Interval& y, const Interval& x) noexcept;
 Interval abs(const Interval& x) noexcept;
 Interval min(const Interval& a, const Interval& b) noexcept;

@@ -52,7 +52,7 @@ namespace ivm {
   X(Const) X(Var)                                          \
   X(Add) X(Sub) X(Mul) X(Div)                              \
   X(Neg) X(Sqr) X(Sqrt) X(Exp) X(Log)                      \
-  X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan) X(Sinh) X(Cosh) \
+  X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan) X(Sinh) X(Cosh) X(Tanh) \
   X(Atan2) X(Abs) X(Sign) X(Min) X(Max) X(Pow) X(Pown)     \
   X(Det) X(Solve) X(Pick)
 
@@ -361,6 +361,17 @@ struct Cosh : UnaryOp {
   }
   static bool backward(const Interval& y, Interval& a) noexcept { return bwd_cosh(y, a); }
   static double point(double a) noexcept { return std::cosh(a); }
+};
+
+struct Tanh : UnaryOp {
+  static constexpr const char* name = "tanh";
+  static Interval forward(const Interval& a) noexcept { return ivm::tanh(a); }
+  static bool partials(const Interval&, const Interval& y, Interval& fa) noexcept {
+    fa = Interval(1.0) - ivm::sqr(y);  // 1 - tanh^2, from the node's value
+    return true;
+  }
+  static bool backward(const Interval& y, Interval& a) noexcept { return bwd_tanh(y, a); }
+  static double point(double a) noexcept { return std::tanh(a); }
 };
 
 // atan2(y, x): a = y, b = x. Undefined at the origin; jumps from pi to -pi

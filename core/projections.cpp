@@ -259,6 +259,13 @@ bool bwd_cosh(const Interval& y, Interval& a) noexcept {
   return keep(a);
 }
 
+bool bwd_tanh(const Interval& y, Interval& a) noexcept {
+  // tanh t in y  <=>  t in atanh(y ∩ (-1, 1)): empty when y misses (-1, 1),
+  // unbounded on the side where y reaches -1 or 1.
+  a = intersect(a, atanh(y));
+  return keep(a);
+}
+
 bool bwd_atan2(const Interval& r, Interval& y, Interval& x) noexcept {
   const Interval rr = intersect(r, Interval(-kPiHi, kPiHi));
   if (rr.is_empty() || y.is_empty() || x.is_empty()) {

@@ -26,6 +26,7 @@ bool bwd_acos(const Interval& y, Interval& a) noexcept;
 bool bwd_atan(const Interval& y, Interval& a) noexcept;
 bool bwd_sinh(const Interval& y, Interval& a) noexcept;
 bool bwd_cosh(const Interval& y, Interval& a) noexcept;
+bool bwd_tanh(const Interval& y, Interval& a) noexcept;
 bool bwd_atan2(const Interval& r, Interval& y, Interval& x) noexcept;
 bool bwd_abs(const Interval& y, Interval& a) noexcept;
 bool bwd_sign(const Interval& y, Interval& a) noexcept;

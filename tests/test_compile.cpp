@@ -145,6 +145,7 @@ struct TableFunction {
 const TableFunction kTableFunctions[] = {
     {"sinh", [](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr, mpfr_rnd_t d) { return mpfr_sinh(r, a, d); }},
     {"cosh", [](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr, mpfr_rnd_t d) { return mpfr_cosh(r, a, d); }},
+    {"tanh", [](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr, mpfr_rnd_t d) { return mpfr_tanh(r, a, d); }},
 };
 }  // namespace
 

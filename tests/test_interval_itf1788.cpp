@@ -161,6 +161,8 @@ bool compute(const Case& c, Interval& out, bool& exact) {
     else if (op == "asinh") out = asinh(I(0));
     else if (op == "cosh") out = cosh(I(0));
     else if (op == "acosh") out = acosh(I(0));
+    else if (op == "tanh") out = tanh(I(0));
+    else if (op == "atanh") out = atanh(I(0));
     else return false;
   }
   return true;
@@ -218,6 +220,8 @@ TEST(Itf1788, ElementaryVectors) {
   EXPECT_EQ(t.per_op.at("asinh"), 16);
   EXPECT_EQ(t.per_op.at("cosh"), 16);
   EXPECT_EQ(t.per_op.at("acosh"), 19);
+  EXPECT_EQ(t.per_op.at("tanh"), 16);
+  EXPECT_EQ(t.per_op.at("atanh"), 24);
 }
 
 TEST(Itf1788, Atan2Vectors) {

@@ -146,6 +146,8 @@ std::vector<Op> operations() {
   ops.push_back({"asinh", 1, [](auto& a, auto&) { return asinh(a); }, un(mpfr_asinh), always});
   ops.push_back({"cosh", 1, [](auto& a, auto&) { return cosh(a); }, un(mpfr_cosh), always});
   ops.push_back({"acosh", 1, [](auto& a, auto&) { return acosh(a); }, un(mpfr_acosh), [](double a, double) { return a >= 1; }});
+  ops.push_back({"tanh", 1, [](auto& a, auto&) { return tanh(a); }, un(mpfr_tanh), always});
+  ops.push_back({"atanh", 1, [](auto& a, auto&) { return atanh(a); }, un(mpfr_atanh), [](double a, double) { return std::fabs(a) < 1; }});
   return ops;
 }
 
@@ -156,6 +158,7 @@ Interval box_for(const std::string& name) {
   if ((name == "asin" || name == "acos") && pick(2)) x = intersect(x, Interval(-1.0, 1.0));
   if ((name == "sqrt" || name == "log" || name == "pow") && pick(2)) x = abs(x);
   if (name == "acosh" && pick(2)) x = Interval(1 + x.mig(), 1 + x.mag());
+  if (name == "atanh" && pick(2)) x = intersect(x, Interval(-1.0, 1.0));
   if (x.is_empty()) x = Interval(uniform(-1, 1));
   return x;
 }
@@ -237,6 +240,16 @@ TEST(IntervalMpfr, HyperbolicSpecialValues) {
   EXPECT_EQ(acosh(Interval(-kInf, 1.0)), Interval(0.0));  // the domain's edge only
   EXPECT_TRUE(acosh(Interval(-1.0, 0.5)).is_empty());
   EXPECT_EQ(acosh(Interval::entire()), Interval(0.0, kInf));
+  EXPECT_TRUE(tanh(Interval::empty()).is_empty());
+  EXPECT_EQ(tanh(Interval(0.0)), Interval(0.0));
+  EXPECT_EQ(tanh(Interval::entire()), Interval(-1.0, 1.0));
+  EXPECT_EQ(tanh(Interval(20.0, 30.0)).hi(), 1.0);  // the closure of (-1, 1)
+  EXPECT_LT(tanh(Interval(20.0, 30.0)).lo(), 1.0);  // tanh < 1 at every real
+  EXPECT_EQ(tanh(Interval(-30.0, -20.0)).lo(), -1.0);
+  EXPECT_EQ(atanh(Interval(-1.0, 1.0)), Interval::entire());
+  EXPECT_EQ(atanh(Interval(0.5, 1.0)).hi(), kInf);
+  EXPECT_TRUE(atanh(Interval(1.0)).is_empty());  // atanh(1) is undefined
+  EXPECT_TRUE(atanh(Interval(-3.0, -1.0)).is_empty());
 }
 
 TEST(IntervalMpfr, PiEnclosureIsTheTwoDoublesAroundPi) {

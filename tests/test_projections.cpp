@@ -151,6 +151,7 @@ std::vector<Proj> projections() {
   // random cases).
   p.push_back({"sinh", 1, [](const I& y, I& a, I&) { return bwd_sinh(y, a); }, un(mpfr_sinh)});
   p.push_back({"cosh", 1, [](const I& y, I& a, I&) { return bwd_cosh(y, a); }, un(mpfr_cosh)});
+  p.push_back({"tanh", 1, [](const I& y, I& a, I&) { return bwd_tanh(y, a); }, un(mpfr_tanh)});
   return p;
 }
 
@@ -282,6 +283,25 @@ TEST(Projections, CoshKeepsBothBranches) {
   EXPECT_FALSE(bwd_cosh(y, d));
   Interval e(-5.0, 5.0);  // cosh >= 1
   EXPECT_FALSE(bwd_cosh(Interval(0.0, 0.5), e));
+}
+
+TEST(Projections, TanhAtItsAsymptotes) {
+  RoundingUpward up;
+  Interval a(-10.0, 10.0);
+  ASSERT_TRUE(bwd_tanh(Interval(-0.5, 0.5), a));
+  EXPECT_LE(a.hi(), std::atanh(0.5) + 1e-12);
+  EXPECT_GE(a.hi(), std::atanh(0.5));
+  Interval b(-10.0, 10.0);  // y reaching 1: the branch stays unbounded
+  ASSERT_TRUE(bwd_tanh(Interval(0.5, 1.0), b));
+  EXPECT_EQ(b.hi(), 10.0);
+  EXPECT_LE(b.lo(), std::atanh(0.5));
+  Interval c(-10.0, 10.0);
+  ASSERT_TRUE(bwd_tanh(Interval(-1.0, 1.0), c));
+  EXPECT_EQ(c, Interval(-10.0, 10.0));
+  Interval d(-10.0, 10.0), e(-10.0, 10.0), f(-10.0, 10.0);  // tanh never reaches -1 or 1
+  EXPECT_FALSE(bwd_tanh(Interval(1.0, 2.0), d));
+  EXPECT_FALSE(bwd_tanh(Interval(-2.0, -1.0), e));
+  EXPECT_FALSE(bwd_tanh(Interval(1.0), f));
 }
 
 TEST(Projections, MulByZeroContainingInterval) {
