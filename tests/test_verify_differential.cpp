@@ -126,9 +126,10 @@ void enclose_literal(const std::string& s, IV& out) {
 // Expression trees, in an arena (children before parents).
 
 enum class K : std::uint8_t { Lit, Pi, Var, Neg, Add, Sub, Mul, Div, Un, Atan2, Min, Max, Pow, Pown };
-enum class Fn : std::uint8_t { Sqr, Sqrt, Exp, Log, Sin, Cos, Tan, Asin, Acos, Atan, Abs, Sign };
-constexpr const char* kFnName[] = {"sqr", "sqrt", "exp", "log", "sin", "cos", "tan", "asin", "acos", "atan", "abs", "sign"};
-constexpr int kFnCount = 12;
+enum class Fn : std::uint8_t { Sqr, Sqrt, Exp, Log, Sin, Cos, Tan, Asin, Acos, Atan, Abs, Sign, Sinh, Cosh, Tanh };
+constexpr const char* kFnName[] = {"sqr",  "sqrt", "exp", "log",  "sin",  "cos",  "tan", "asin",
+                                   "acos", "atan", "abs", "sign", "sinh", "cosh", "tanh"};
+constexpr int kFnCount = 15;
 
 struct ENode {
   K k = K::Lit;
@@ -436,6 +437,18 @@ class Evaluator {
         }
         break;
       case Fn::Atan: mono_up(mpfr_atan); break;
+      case Fn::Sinh: mono_up(mpfr_sinh); break;
+      case Fn::Tanh: mono_up(mpfr_tanh); break;
+      case Fn::Cosh: {
+        // Even, decreasing then increasing: [cosh(mig a), cosh(mag a)].
+        mpfr_abs(t1_.v, a.lo.v, MPFR_RNDN);
+        mpfr_abs(t2_.v, a.hi.v, MPFR_RNDN);
+        if (mpfr_cmp(t1_.v, t2_.v) > 0) mpfr_swap(t1_.v, t2_.v);  // t1 = the smaller, t2 = the larger (mag)
+        mpfr_cosh(r.hi.v, t2_.v, MPFR_RNDU);
+        if (a.contains_zero()) mpfr_set_si(r.lo.v, 1, MPFR_RNDD);
+        else mpfr_cosh(r.lo.v, t1_.v, MPFR_RNDD);
+        break;
+      }
       case Fn::Abs:
         if (mpfr_sgn(a.lo.v) >= 0) {
           r.set(a);
@@ -751,14 +764,14 @@ class Generator {
   int tree(int depth) {
     if (depth == 0 || r_.pick(10) < 2) return leaf();
     Arena& a = s_.ar;
-    const int c = r_.pick(26);
+    const int c = r_.pick(14 + kFnCount);  // 4 arithmetic, neg, the functions, 4 binary, 5 powers
     if (c < 4) return a.bin(static_cast<K>(static_cast<int>(K::Add) + c), tree(depth - 1), tree(depth - 1));
     if (c == 4) return a.neg(tree(depth - 1));
     if (c < 5 + kFnCount) return a.un(static_cast<Fn>(c - 5), tree(depth - 1));
-    if (c == 17) return a.bin(K::Atan2, tree(depth - 1), tree(depth - 1));
-    if (c == 18) return a.bin(K::Min, tree(depth - 1), tree(depth - 1));
-    if (c == 19) return a.bin(K::Max, tree(depth - 1), tree(depth - 1));
-    if (c == 20) return a.bin(K::Pow, tree(depth - 1), tree(depth - 1));
+    if (c == 5 + kFnCount) return a.bin(K::Atan2, tree(depth - 1), tree(depth - 1));
+    if (c == 6 + kFnCount) return a.bin(K::Min, tree(depth - 1), tree(depth - 1));
+    if (c == 7 + kFnCount) return a.bin(K::Max, tree(depth - 1), tree(depth - 1));
+    if (c == 8 + kFnCount) return a.bin(K::Pow, tree(depth - 1), tree(depth - 1));
     return a.pown(tree(depth - 1), r_.pick(8) - 3);  // -3 .. 4
   }
 
