@@ -6,6 +6,7 @@
 #pragma once
 
 #include "core/interval.hpp"
+#include "core/operators.hpp"
 
 #include <cstdint>
 #include <span>
@@ -19,26 +20,9 @@ namespace ivm {
 using NodeId = std::uint32_t;
 inline constexpr NodeId kNoNode = 0xffffffffu;
 
-enum class Op : std::uint8_t {
-  Const,   // value
-  Var,     // k = variable index into the Box
-  Add, Sub, Mul, Div,          // a, b
-  Neg, Sqr, Sqrt, Exp, Log,    // a
-  Sin, Cos, Tan, Asin, Acos, Atan,
-  Atan2,   // a = y, b = x
-  Abs, Sign,
-  Min, Max,  // a, b
-  Pow,     // a = base, b = exponent (real)
-  Pown,    // a = base, k = integer exponent
-  Det,     // args = n*n entries by rows, k = n
-  Solve,   // args = n*n entries of M by rows, then n entries of b; k = n.
-           // Its own value is unused; Pick nodes read its components.
-  Pick,    // a = a Solve node, k = component index (0-based)
-};
+// Op, its kinds and op_name / op_arity: the operator table, core/operators.hpp.
 
-const char* op_name(Op op) noexcept;
-int op_arity(Op op) noexcept;  // 0, 1, 2, or -1 for n-ary (Det, Solve)
-
+// One node; which fields it uses depends on its operator's kind (OpKind).
 struct Node {
   Op op = Op::Const;
   NodeId a = kNoNode;
@@ -75,9 +59,14 @@ class Dag {
   // Does node `id` depend on some variable? A node that does not and is no
   // Const is a constant expression left unfolded because it may be undefined.
   bool depends_on_variables(NodeId id) const noexcept;
+  // Identifies the Dag a Workspace was sized for: a number given by
+  // DagBuilder::finish, unique in the process, kept by copies and moves (a
+  // copy is the same immutable graph); 0 for a default-constructed Dag.
+  std::uint64_t id() const noexcept { return id_; }
 
  private:
   friend class DagBuilder;
+  std::uint64_t id_ = 0;
   std::vector<Node> nodes_;
   std::vector<NodeId> args_;
   std::vector<NodeId> all_;
@@ -149,6 +138,9 @@ class DagBuilder {
 
  private:
   NodeId intern(Node n, std::span<const NodeId> args = {});
+  // A unary, integer-parameter or binary operation, folded on constants.
+  template <class O>
+  NodeId operation(Op op, NodeId a, NodeId b, std::int32_t k);
   // A constant's bounds are keyed by their bit patterns, so that equal empty
   // constants (NaN bounds) are one node too.
   struct Key {
@@ -164,9 +156,13 @@ class DagBuilder {
 // A box: one interval per variable of the Dag.
 using Box = std::vector<Interval>;
 
-// Per-thread evaluation buffers, sized from one Dag.
+// Per-thread evaluation buffers, sized from one Dag. Every pass below checks
+// that the workspace was made for the Dag it is given (its id and size) and
+// throws std::invalid_argument otherwise: a programming error.
 struct Workspace {
   explicit Workspace(const Dag& dag);
+  // Was this workspace made for `dag` (or a copy of it)?
+  bool fits(const Dag& dag) const noexcept { return dag_id_ == dag.id() && dag_size_ == dag.size(); }
   std::vector<Interval> values;  // one per node
   std::vector<Interval> aux;     // Solve results
   // Set by forward(): false when some operation was applied to an argument
@@ -191,6 +187,10 @@ struct Workspace {
   std::vector<double> point_aux;  // forward_point's Solve results
   std::vector<char> live;     // scratch for contract()
   std::vector<Interval> adjoint;  // scratch for reverse_gradient()
+
+ private:
+  std::uint64_t dag_id_ = 0;
+  std::size_t dag_size_ = 0;
 };
 
 // Interval value of every node over `box` (guarded: takes one rounding guard

@@ -140,6 +140,14 @@ std::vector<Op> operations() {
                    [n](mpfr_ptr r, mpfr_srcptr a, mpfr_srcptr, mpfr_rnd_t d) { return mpfr_pow_si(r, a, n, d); },
                    [n](double a, double) { return n >= 0 || a != 0; }});
   }
+  // Added through the operator table (after the others: their random boxes
+  // are drawn after the others', which keep theirs), with their inverses.
+  ops.push_back({"sinh", 1, [](auto& a, auto&) { return sinh(a); }, un(mpfr_sinh), always});
+  ops.push_back({"asinh", 1, [](auto& a, auto&) { return asinh(a); }, un(mpfr_asinh), always});
+  ops.push_back({"cosh", 1, [](auto& a, auto&) { return cosh(a); }, un(mpfr_cosh), always});
+  ops.push_back({"acosh", 1, [](auto& a, auto&) { return acosh(a); }, un(mpfr_acosh), [](double a, double) { return a >= 1; }});
+  ops.push_back({"tanh", 1, [](auto& a, auto&) { return tanh(a); }, un(mpfr_tanh), always});
+  ops.push_back({"atanh", 1, [](auto& a, auto&) { return atanh(a); }, un(mpfr_atanh), [](double a, double) { return std::fabs(a) < 1; }});
   return ops;
 }
 
@@ -149,6 +157,8 @@ Interval box_for(const std::string& name) {
   Interval x = random_box();
   if ((name == "asin" || name == "acos") && pick(2)) x = intersect(x, Interval(-1.0, 1.0));
   if ((name == "sqrt" || name == "log" || name == "pow") && pick(2)) x = abs(x);
+  if (name == "acosh" && pick(2)) x = Interval(1 + x.mig(), 1 + x.mag());
+  if (name == "atanh" && pick(2)) x = intersect(x, Interval(-1.0, 1.0));
   if (x.is_empty()) x = Interval(uniform(-1, 1));
   return x;
 }
@@ -204,6 +214,42 @@ TEST(IntervalMpfr, OutsideTheDomainIsEmpty) {
   // Partly outside: the defined part only.
   EXPECT_EQ(sqrt(Interval(-4.0, 4.0)), Interval(0.0, 2.0));
   EXPECT_EQ(log(Interval(-1.0, 1.0)), Interval(-kInf, 0.0));
+}
+
+TEST(IntervalMpfr, HyperbolicSpecialValues) {
+  RoundingUpward up;
+  const double max = std::numeric_limits<double>::max();
+  // Empty stays empty; exact values are not widened.
+  EXPECT_TRUE(sinh(Interval::empty()).is_empty());
+  EXPECT_TRUE(asinh(Interval::empty()).is_empty());
+  EXPECT_EQ(sinh(Interval(0.0)), Interval(0.0));
+  EXPECT_EQ(asinh(Interval(0.0)), Interval(0.0));
+  EXPECT_EQ(sinh(Interval::entire()), Interval::entire());
+  EXPECT_EQ(asinh(Interval::entire()), Interval::entire());
+  // libm overflows (inf) beyond about 710: the bound on the inner side stays finite.
+  EXPECT_EQ(sinh(Interval(1000.0, 1001.0)), Interval(max, kInf));
+  EXPECT_EQ(sinh(Interval(-1001.0, -1000.0)), Interval(-kInf, -max));
+  EXPECT_EQ(sinh(Interval(-1.0, 1000.0)).hi(), kInf);
+  EXPECT_LT(sinh(Interval(-1.0, 1000.0)).lo(), -1.175);
+  EXPECT_TRUE(cosh(Interval::empty()).is_empty());
+  EXPECT_EQ(cosh(Interval(0.0)), Interval(1.0));
+  EXPECT_EQ(cosh(Interval::entire()), Interval(1.0, kInf));
+  EXPECT_EQ(cosh(Interval(-2.0, 3.0)).lo(), 1.0);  // the minimum at 0, exactly
+  EXPECT_EQ(cosh(Interval(1000.0, 1001.0)), Interval(max, kInf));
+  EXPECT_EQ(cosh(Interval(-1001.0, -1000.0)), Interval(max, kInf));
+  EXPECT_EQ(acosh(Interval(-kInf, 1.0)), Interval(0.0));  // the domain's edge only
+  EXPECT_TRUE(acosh(Interval(-1.0, 0.5)).is_empty());
+  EXPECT_EQ(acosh(Interval::entire()), Interval(0.0, kInf));
+  EXPECT_TRUE(tanh(Interval::empty()).is_empty());
+  EXPECT_EQ(tanh(Interval(0.0)), Interval(0.0));
+  EXPECT_EQ(tanh(Interval::entire()), Interval(-1.0, 1.0));
+  EXPECT_EQ(tanh(Interval(20.0, 30.0)).hi(), 1.0);  // the closure of (-1, 1)
+  EXPECT_LT(tanh(Interval(20.0, 30.0)).lo(), 1.0);  // tanh < 1 at every real
+  EXPECT_EQ(tanh(Interval(-30.0, -20.0)).lo(), -1.0);
+  EXPECT_EQ(atanh(Interval(-1.0, 1.0)), Interval::entire());
+  EXPECT_EQ(atanh(Interval(0.5, 1.0)).hi(), kInf);
+  EXPECT_TRUE(atanh(Interval(1.0)).is_empty());  // atanh(1) is undefined
+  EXPECT_TRUE(atanh(Interval(-3.0, -1.0)).is_empty());
 }
 
 TEST(IntervalMpfr, PiEnclosureIsTheTwoDoublesAroundPi) {
