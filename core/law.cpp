@@ -42,21 +42,23 @@ std::vector<NodeId> copy_replacing(const Dag& dag, DagBuilder& b, const std::vec
     const Node& n = dag.node(id);
     args.clear();
     for (NodeId c : dag.args(n)) args.push_back(map[c]);
-    switch (n.op) {
-      case Op::Const: map[id] = b.constant(n.value); break;
-      case Op::Var:
+    // By what the node holds (no dispatch on the operator itself: the
+    // builder's methods take the operator code).
+    switch (op_kind(n.op)) {
+      case OpKind::Const: map[id] = b.constant(n.value); break;
+      case OpKind::Var:
         map[id] = replace[n.k] != kNoNode ? replace[n.k] : b.variable(static_cast<std::size_t>(n.k));
         break;
-      case Op::Pown: map[id] = b.pown(map[n.a], n.k); break;
-      case Op::Det: map[id] = b.det(args, n.k); break;
-      case Op::Solve: {
+      case OpKind::Unary: map[id] = b.unary(n.op, map[n.a]); break;
+      case OpKind::UnaryInt: map[id] = b.pown(map[n.a], n.k); break;  // pown: the one operator of this kind
+      case OpKind::Binary: map[id] = b.binary(n.op, map[n.a], map[n.b]); break;
+      case OpKind::Det: map[id] = b.det(args, n.k); break;
+      case OpKind::Solve: {
         const std::size_t m = static_cast<std::size_t>(n.k) * n.k;
         solved[id] = b.solve(std::span(args).first(m), std::span(args).subspan(m), n.k);
         break;
       }
-      case Op::Pick: map[id] = solved[n.a][n.k]; break;
-      default:
-        map[id] = op_arity(n.op) == 1 ? b.unary(n.op, map[n.a]) : b.binary(n.op, map[n.a], map[n.b]);
+      case OpKind::Pick: map[id] = solved[n.a][n.k]; break;
     }
   }
   return map;
