@@ -342,8 +342,12 @@ TEST(ConstraintMeaning, JudgeAgreesWithPointSemanticsOnTouchingGrids) {
     for (double x : values_of(e, rnd))
       for (double yl : values_of(L, rnd))
         for (double yh : values_of(H, rnd)) {
-          if (j == Judgement::Satisfied) ASSERT_FALSE(violated_at(c, x, yl, yh)) << x << " " << yl << " " << yh;
-          if (j == Judgement::Violated) ASSERT_TRUE(violated_at(c, x, yl, yh)) << x << " " << yl << " " << yh;
+          if (j == Judgement::Satisfied) {
+            ASSERT_FALSE(violated_at(c, x, yl, yh)) << x << " " << yl << " " << yh;
+          }
+          if (j == Judgement::Violated) {
+            ASSERT_TRUE(violated_at(c, x, yl, yh)) << x << " " << yl << " " << yh;
+          }
         }
     // Sharp, side by side.
     const bool upper_worst_ok = !fails_at(c, Side::Upper, e.hi(), H.lo());
@@ -467,13 +471,21 @@ TEST(ConstraintMeaning, CertifiedExcessIsTheRoundedDownRealExcess) {
     const Interval e(a, a + w1), H(b - w2, b);
     const double up = certified_excess(Side::Upper, e, H);
     ASSERT_TRUE(rounded_down_difference(up, e.lo(), H.hi()));
-    if (side_fails(upper_only(false), Side::Upper, e, H)) ASSERT_GT(up, 0.0);
-    if (side_fails(upper_only(true), Side::Upper, e, H)) ASSERT_GE(up, 0.0);
+    if (side_fails(upper_only(false), Side::Upper, e, H)) {
+      ASSERT_GT(up, 0.0);
+    }
+    if (side_fails(upper_only(true), Side::Upper, e, H)) {
+      ASSERT_GE(up, 0.0);
+    }
     // Lower: e = [b - w2, b], L = [a, a + w1].
     const Interval e2(b - w2, b), L(a, a + w1);
     const double lo = certified_excess(Side::Lower, e2, L);
     ASSERT_TRUE(rounded_down_difference(lo, L.lo(), e2.hi()));
-    if (side_fails(lower_only(false), Side::Lower, e2, L)) ASSERT_GT(lo, 0.0);
-    if (side_fails(lower_only(true), Side::Lower, e2, L)) ASSERT_GE(lo, 0.0);
+    if (side_fails(lower_only(false), Side::Lower, e2, L)) {
+      ASSERT_GT(lo, 0.0);
+    }
+    if (side_fails(lower_only(true), Side::Lower, e2, L)) {
+      ASSERT_GE(lo, 0.0);
+    }
   }
 }
