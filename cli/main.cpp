@@ -1,4 +1,4 @@
-// The ivmotion command: check | verify (SPEC.md section 3).
+// The ivmotion command: check | verify | optimize (docs/cli.md).
 #include "cli/check.hpp"
 #include "cli/optimize.hpp"
 #include "cli/output.hpp"
