@@ -52,7 +52,8 @@ namespace ivm {
   X(Const) X(Var)                                          \
   X(Add) X(Sub) X(Mul) X(Div)                              \
   X(Neg) X(Sqr) X(Sqrt) X(Exp) X(Log)                      \
-  X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan) X(Sinh) X(Cosh) X(Tanh) \
+  X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan)             \
+  X(Sinh) X(Cosh) X(Tanh)                                  \
   X(Atan2) X(Abs) X(Sign) X(Min) X(Max) X(Pow) X(Pown)     \
   X(Det) X(Solve) X(Pick)
 
