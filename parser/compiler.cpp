@@ -48,11 +48,13 @@ std::string shape_name(const Value& x) {
   return "a " + std::to_string(x.rows) + "x" + std::to_string(x.cols) + " matrix";
 }
 
-const char* const kFunctions[] = {"sqr", "sqrt", "exp", "log", "sin", "cos", "tan", "asin", "acos", "atan",
-                                  "atan2", "abs", "min", "max", "pow", "sign", "transpose", "dot", "cross",
-                                  "norm", "det", "solve", "rotx", "roty", "rotz", "euler"};
+// The functions of the language that are no operator of the Dag (the
+// operators' names come from the operator table, core/operators.hpp).
+const char* const kMatrixFunctions[] = {"transpose", "dot", "cross", "norm", "det", "solve",
+                                        "rotx", "roty", "rotz", "euler"};
 bool is_function(std::string_view n) {
-  for (const char* f : kFunctions)
+  if (function_op(n)) return true;
+  for (const char* f : kMatrixFunctions)
     if (n == f) return true;
   return false;
 }

@@ -155,7 +155,9 @@ TEST(Dag, OperatorTableNamesAndKinds) {
   for (unsigned i = 0; i < kOpCount; ++i) {
     const Op op = static_cast<Op>(i);
     EXPECT_NE(std::string(op_name(op)), "?");
-    if (const auto f = function_op(op_name(op))) EXPECT_EQ(*f, op);
+    if (const auto f = function_op(op_name(op))) {
+      EXPECT_EQ(*f, op);
+    }
   }
   DagBuilder b(1);
   const NodeId x = b.variable(0);

@@ -49,6 +49,10 @@ TEST(SpecErrors, NameDefinedTwice) {
   EXPECT_EQ(brief("uncertain pi in [0, 1];\nconstraints c: T <= 1;"), "1:11: 'pi' is predefined");
   EXPECT_EQ(brief("uncertain T in [0, 1];\nconstraints c: T <= 1;").substr(0, 30), "1:11: 'T' is the time paramete");
   EXPECT_EQ(brief("constants sin = 1;\nconstraints c: T <= 1;"), "1:11: 'sin' is a function name and cannot be defined");
+  // Every function of the operator table is reserved, the newest too.
+  for (const char* f : {"sinh", "cosh", "tanh", "atan2", "pow", "min"})
+    EXPECT_EQ(brief(std::string("constants ") + f + " = 1;\nconstraints c: T <= 1;"),
+              std::string("1:11: '") + f + "' is a function name and cannot be defined");
   EXPECT_EQ(brief("time s in [0, 1];\ntime u in [0, 1];\nconstraints c: s <= 1;"),
             "2:6: the time parameter is already defined (line 1)");
   EXPECT_EQ(brief("constraints\n c: T <= 1;\n c: T >= 0;"), "3:2: constraint name 'c' is already used (line 2)");
