@@ -51,6 +51,12 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
   const opt::OptimizeOptions& o0 = command.options;
   if (o0.dt > 0 && o0.dt > width) throw BadOption("--dt " + num(o0.dt) + " is longer than the time range");
   if (o0.min_dt > 0 && o0.dt > 0 && o0.min_dt > o0.dt) throw BadOption("--min-dt is larger than --dt");
+  // Every step is a search and a row of the table: a bound on the work.
+  constexpr double kMaxSteps = 100000;
+  if (o0.dt > 0 && width / o0.dt > kMaxSteps)
+    throw BadOption("--dt " + num(o0.dt) + " makes more than 100000 steps");
+  if (o0.min_dt > 0 && width / o0.min_dt > kMaxSteps)
+    throw BadOption("--min-dt " + num(o0.min_dt) + " allows more than 100000 steps");
   check_output_path(command.table_path);
   check_output_path(command.json_path);
 

@@ -373,7 +373,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
         return finish(OptimizeReport::Outcome::Infeasible);
       }
       const Interval st = steps[k].time;
-      if ((st.hi() - st.lo()) / 2 < min_dt || !(st.lo() < st.mid() && st.mid() < st.hi())) {
+      if ((st.hi() - st.lo()) / 2 < min_dt || !(st.lo() < st.mid() && st.mid() < st.hi()) || steps.size() > 200000) {
         report.where = st;
         report.reason = "no admissible value proven, down to the smallest step";
         return finish(OptimizeReport::Outcome::Undecided);

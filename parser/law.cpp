@@ -14,6 +14,9 @@ namespace ivm {
 
 namespace {
 
+// Each row is a segment to verify: a bound on the work one table can ask for.
+constexpr std::size_t kMaxLawRows = 100000;
+
 [[noreturn]] void fail(const LawTable& t, SourceLoc where, const std::string& what) {
   const std::string line =
       where.line >= 1 && static_cast<std::size_t>(where.line) <= t.lines.size() ? t.lines[where.line - 1] : "";
@@ -112,6 +115,8 @@ LawTable parse_law_table(std::string_view text, const std::string& file) {
     if (fields.size() != t.header.size())
       fail(t, fields[fields.size() > t.header.size() ? t.header.size() : fields.size() - 1].where,
            std::to_string(fields.size()) + " fields, the header has " + std::to_string(t.header.size()));
+    if (t.rows.size() >= kMaxLawRows)
+      fail(t, fields[0].where, "more than " + std::to_string(kMaxLawRows) + " rows: not a law table this tool can verify");
     t.rows.push_back(std::move(fields));
   }
   if (t.header.empty()) fail(t, {1, 1}, "empty table: no header line");

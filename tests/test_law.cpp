@@ -91,6 +91,9 @@ TEST(LawTable, SyntaxErrorsAtTheirPlace) {
   EXPECT_EQ(at("T,phi\n0,1\"2\n"), "2:4: a quote inside an unquoted field");
   EXPECT_EQ(at("T,phi\n0,\"1\" 2\n"), "2:7: expected ',' after a quoted field");
   EXPECT_EQ(at(std::string("T,phi\n0,1\x01\n")), "2:4: not a text file (control byte)");
+  std::string big = "T,phi\n";
+  for (int i = 0; i <= 100000; ++i) big += std::to_string(i) + ",0\n";
+  EXPECT_EQ(at(big), "100002:1: more than 100000 rows: not a law table this tool can verify");
 }
 
 TEST(LawBinding, ErrorsAtTheirPlace) {

@@ -209,7 +209,8 @@ TEST(OptimizeE2E, BadOptionsExitThree) {
   for (const std::string& opts : {std::string("--dt 0"), std::string("--dt -1"), std::string("--dt nan"),
                                    std::string("--dt 2"), std::string("--alpha 0"), std::string("--max-rate inf"),
                                    std::string("--dt 0.1 --min-dt 0.2"), std::string("--threads 0"),
-                                   std::string("--fix p=0 --fix p=1")}) {
+                                   std::string("--fix p=0 --fix p=1"), std::string("--dt 1e-9"),
+                                   std::string("--min-dt 1e-12")}) {
     const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' " + opts);
     EXPECT_EQ(r.exit_code, 3) << opts << "\n" << r.err;
     EXPECT_EQ(r.err.rfind("ivmotion: error: ", 0), 0u) << r.err;
