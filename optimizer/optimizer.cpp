@@ -283,7 +283,7 @@ class Progress {
   explicit Progress(const OptimizeOptions& o) : o_(o) {}
   // A new phase of `n` tasks.
   void phase(const char* name, std::size_t n) {
-    std::lock_guard<std::mutex> lock(m_);
+    std::lock_guard<std::mutex> lock(mutex_);
     name_ = name;
     total_ = n;
     done_ = 0;
@@ -291,7 +291,7 @@ class Progress {
   void done_one() {
     const std::size_t d = ++done_;
     if (o_.progress) {
-      std::lock_guard<std::mutex> lock(m_);
+      std::lock_guard<std::mutex> lock(mutex_);
       o_.progress(name_, std::min(1.0, static_cast<double>(d) / static_cast<double>(std::max<std::size_t>(1, total_))));
     }
   }
@@ -300,7 +300,7 @@ class Progress {
   const OptimizeOptions& o_;
   const char* name_ = "";
   std::atomic<std::size_t> total_{0}, done_{0};
-  std::mutex m_;
+  std::mutex mutex_;
 };
 
 }  // namespace
