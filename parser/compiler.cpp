@@ -1136,13 +1136,7 @@ Problem compile_spec(std::string_view text, const std::string& file_name) {
 }
 
 Problem compile_spec_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw SpecError(path, {0, 0}, "cannot read file: it is a directory", "");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SpecError(path, {0, 0}, std::string("cannot open file: ") + std::strerror(errno), "");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return compile_spec(ss.str(), path);
+  return compile_spec(read_input_file(path), path);
 }
 
 }  // namespace ivm

@@ -125,13 +125,7 @@ LawTable parse_law_table(std::string_view text, const std::string& file) {
 }
 
 LawTable read_law_table(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw SpecError(path, {0, 0}, "cannot read file: it is a directory", "");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SpecError(path, {0, 0}, std::string("cannot open file: ") + std::strerror(errno), "");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_law_table(ss.str(), path);
+  return parse_law_table(read_input_file(path), path);
 }
 
 std::vector<VariableLaw> bind_law(const Problem& problem, const LawTable& table, const std::vector<std::string>& fixed) {

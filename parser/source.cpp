@@ -3,9 +3,24 @@
 #include "parser/spec.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace ivm {
+
+std::string read_input_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw SpecError(path, {0, 0}, "cannot read file: it is a directory", "");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SpecError(path, {0, 0}, std::string("cannot open file: ") + std::strerror(errno), "");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 std::string SpecError::format() const {
   std::string sites;

@@ -42,6 +42,10 @@ class SpecError : public std::runtime_error {
 // Parses, checks and compiles a spec. Throws SpecError for any invalid input.
 Problem compile_spec(std::string_view text, const std::string& file_name);
 
+// The whole content of an input file (a spec, a law table). A file that
+// cannot be opened, or a directory, is a SpecError at line 0.
+std::string read_input_file(const std::string& path);
+
 // Reads FILE and compiles it. A file that cannot be opened (or is a
 // directory) is a SpecError at line 0 (no position: "FILE: error: WHAT");
 // a non-text file is one at its offending byte.
