@@ -7,18 +7,13 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <unistd.h>
 
 namespace ivm::cli {
 
 namespace {
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint_optimize(int) { g_interrupted.store(true); }
 
 std::string num(double x) { return fmt::format("{:.10g}", x); }
 
@@ -32,19 +27,8 @@ std::string time_range(const Interval& t) { return "[" + num(t.lo()) + ", " + nu
 }  // namespace
 
 int run_optimize(Problem& problem, const OptimizeCommand& command) {
-  for (const std::string& f : command.fixes) {
-    const auto eq = f.find('=');
-    if (eq == std::string::npos || eq == 0) throw BadOption("--fix " + f + ": expected NAME=VALUE");
-    try {
-      fix_variable(problem, f.substr(0, eq), f.substr(eq + 1));
-    } catch (const std::invalid_argument& e) {
-      throw BadOption(e.what());
-    }
-  }
+  apply_fixes(problem, command.fixes);
   const std::vector<std::size_t> free_vars = opt::free_variables(problem);
-  std::vector<std::size_t> open;
-  for (std::size_t v : free_vars)
-    if (!problem.vars[v].outer.is_degenerate()) open.push_back(v);
   if (free_vars.empty()) throw BadOption(problem.file + " has no free variable to optimise (declare one with `free`)");
   const Interval time = problem.vars[problem.time_var].outer;
   const double width = time.hi() - time.lo();
@@ -61,7 +45,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
   check_output_path(command.json_path);
 
   opt::OptimizeOptions options = command.options;
-  options.interrupt = &g_interrupted;
+  options.interrupt = WatchInterrupts::flag();
   const bool tty = isatty(fileno(stderr));
   const auto start = std::chrono::steady_clock::now();
   bool printed = false;
@@ -75,9 +59,10 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
     std::fflush(stderr);
     printed = true;
   };
-  std::signal(SIGINT, on_sigint_optimize);
-  const opt::OptimizeReport r = opt::optimize(problem, options);
-  std::signal(SIGINT, SIG_DFL);
+  const opt::OptimizeReport r = [&] {
+    const WatchInterrupts watch;
+    return opt::optimize(problem, options);
+  }();
   if (printed && tty) std::fputs("\n", stderr);
 
   const std::string t_name = problem.vars[problem.time_var].name;

@@ -16,6 +16,16 @@
 namespace ivm::cli {
 
 namespace {
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted.store(true); }
+}  // namespace
+
+WatchInterrupts::WatchInterrupts() { std::signal(SIGINT, on_sigint); }
+WatchInterrupts::~WatchInterrupts() { std::signal(SIGINT, SIG_DFL); }
+const std::atomic<bool>* WatchInterrupts::flag() { return &g_interrupted; }
+
+
+namespace {
 
 namespace fs = std::filesystem;
 

@@ -4,6 +4,7 @@
 // outputs (docs/verifier.md, "Output files").
 #pragma once
 
+#include <atomic>
 #include <csignal>
 #include <functional>
 #include <string>
@@ -45,6 +46,18 @@ class HoldSignals {
 // is still written. report() prints each failure (one line, on stderr) and
 // returns the exit code they call for: 0 if none, kInternal if some output
 // failed for an internal reason (gnuplot itself), else kBadInput.
+// Ctrl-C while an object lives sets its flag (the run then stops and reports
+// what it has proven) instead of killing the process; the default action is
+// back when it dies.
+class WatchInterrupts {
+ public:
+  WatchInterrupts();
+  ~WatchInterrupts();
+  WatchInterrupts(const WatchInterrupts&) = delete;
+  WatchInterrupts& operator=(const WatchInterrupts&) = delete;
+  static const std::atomic<bool>* flag();
+};
+
 class OutputFailures {
  public:
   void attempt(const std::function<void()>& write) noexcept;

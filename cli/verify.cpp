@@ -21,8 +21,6 @@ namespace ivm::cli {
 
 namespace {
 
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted.store(true); }
 
 std::string num(double x) { return fmt::format("{:.10g}", x); }
 
@@ -210,8 +208,8 @@ void select_constraints(Problem& problem, const std::vector<std::string>& only) 
 
 }  // namespace
 
-int run_verify(Problem& problem, const VerifyCommand& command) {
-  for (const std::string& f : command.fixes) {
+void apply_fixes(Problem& problem, const std::vector<std::string>& fixes) {
+  for (const std::string& f : fixes) {
     const auto eq = f.find('=');
     if (eq == std::string::npos || eq == 0)
       throw BadOption("--fix " + f + ": expected NAME=VALUE");
@@ -221,6 +219,10 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
       throw BadOption(e.what());
     }
   }
+}
+
+int run_verify(Problem& problem, const VerifyCommand& command) {
+  apply_fixes(problem, command.fixes);
   if (!command.only.empty()) select_constraints(problem, command.only);
   std::vector<VariableLaw> laws;
   if (!command.law_path.empty()) {
@@ -233,7 +235,7 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
 
   VerifyOptions options = command.options;
-  options.interrupt = &g_interrupted;
+  options.interrupt = WatchInterrupts::flag();
   const bool tty = isatty(fileno(stderr));
   bool printed_progress = false;
   double last_line = 0;
@@ -252,9 +254,10 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
     std::fflush(stderr);
     printed_progress = true;
   };
-  std::signal(SIGINT, on_sigint);
-  const VerifyReport report = laws.empty() ? verify(problem, options) : verify_law(problem, laws, options);
-  std::signal(SIGINT, SIG_DFL);
+  const VerifyReport report = [&] {
+    const WatchInterrupts watch;
+    return laws.empty() ? verify(problem, options) : verify_law(problem, laws, options);
+  }();
   if (printed_progress && tty) std::fputs("\n", stderr);
 
   // JSON report.

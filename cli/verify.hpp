@@ -28,6 +28,10 @@ struct VerifyCommand {
   std::vector<std::string> only;
 };
 
+// Applies each --fix NAME=VALUE to `problem`; throws BadOption with the
+// reason when one is malformed or refused (fix_variable).
+void apply_fixes(Problem& problem, const std::vector<std::string>& fixes);
+
 // `ivmotion verify`: runs the verifier, prints the summary, writes the JSON
 // report and the plot. Returns the exit code.
 int run_verify(Problem& problem, const VerifyCommand& command);

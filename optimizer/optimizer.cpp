@@ -132,12 +132,10 @@ double edge_cost(const Problem& p, const ObjectiveModel& om, const std::vector<s
     const double f = s / 2.0;
     x[p.time_var] = step.lo() + (step.hi() - step.lo()) * f;
     for (std::size_t j = 0; j < free_vars.size(); ++j) x[free_vars[j]] = a[j] + (b[j] - a[j]) * f;
-    double v = 0;
+    double v = 0;  // no objective: every admissible law is as good
     if (p.objective) {
       forward_point(p.dag, x, ws, om.model.cone);
       v = ws.point[om.constraint.expr];
-    } else {
-      v = 0;  // no objective: every admissible law is as good
     }
     worst = std::max(worst, std::isnan(v) ? kInf : v);
   }
@@ -336,7 +334,6 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     if (todo.empty()) break;
     progress.phase("admissible sets", todo.size());
     std::vector<StepSet> sets(todo.size());
-    std::mutex boxes_mutex;
     steps::run_tasks(
         problem.dag, todo.size(), threads, std::chrono::milliseconds(0),
         [&](std::size_t t, Workspace&) {
