@@ -187,6 +187,11 @@ struct Workspace {
   std::vector<double> point_aux;  // forward_point's Solve results
   std::vector<char> live;     // scratch for contract()
   std::vector<Interval> adjoint;  // scratch for reverse_gradient()
+  // Scratch for the derivatives of Solve results: reverse_gradient's
+  // adjoints of the components (one per aux entry), forward_gradient's rows
+  // (aux entries x variables).
+  std::vector<Interval> aux_adjoint;
+  std::vector<Interval> aux_grad;
 
  private:
   std::uint64_t dag_id_ = 0;

@@ -293,8 +293,42 @@ void forward_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
           out[j] = v[i] * tr;
         }
         return Chain::Done;
-      } else if constexpr (O::kind == OpKind::Solve || O::kind == OpKind::Pick) {
-        return Chain::Unknown;
+      } else if constexpr (O::kind == OpKind::Solve) {
+        // x = A^-1 b, so dx = A^-1 (db - dA x), with A^-1 enclosed over the
+        // box and x its enclosed solution; the rows of the components are
+        // kept for their Pick nodes (unknown when A may be singular).
+        const int k = n.k;
+        const auto args = dag.args(n);
+        if (ws.aux_grad.size() < dag.aux_size() * nv) ws.aux_grad.resize(dag.aux_size() * nv);
+        Interval* rows = &ws.aux_grad[static_cast<std::size_t>(n.aux_begin) * nv];
+        IMatrix Ainv;
+        const bool known = enclose_inverse(gather_matrix(dag, n, v), Ainv);
+        IVector rhs(k);
+        for (std::size_t j = 0; j < nv; ++j) {
+          if (!known) {
+            for (int r = 0; r < k; ++r) rows[r * nv + j] = Interval::entire();
+            continue;
+          }
+          for (int r = 0; r < k; ++r) {
+            Interval acc = g(args[k * k + r])[j];
+            for (int c = 0; c < k; ++c) {
+              const Interval& d = g(args[r * k + c])[j];
+              if (d.lo() == 0.0 && d.hi() == 0.0) continue;
+              acc -= d * ws.aux[n.aux_begin + c];
+            }
+            rhs(r) = acc;
+          }
+          for (int r = 0; r < k; ++r) {
+            Interval acc(0.0);
+            for (int c = 0; c < k; ++c) acc += Ainv(r, c) * rhs(c);
+            rows[r * nv + j] = acc;
+          }
+        }
+        return Chain::Done;
+      } else if constexpr (O::kind == OpKind::Pick) {
+        const Interval* row = &ws.aux_grad[(static_cast<std::size_t>(dag.node(n.a).aux_begin) + n.k) * nv];
+        for (std::size_t j = 0; j < nv; ++j) out[j] = row[j];
+        return Chain::Done;
       } else {
         if (!local_partials<O>(n, v, v[i], fa, fb)) return Chain::Unknown;
         return O::kind == OpKind::Binary ? Chain::Binary : Chain::Unary;
@@ -325,6 +359,8 @@ void reverse_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
   if (adj.size() < dag.size()) adj.resize(dag.size());
   for (NodeId id : ids) adj[id] = Interval(0.0);
   adj[root] = Interval(1.0);
+  std::vector<Interval>& aux_adj = ws.aux_adjoint;
+  aux_adj.assign(dag.aux_size(), Interval(0.0));
   const std::vector<Interval>& v = ws.values;
   const Interval entire = Interval::entire();
   auto is_zero = [](const Interval& x) { return x.lo() == 0.0 && x.hi() == 0.0; };
@@ -346,9 +382,27 @@ void reverse_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
         for (int r = 0; r < k; ++r)
           for (int c = 0; c < k; ++c) adj[args[r * k + c]] += known ? w * (v[i] * Ainv(c, r)) : entire;
       } else if constexpr (O::kind == OpKind::Pick) {
-        for (NodeId c : dag.args(dag.node(n.a))) adj[c] = entire;
+        // The component's adjoint, for its Solve node (visited later, its
+        // own scalar adjoint only marks that some component is used).
+        aux_adj[dag.node(n.a).aux_begin + n.k] += w;
+        adj[n.a] = Interval(1.0);
       } else if constexpr (O::kind == OpKind::Solve) {
-        // reached through its Pick nodes
+        // x = A^-1 b: with lambda = A^-T w (w the components' adjoints),
+        // d/db = lambda and d/dA(r, c) = -lambda_r x_c, with A^-1 enclosed
+        // over the box (unknown when A may be singular there).
+        const int k = n.k;
+        const auto args = dag.args(n);
+        IMatrix Ainv;
+        if (!enclose_inverse(gather_matrix(dag, n, v), Ainv)) {
+          for (NodeId c : args) adj[c] = entire;
+          return;
+        }
+        for (int r = 0; r < k; ++r) {
+          Interval lambda(0.0);
+          for (int i = 0; i < k; ++i) lambda += Ainv(i, r) * aux_adj[n.aux_begin + i];
+          adj[args[k * k + r]] += lambda;
+          for (int c = 0; c < k; ++c) adj[args[r * k + c]] -= lambda * ws.aux[n.aux_begin + c];
+        }
       } else {
         Interval fa, fb;
         if (!local_partials<O>(n, v, v[i], fa, fb)) {

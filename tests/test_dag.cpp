@@ -131,6 +131,50 @@ TEST(Dag, ReverseAndForwardGradientsEncloseTheDerivative) {
   EXPECT_LT(rev[1].width(), 3.0);
 }
 
+TEST(Dag, GradientsThroughSolveEncloseTheDerivative) {
+  // x = solve([[x, y], [1, x]], [1, y]); f = x_1 + 2 x_2 = N / D with
+  // N = x - y^2 + 2 x y - 2 and D = x^2 - y (Cramer's rule).
+  DagBuilder b(2);
+  const NodeId x = b.variable(0), y = b.variable(1);
+  const NodeId one = b.constant(Interval(1.0)), two = b.constant(Interval(2.0));
+  const NodeId matrix[4] = {x, y, one, x};
+  const NodeId rhs[2] = {one, y};
+  const std::vector<NodeId> sol = b.solve(matrix, rhs, 2);
+  const NodeId f = b.binary(Op::Add, sol[0], b.binary(Op::Mul, two, sol[1]));
+  Dag d = b.finish();
+  Workspace ws(d);
+  const std::vector<std::uint32_t> vars{0, 1};
+  const std::vector<NodeId> all(d.all().begin(), d.all().end());
+  // A narrow box, so that a wrong sign of any term shows.
+  const Box box{Interval(2.1, 2.11), Interval(0.7, 0.71)};
+  std::vector<Interval> rev;
+  reverse_gradient(d, box, ws, all, f, vars, rev);
+  forward_gradient(d, box, ws, all, vars);
+  const Interval fx = ws.grad[ws.grad_row[f] * 2 + 0], fy = ws.grad[ws.grad_row[f] * 2 + 1];
+  ASSERT_TRUE(rev[0].is_bounded() && rev[1].is_bounded());
+  ASSERT_TRUE(fx.is_bounded() && fy.is_bounded());
+  double lo_x = 1e300, hi_x = -1e300, lo_y = 1e300, hi_y = -1e300;
+  for (int i = 0; i <= 20; ++i)
+    for (int j = 0; j <= 20; ++j) {
+      const double px = 2.1 + 0.0005 * i, py = 0.7 + 0.0005 * j;
+      const double N = px - py * py + 2 * px * py - 2, D = px * px - py;
+      const double dx = ((1 + 2 * py) * D - N * 2 * px) / (D * D);
+      const double dy = ((2 * px - 2 * py) * D + N) / (D * D);
+      lo_x = std::min(lo_x, dx), hi_x = std::max(hi_x, dx);
+      lo_y = std::min(lo_y, dy), hi_y = std::max(hi_y, dy);
+      EXPECT_TRUE(rev[0].contains(dx)) << px << " " << py;
+      EXPECT_TRUE(rev[1].contains(dy)) << px << " " << py;
+      EXPECT_TRUE(fx.contains(dx)) << px << " " << py;
+      EXPECT_TRUE(fy.contains(dy)) << px << " " << py;
+    }
+  // Useful, not merely bounded: within a few times the true range (forward
+  // mode carries every variable through A^-1 and is the wider).
+  EXPECT_LT(rev[0].width(), 4 * (hi_x - lo_x) + 1e-3) << format_interval(rev[0]);
+  EXPECT_LT(rev[1].width(), 4 * (hi_y - lo_y) + 1e-3) << format_interval(rev[1]);
+  EXPECT_LT(fx.width(), 6 * (hi_x - lo_x) + 1e-3) << format_interval(fx);
+  EXPECT_LT(fy.width(), 6 * (hi_y - lo_y) + 1e-3) << format_interval(fy);
+}
+
 TEST(Dag, OperatorTableNamesAndKinds) {
   EXPECT_STREQ(op_name(Op::Add), "+");
   EXPECT_STREQ(op_name(Op::Pown), "^");
