@@ -105,7 +105,10 @@ StepSet admissible_set(const Problem& p, const Interval& step, const AdmissibleO
     for (std::size_t v : free_vars)
       narrow &= box[v].width() <= p.vars[v].outer.width() * options.search_share;
     for (const steps::ConstraintPlan& plan : plans) {
-      const Standing s = stand(run, plan, box, budget, narrow, free_vars, out.boxes, ws);
+      // Once one constraint is open the box is split (or left undecided)
+      // whatever the others say: they get only the cheap tests, which may
+      // still exclude it.
+      const Standing s = stand(run, plan, box, budget, narrow && all_hold, free_vars, out.boxes, ws);
       if (s == Standing::Excludes) {
         excluded_by = plan.model.c->name;
         break;

@@ -20,8 +20,10 @@ struct AdmissibleOptions {
   // every free variable) is not split: it stays undecided.
   double resolution_share = 1.0 / 256;
   // Boxes each constraint's search may process on one box of free values
-  // (fewer on wide ones).
-  std::size_t max_boxes = 64;
+  // (fewer on wide ones). Few: a box the search cannot prove quickly is
+  // usually one that straddles the set's border, and splitting it does
+  // better (16 rather than 64 halves the work on the tilted 5-axis path).
+  std::size_t max_boxes = 16;
   // Searches run only on boxes of free values at most this share of each
   // free domain (wider ones are decided by enclosures, or split).
   double search_share = 1.0 / 32;

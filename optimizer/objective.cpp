@@ -15,6 +15,26 @@ ObjectiveModel::ObjectiveModel(const Problem& p) {
   constraint.expr = p.objective ? p.objective->expr : kNoNode;
   if (p.objective) model = steps::make_model(p, constraint);
   model.c = &constraint;
+  if (!p.objective) return;
+  std::vector<NodeId> todo{constraint.expr};
+  while (!todo.empty()) {
+    const NodeId id = todo.back();
+    todo.pop_back();
+    const Node& n = p.dag.node(id);
+    if (n.op == Op::Max) {
+      todo.push_back(n.b);
+      todo.push_back(n.a);
+      continue;
+    }
+    auto term = std::make_unique<Term>();
+    term->abs = n.op == Op::Abs;
+    term->constraint.name = "objective term";
+    term->constraint.kind = Constraint::Kind::Bounds;
+    term->constraint.expr = term->abs ? n.a : id;
+    term->model = steps::make_model(p, term->constraint);
+    term->model.c = &term->constraint;
+    terms.push_back(std::move(term));
+  }
 }
 
 namespace {
@@ -22,30 +42,90 @@ namespace {
 struct Piece {
   double upper;
   Box box;
+  std::vector<Interval> gradient;  // of the term with the largest bound, for the bisector
+  std::size_t term;                // that term
   int splits;
   bool operator<(const Piece& o) const { return upper < o.upper; }  // max-heap on upper
 };
 
-// The best certified upper bound of the objective over `box`, and its
-// gradient for the bisector.
-double upper_bound(const Problem& p, const steps::ConstraintModel& m, const Box& box, std::vector<Interval>& g,
-                   Workspace& ws) {
+// An enclosure of a smooth term over `box` (natural and mean-value forms,
+// each side also on the face where the ranges it is monotone in sit at
+// their worst end: the many narrow tolerances, whose whole width no
+// bisection of 39 ranges could remove), with the gradient it used.
+// Empty when the term may be undefined on the box.
+Interval enclose_term(const Problem& p, const steps::ConstraintModel& m, const Box& box, std::vector<Interval>& g,
+                      Workspace& ws) {
   steps::Enclosure en = steps::natural_with_gradient(p, m, box, ws, g);
-  if (!en.defined) return Interval::inf();
-  if (en.continuous) en.expr = steps::mean_value(p, m, box, steps::midpoint(box), g, en.expr, ws);
-  return en.expr.is_empty() ? Interval::inf() : en.expr.hi();
+  if (!en.defined) return Interval::empty();
+  if (!en.continuous) return en.expr;
+  Interval r = steps::mean_value(p, m, box, steps::midpoint(box), g, en.expr, ws);
+  const Interval up = steps::monotone(p, m, box, g, Side::Upper, ws);
+  const Interval down = steps::monotone(p, m, box, g, Side::Lower, ws);
+  const Interval sharper(std::max(r.lo(), down.lo()), std::min(r.hi(), up.hi()));
+  return sharper.lo() <= sharper.hi() ? sharper : r;
 }
 
-// A certified lower bound: the value's enclosure at the midpoint.
-double lower_at(const Problem& p, const steps::ConstraintModel& m, const Box& box, Box& point, Workspace& ws) {
+// The largest value of the term over the box, from its enclosure.
+double term_upper(const ObjectiveModel::Term& t, const Interval& e) {
+  if (e.is_empty()) return Interval::inf();
+  return t.abs ? std::max(e.hi(), -e.lo()) : e.hi();
+}
+
+// A certified lower bound of the maximum: the objective's enclosure at a
+// point of the box. The point is the midpoint moved, in every variable whose
+// partial derivative of the leading term has one sign on the box, to the
+// end where that term grows in magnitude: with many narrow uncertain ranges
+// the worst case sits at such a corner, and the midpoint alone would leave
+// the bound short of it by their whole effect, however fine the boxes.
+double lower_at(const Problem& p, const ObjectiveModel& om, const Piece& piece, Box& point, Workspace& ws) {
+  const Box& box = piece.box;
   const std::vector<double> c = steps::midpoint(box);
   point.resize(box.size());
   for (std::size_t i = 0; i < box.size(); ++i) point[i] = Interval(c[i]);
-  const steps::Enclosure at = steps::natural(p, m, point, ws);
-  return at.defined && !at.expr.is_empty() ? at.expr.lo() : -Interval::inf();
+  auto value = [&] {
+    const steps::Enclosure at = steps::natural(p, om.model, point, ws);
+    return at.defined && !at.expr.is_empty() ? at.expr.lo() : -Interval::inf();
+  };
+  const double at_mid = value();
+  const ObjectiveModel::Term& t = *om.terms[piece.term];
+  const std::vector<Interval>& g = piece.gradient;
+  if (g.size() != t.model.vars.size()) return at_mid;
+  // Which way the term's magnitude grows: up, unless it is an abs of a
+  // negative value at the midpoint.
+  double sign = 1;
+  if (t.abs) {
+    const steps::Enclosure tm = steps::natural(p, t.model, point, ws);
+    if (tm.defined && tm.expr.hi() < 0) sign = -1;
+  }
+  bool moved = false;
+  for (std::size_t j = 0; j < t.model.vars.size(); ++j) {
+    const std::size_t v = t.model.vars[j];
+    if (sign * g[j].lo() > 0 || sign * g[j].hi() < 0) {
+      const bool up = (g[j].lo() > 0) == (sign > 0);
+      point[v] = Interval(up ? box[v].hi() : box[v].lo());
+      moved = true;
+    }
+  }
+  const double at_corner = moved ? value() : -Interval::inf();
+  if (at_corner >= at_mid) return at_corner;
+  for (std::size_t i = 0; i < box.size(); ++i) point[i] = Interval(c[i]);
+  return at_mid;
 }
 
 }  // namespace
+
+Interval enclose_objective(const Problem& p, const ObjectiveModel& om, const Box& box, Workspace& ws) {
+  if (!p.objective) return Interval(0.0);
+  std::vector<Interval> g;
+  double lo = -Interval::inf(), hi = -Interval::inf();
+  for (const auto& t : om.terms) {
+    const Interval e = enclose_term(p, t->model, box, g, ws);
+    if (e.is_empty()) return Interval::entire();
+    hi = std::max(hi, term_upper(*t, e));
+    lo = std::max(lo, t->abs ? (e.lo() > 0 ? e.lo() : e.hi() < 0 ? -e.hi() : 0.0) : e.lo());
+  }
+  return Interval(lo, hi);
+}
 
 Maximum maximise(const Problem& p, const ObjectiveModel& om, const Box& box, double tolerance, std::size_t max_boxes,
                  Workspace& ws) {
@@ -55,15 +135,29 @@ Maximum maximise(const Problem& p, const ObjectiveModel& om, const Box& box, dou
     best.at = box;
     return best;
   }
-  const steps::ConstraintModel& m = om.model;
   const steps::SearchPolicy policy;
   std::priority_queue<Piece> open;
-  std::vector<Interval> g;
   Box point;
-  best.lower = lower_at(p, m, box, point, ws);
-  best.at = point;
-  open.push({upper_bound(p, m, box, g, ws), box, 0});
-  best.boxes = 1;
+  std::vector<Interval> g;
+  auto add = [&](Box b, int splits) {
+    Piece piece{-Interval::inf(), std::move(b), {}, 0, splits};
+    for (std::size_t k = 0; k < om.terms.size(); ++k) {
+      const double u = term_upper(*om.terms[k], enclose_term(p, om.terms[k]->model, piece.box, g, ws));
+      if (u > piece.upper || k == 0) {
+        piece.upper = u;
+        piece.term = k;
+        piece.gradient = g;
+      }
+    }
+    const double lo = lower_at(p, om, piece, point, ws);
+    if (lo > best.lower) {
+      best.lower = lo;
+      best.at = point;
+    }
+    ++best.boxes;
+    open.push(std::move(piece));
+  };
+  add(box, 0);
   std::vector<Piece> leaves;  // pieces that cannot be split further
   while (!open.empty()) {
     const double top = open.top().upper;
@@ -71,24 +165,15 @@ Maximum maximise(const Problem& p, const ObjectiveModel& om, const Box& box, dou
     if (top - best.lower <= tol || best.boxes >= max_boxes) break;
     Piece piece = open.top();
     open.pop();
-    std::vector<Interval> grad;
-    upper_bound(p, m, piece.box, grad, ws);
     const steps::Cell cell{piece.box, piece.splits, 1.0};
-    const auto var = steps::choose_var(p, m, cell, grad, 0.0, policy);
+    const auto var = steps::choose_var(p, om.terms[piece.term]->model, cell, piece.gradient, 0.0, policy);
     if (!var) {
       leaves.push_back(std::move(piece));
       continue;
     }
     auto [left, right] = steps::bisect(cell, *var, p.time_var);
-    for (steps::Cell* half : {&left, &right}) {
-      ++best.boxes;
-      const double lo = lower_at(p, m, half->box, point, ws);
-      if (lo > best.lower) {
-        best.lower = lo;
-        best.at = point;
-      }
-      open.push({upper_bound(p, m, half->box, g, ws), std::move(half->box), half->uncertain_splits});
-    }
+    add(std::move(left.box), left.uncertain_splits);
+    add(std::move(right.box), right.uncertain_splits);
   }
   double upper = best.lower;
   if (!open.empty()) upper = std::max(upper, open.top().upper);

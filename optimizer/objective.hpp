@@ -7,6 +7,7 @@
 #include "verifier/policy.hpp"
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace ivm::opt {
@@ -21,6 +22,17 @@ struct ObjectiveModel {
   ObjectiveModel& operator=(const ObjectiveModel&) = delete;
   Constraint constraint;  // kind Bounds, no bound
   steps::ConstraintModel model;
+  // The objective as the largest of smooth terms, max(t1, abs(t2), ...)
+  // read off its top `max` and `abs` nodes (one term, the objective itself,
+  // otherwise). A max over a box is the largest of the terms' maxima, and
+  // each term has a tight gradient where the whole has only the hull of its
+  // branches' (the largest leg force changes leg along a path).
+  struct Term {
+    Constraint constraint;  // the term's expression, inside its abs
+    steps::ConstraintModel model;
+    bool abs = false;
+  };
+  std::vector<std::unique_ptr<Term>> terms;
 };
 
 // The maximum of the objective over `box`: `upper` is a certified upper bound
@@ -37,6 +49,10 @@ struct Maximum {
 };
 Maximum maximise(const Problem& p, const ObjectiveModel& m, const Box& box, double tolerance, std::size_t max_boxes,
                  Workspace& ws);
+
+// An enclosure of the objective over `box`, term by term (entire where it
+// may be undefined).
+Interval enclose_objective(const Problem& p, const ObjectiveModel& m, const Box& box, Workspace& ws);
 
 // A cheap estimate of the maximum over `box` (not certified): double
 // evaluation at its midpoint and at `samples` instants along time with the

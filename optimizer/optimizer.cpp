@@ -22,6 +22,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The objective's bound on each segment of the law: first to this share of
+// the estimated peak (within this many boxes), then, on the segments that
+// may hold the peak, to alpha / 2 (within the finer count).
+constexpr double kCoarseShare = 1e-2;
+constexpr std::size_t kCoarseBoxes = 400;
+constexpr std::size_t kFineBoxes = 20000;
 
 // ---- boxes of free values ---------------------------------------------------------
 
@@ -204,14 +210,18 @@ std::string value_text(double x) { return fmt::format("{:.12g}", x); }
 // ---- lower bounds ------------------------------------------------------------------
 
 // A proven lower bound of the worst case of the objective over `step` for
-// any law: at instants of the step, with the uncertain values at their
-// midpoints, the smallest value over every box of free values (refined
-// while it lies below `target`).
+// any law: at the step's middle instant and for each box Q of free values,
+// the worst case over a few uncertain points (their midpoints and ends) is
+// at least the largest lower end of the objective's enclosures there; a box
+// where some constraint fails at one of them is no admissible law's (+inf).
+// The smallest over Q, by best-first branch and bound (the box with the
+// smallest bound is split until that bound reaches `target`, or comes
+// within `tolerance` of the values seen, or `max_boxes`), bounds the law's
+// value at that instant from below.
 double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<steps::ConstraintModel>& constraints,
-                  const std::vector<std::size_t>& free_vars, const Interval& step, double target, double share,
+                  const std::vector<std::size_t>& free_vars, const Interval& step, double target, double tolerance,
                   Workspace& ws) {
   if (!p.objective) return 0;
-  // The uncertain values at their midpoints, lower ends and upper ends.
   Box mid = p.domain();
   const std::vector<double> c = steps::midpoint(mid);
   for (std::size_t v = 0; v < mid.size(); ++v) mid[v] = Interval(c[v]);
@@ -221,53 +231,87 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
       points[1][v] = Interval(p.vars[v].inner.lo());
       points[2][v] = Interval(p.vars[v].inner.hi());
     }
-  // For a box Q of free values at instant t: the smallest objective any law
-  // through Q can have there is at least the largest lower end of its
-  // enclosure over these uncertain values; and a box where some constraint
-  // fails at one of them is no admissible law's (+inf).
-  auto value = [&](const Box& q, double t) {
-    double best = -kInf;
+  // (lower bound over Q, value seen at Q's midpoint).
+  auto value = [&](const Box& q, double t) -> std::pair<double, double> {
+    double lower = -kInf, seen = -kInf;
     for (Box at : points) {
       at[p.time_var] = Interval(t);
-      for (std::size_t v : free_vars) at[v] = q[v];
+      for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
       for (const steps::ConstraintModel& m : constraints) {
         const steps::Enclosure e = steps::natural(p, m, at, ws);
-        if (e.undefined || judge(*m.c, e.expr, e.lo, e.hi) == Judgement::Violated) return kInf;
+        if (e.undefined || judge(*m.c, e.expr, e.lo, e.hi) == Judgement::Violated) return {kInf, kInf};
       }
-      const steps::Enclosure e = steps::natural(p, om.model, at, ws);
-      best = std::max(best, e.expr.is_empty() ? kInf : e.expr.lo());
+      const Interval e = enclose_objective(p, om, at, ws);
+      lower = std::max(lower, e.is_empty() ? kInf : e.lo());
+      for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = Interval(q[j].mid());
+      const steps::Enclosure m = steps::natural(p, om.model, at, ws);
+      seen = std::max(seen, m.defined && !m.expr.is_empty() ? m.expr.hi() : kInf);
     }
-    return best;
+    return {lower, seen};
   };
+  // A narrow box where the objective may be undefined: is it excluded by a
+  // determinant bound, enclosed by the centred form (sharper than the
+  // natural one that `value` tried, and dearer)?
+  auto excluded_near_singularity = [&](const Box& q, double t) {
+    for (Box at : points) {
+      at[p.time_var] = Interval(t);
+      for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
+      for (const steps::ConstraintModel& m : constraints) {
+        if (m.det == kNoNode) continue;
+        const steps::Enclosure e = steps::natural(p, m, at, ws);
+        const Interval d = intersect(e.expr, steps::centred_det(p, m, at, ws));
+        if (d.is_empty() || judge(*m.c, d, e.lo, e.hi) == Judgement::Violated) return true;
+      }
+    }
+    return false;
+  };
+  using Open = std::pair<double, Box>;
+  auto later = [](const Open& a, const Open& b) { return a.first > b.first; };  // min-heap on the bound
+  constexpr std::size_t max_boxes = 384;
   double bound = -kInf;
-  for (double t : {step.lo(), step.mid(), step.hi()}) {
-    double low = kInf;
+  for (double t : {step.mid()}) {
     Box root(free_vars.size());
     for (std::size_t j = 0; j < free_vars.size(); ++j) root[j] = p.vars[free_vars[j]].outer;
-    std::vector<Box> stack{root};
-    std::size_t evaluations = 0;
-    while (!stack.empty()) {
-      Box q = std::move(stack.back());
-      stack.pop_back();
-      Box full = p.domain();
-      for (std::size_t j = 0; j < free_vars.size(); ++j) full[free_vars[j]] = q[j];
-      const double lo = value(full, t);
-      ++evaluations;
+    std::vector<Open> open;
+    double best_seen = kInf, low = kInf;
+    auto push = [&](Box q) {
+      const auto [lo, seen] = value(q, t);
+      best_seen = std::min(best_seen, seen);
+      open.emplace_back(lo, std::move(q));
+      std::push_heap(open.begin(), open.end(), later);
+    };
+    push(root);
+    for (std::size_t boxes = 1; !open.empty();) {
+      const double lo = open.front().first;
+      // A box where the objective may be undefined (the interval solve
+      // fails on wide boxes; near a singularity, where the constraints
+      // exclude it) is split first, down to a resolution.
+      const bool undefined = lo == -kInf;
+      if (lo >= target || lo >= best_seen - tolerance || boxes >= max_boxes) {
+        low = lo;
+        break;
+      }
+      std::pop_heap(open.begin(), open.end(), later);
+      Box q = std::move(open.back().second);
+      open.pop_back();
       int widest = -1;
       double w = 0;
       for (std::size_t j = 0; j < free_vars.size(); ++j) {
         const double s = q[j].width() / std::max(p.vars[free_vars[j]].outer.width(), 1e-300);
-        if (s > share && s > w && q[j].lo() < q[j].mid() && q[j].mid() < q[j].hi()) w = s, widest = static_cast<int>(j);
+        if (s > w && (!undefined || s > 1.0 / 8192) && q[j].lo() < q[j].mid() && q[j].mid() < q[j].hi())
+          w = s, widest = static_cast<int>(j);
       }
-      if (lo >= target || widest < 0 || evaluations > 8192) {
-        low = std::min(low, lo);
-        continue;
+      if (widest < 0) {  // at the resolution: its bound stands
+        if (undefined && excluded_near_singularity(q, t)) continue;
+        low = lo;
+        break;
       }
       Box l = q, r = q;
       l[widest] = Interval(q[widest].lo(), q[widest].mid());
       r[widest] = Interval(q[widest].mid(), q[widest].hi());
-      stack.push_back(std::move(r));
-      stack.push_back(std::move(l));
+      push(std::move(l));
+      push(std::move(r));
+      boxes += 2;
     }
     bound = std::max(bound, low);
   }
@@ -472,34 +516,47 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
       csv += "\n";
     }
     const std::vector<VariableLaw> laws = bind_law(problem, parse_law_table(csv, "law"));
+    double estimate_peak = 0;
+    for (std::size_t k = 0; k < steps.size(); ++k)
+      estimate_peak = std::max(estimate_peak, std::fabs(edge_cost(problem, om, report.free_vars, steps[k].time,
+                                                                  plan.cand[k][plan.chosen[k]],
+                                                                  plan.cand[k + 1][plan.chosen[k + 1]], ws)));
+    if (!std::isfinite(estimate_peak)) estimate_peak = 0;  // maximise's own relative tolerance then
+    // The certified maximum of the objective along segment k of the law.
+    auto segment_maximum = [&](std::size_t k, double tolerance, std::size_t max_boxes) {
+      const LawSegment seg = law_segment(problem, laws, k);
+      const ObjectiveModel som(seg.problem);
+      Workspace sws(seg.problem.dag);
+      return maximise(seg.problem, som, seg.problem.domain(), tolerance, max_boxes, sws);
+    };
     std::vector<char> proven(steps.size(), 0);
-    progress.phase("verifying the law", steps.size());
+    std::vector<double> peak_lower(steps.size(), -kInf);  // the law reaches it on the segment
     std::mutex boxes_mutex;
+    auto count = [&](std::size_t used) {
+      std::lock_guard<std::mutex> lock(boxes_mutex);
+      report.boxes += used;
+      progress.done_one();
+    };
+    progress.phase("verifying the law", steps.size());
     steps::run_tasks(
         problem.dag, steps.size(), threads, std::chrono::milliseconds(0),
         [&](std::size_t k, Workspace&) {
           if (stopped()) return;
-          const LawSegment seg = law_segment(problem, laws, k);
           VerifyOptions vo;
           vo.threads = 1;
           vo.interrupt = options.interrupt;
-          const VerifyReport vr = verify(seg.problem, vo);
+          const VerifyReport vr = verify(law_segment(problem, laws, k).problem, vo);
           std::size_t used = vr.boxes;
           proven[k] = vr.verdict == Verdict::Safe;
           if (proven[k]) {
-            const ObjectiveModel som(seg.problem);
-            Workspace sws(seg.problem.dag);
-            const Maximum mx = maximise(seg.problem, som, seg.problem.domain(), options.alpha / 2, 20000, sws);
-            used += mx.boxes;
+            // A coarse bound first: only the segments that may hold the
+            // law's peak are refined to alpha (below).
+            const Maximum mx = segment_maximum(k, kCoarseShare * std::fabs(estimate_peak), kCoarseBoxes);
             steps[k].objective_upper = mx.upper;
-            const double alpha = options.alpha > 0 ? options.alpha : 1e-3 * std::fabs(mx.upper);
-            Workspace ows(problem.dag);
-            steps[k].best_lower = best_lower(problem, om, constraint_models, report.free_vars, steps[k].time,
-                                             mx.upper - alpha, 1.0 / 16384, ows);
+            peak_lower[k] = mx.lower;
+            used += mx.boxes;
           }
-          std::lock_guard<std::mutex> lock(boxes_mutex);
-          report.boxes += used;
-          progress.done_one();
+          count(used);
         },
         [] {});
     if (stopped()) {
@@ -513,6 +570,38 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
         banned.insert({k, plan.chosen[k], plan.chosen[k + 1]});
       }
     if (all) {
+      // The law's peak to alpha: refine every segment whose bound lies
+      // above what the law is proven to reach minus alpha / 2.
+      const double reached = *std::max_element(peak_lower.begin(), peak_lower.end());
+      const double alpha = options.alpha > 0 ? options.alpha : 1e-3 * std::fabs(reached);
+      std::vector<std::size_t> refine;
+      for (std::size_t k = 0; k < steps.size(); ++k)
+        if (steps[k].objective_upper > reached + alpha / 2) refine.push_back(k);
+      progress.phase("the law's peak", refine.size());
+      steps::run_tasks(
+          problem.dag, refine.size(), threads, std::chrono::milliseconds(0),
+          [&](std::size_t i, Workspace&) {
+            if (stopped()) return;
+            const Maximum mx = segment_maximum(refine[i], alpha / 2, kFineBoxes);
+            steps[refine[i]].objective_upper = std::min(steps[refine[i]].objective_upper, mx.upper);
+            count(mx.boxes);
+          },
+          [] {});
+      // Per segment: no law does better than this there.
+      progress.phase("lower bounds", steps.size());
+      steps::run_tasks(
+          problem.dag, steps.size(), threads, std::chrono::milliseconds(0),
+          [&](std::size_t k, Workspace& ws) {
+            if (stopped()) return;
+            steps[k].best_lower = best_lower(problem, om, constraint_models, report.free_vars, steps[k].time,
+                                             steps[k].objective_upper - alpha, alpha / 4, ws);
+            count(0);
+          },
+          [] {});
+      if (stopped()) {
+        report.reason = "interrupted";
+        return finish(OptimizeReport::Outcome::Undecided);
+      }
       report.times = times;
       report.values = std::move(values);
       break;
