@@ -68,6 +68,7 @@ add_library(ivmotion_lib
   optimizer/objective.cpp
   optimizer/admissible.cpp
   optimizer/optimizer.cpp
+  gcode/reader.cpp
 )
 set_target_properties(ivmotion_lib PROPERTIES OUTPUT_NAME ivmotion EXPORT_NAME ivmotion
                       POSITION_INDEPENDENT_CODE ON)
@@ -111,7 +112,7 @@ install(TARGETS ivmotion_lib EXPORT ivmotionTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS ivmotion_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY core parser verifier optimizer DESTINATION include/ivmotion FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY core parser verifier optimizer gcode DESTINATION include/ivmotion FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT ivmotionTargets NAMESPACE ivmotion:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ivmotion)
 configure_package_config_file(cmake/ivmotionConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/ivmotionConfig.cmake

@@ -1,0 +1,152 @@
+// The G-code reader: an RS274NGC program (the subset CAM tools emit) read
+// with LinuxCNC's semantics, one piece per motion block (docs/gcode.md).
+//
+// The reader pulls one block at a time from a stream, so a program of any
+// length is read in flat memory; read_all() gathers every piece for small
+// programs and tests. Every coordinate of a piece is in millimetres in the
+// machine frame: the program's value in program units, plus the work offset
+// of the active coordinate system, plus the tool length (Z) of G43.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <istream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ivm::gcode {
+
+struct Point3 {
+  double x = 0, y = 0, z = 0;
+};
+
+// Rotary axes, in degrees.
+struct Rotary {
+  double a = 0, b = 0, c = 0;
+};
+
+enum class Kind {
+  traverse,   // G0, at the caller's rapid rate
+  feed_line,  // G1
+  arc,        // G2, G3: a circular arc, or a helix when the normal axis moves
+  dwell,      // G4: the machine stands still for P seconds
+};
+
+// The plane of an arc, named by its codes' meaning: G17 is X-Y (normal Z),
+// G18 is Z-X (normal Y), G19 is Y-Z (normal X). In each, the first and the
+// second coordinate and the normal make a right-handed frame, so that
+// "counterclockwise seen from the positive normal axis" is the positive turn
+// in the plane's own coordinates, as in LinuxCNC.
+enum class Plane { xy, zx, yz };
+
+enum class Direction { cw, ccw };  // G2, G3
+
+enum class FeedMode {
+  units_per_minute,  // G94: feed is mm/min (degrees/min for a rotary-only move)
+  inverse_time,      // G93: feed is 1/min, the block lasts 1/F minutes
+  rapid,             // G0: feed is the caller's rapid rate, mm/min
+};
+
+// A word the reader does not interpret but keeps for later stages: M codes,
+// S, T, D, H, Q, and G codes that change nothing on the path (G61, G64, ...).
+struct Word {
+  char letter = 0;  // upper case
+  double value = 0;
+};
+
+struct Piece {
+  std::size_t line = 0;   // program line, 1-based
+  std::string source;     // the block as written, without its line end
+  std::optional<long> n;  // its N number, if any
+  Kind kind = Kind::feed_line;
+
+  Point3 start, end;            // mm, machine frame
+  Rotary rotary_start, rotary_end;  // degrees, machine frame
+
+  // Arcs only.
+  Plane plane = Plane::xy;
+  Point3 centre;       // machine frame; its normal coordinate is the start's
+  Direction direction = Direction::ccw;
+  int turns = 1;       // P: 1 for an arc of less than a full turn, more for extra full turns
+  double radius = 0;   // mm, from the centre to the start
+  double end_radius = 0;  // mm, from the centre to the end (differs within LinuxCNC's tolerance)
+  double sweep = 0;    // radians turned, > 0, in `direction`
+
+  FeedMode feed_mode = FeedMode::units_per_minute;
+  double f_word = 0;   // the F number in effect, as programmed (program units, or 1/min)
+  double feed = 0;     // mm/min (rapid, units per minute) or 1/min (inverse time)
+  // The distance the feed is measured along: the XYZ path in mm, or, for a
+  // move of the rotary axes alone, their Euclidean travel in degrees (as
+  // LinuxCNC's motion planner times such a move).
+  double path_length = 0;
+  bool path_in_degrees = false;
+  double duration = 0;  // seconds
+  double dwell = 0;     // seconds (Kind::dwell)
+
+  std::vector<Word> words;  // passed through, in the block's order
+};
+
+// A work offset (G54 .. G59.3) as the caller's machine has it.
+struct WorkOffset {
+  Point3 linear;   // mm
+  Rotary rotary;   // degrees
+};
+
+struct Options {
+  // The rate of G0 moves in mm/min, and of rotary-only G0 moves in
+  // degrees/min. Durations of traverses are path / rate. Must be > 0.
+  double rapid_feed = 5000;
+  double rapid_rotary_feed = 5000;
+  // Tool lengths (mm) by tool number, for G43 H (or the tool loaded by M6 / M61).
+  std::map<int, double> tool_lengths;
+  // G54, G55, ..., G59, G59.1, G59.2, G59.3. G54 is active at the start.
+  std::array<WorkOffset, 9> work_offsets{};
+};
+
+// Bad input: "FILE:LINE: error: WHAT" (program line, 1-based; 0 for the file itself).
+class GcodeError : public std::runtime_error {
+ public:
+  GcodeError(std::string file, std::size_t line, std::string what)
+      : std::runtime_error(what), file_(std::move(file)), line_(line) {}
+  const std::string& file() const noexcept { return file_; }
+  std::size_t line() const noexcept { return line_; }
+  std::string format() const;
+
+ private:
+  std::string file_;
+  std::size_t line_;
+};
+
+class Reader {
+ public:
+  // `in` must outlive the reader. `file` names the program in errors.
+  Reader(std::istream& in, std::string file, Options options = {});
+  ~Reader();
+  Reader(Reader&&) noexcept;
+  Reader& operator=(Reader&&) noexcept;
+
+  // The next piece, or nothing at the program's end (M2, M30, the closing %,
+  // or the end of the stream). Throws GcodeError on bad input.
+  std::optional<Piece> next();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+// Every piece of a program.
+std::vector<Piece> read_all(std::istream& in, const std::string& file, const Options& options = {});
+std::vector<Piece> read_file(const std::string& path, const Options& options = {});
+
+// The position at fraction s in [0, 1] of a piece: linear for lines, the arc
+// (the radius varying linearly from start to end radius, as LinuxCNC's
+// planner moves along a slightly spiral arc) with the normal axis linear for
+// arcs; the rotary axes move linearly in every kind of piece.
+Point3 position_at(const Piece& piece, double s);
+Rotary rotary_at(const Piece& piece, double s);
+
+}  // namespace ivm::gcode
