@@ -5,7 +5,7 @@
 # bounded time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/deps.sh
+bash scripts/deps.sh --tests
 jobs=$(nproc)
 
 echo "== Release build and tests"
