@@ -184,7 +184,7 @@ class Lexer {
 // ---- the block's words, by meaning ---------------------------------------------
 
 // G codes are handled as ten times their number (G90.1 is 901).
-int g_tenths(double v) { return static_cast<int>(std::lround(v * 10)); }
+int g_tenths(double v) { return std::fabs(v) < 1e6 ? static_cast<int>(std::lround(v * 10)) : -1; }
 
 // LinuxCNC's modal groups of the G codes this reader knows (0: non-modal).
 enum Group { g_nonmodal, g_motion, g_plane, g_distance, g_arc_distance, g_feed_mode, g_units,
@@ -467,6 +467,7 @@ Block Reader::State::classify(const Lexed& lexed) const {
     switch (w.letter) {
       case 'G': add_g(b, w.value); continue;
       case 'M':
+        if (!(std::fabs(w.value) < 1e6)) error("M code out of range");
         b.m.push_back(static_cast<int>(std::lround(w.value)));
         b.passed.push_back({'M', w.value});
         continue;
@@ -481,6 +482,11 @@ Block Reader::State::classify(const Lexed& lexed) const {
   }
   return b;
 }
+
+namespace {
+// A whole number that fits an int (converting anything else would be undefined).
+bool is_tool_number(double v) { return v >= 0 && v <= 1e9 && v == std::floor(v); }
+}  // namespace
 
 // Words that no code of the block uses are errors, as in LinuxCNC.
 void Reader::State::check_words(const Block& b) const {
@@ -498,10 +504,8 @@ void Reader::State::check_words(const Block& b) const {
   if (b.has('L') && b.m.empty()) error("L word with no code to use it");
   if (dwell && !b.has('P')) error("G4 with no P word (dwell time)");
   if (dwell && b.get('P') < 0) error("negative dwell time");
-  if (b.has('T') && (b.get('T') < 0 || b.get('T') != std::floor(b.get('T'))))
-    error("T word is not a tool number");
-  if (b.has('H') && (b.get('H') < 0 || b.get('H') != std::floor(b.get('H'))))
-    error("H word is not a tool number");
+  for (char c : {'T', 'H'})
+    if (b.has(c) && !is_tool_number(b.get(c))) error(std::string(1, c) + " word is not a tool number");
   if (b.has('F') && b.get('F') < 0) error("negative F word");
   if (b.g[g_motion] == 800 && b.axis_words()) error("axis words with G80 (motion cancelled)");
 }
@@ -535,7 +539,7 @@ void Reader::State::set_modes(const Block& b) {
   for (int m : b.m) {
     if (m == 6) loaded_tool = selected_tool;
     if (m == 61) {
-      if (!b.has('Q')) error("M61 with no Q word (tool number)");
+      if (!b.has('Q') || !is_tool_number(b.get('Q'))) error("M61 with no tool number (Q word)");
       loaded_tool = static_cast<int>(std::lround(b.get('Q')));
     }
   }
@@ -670,6 +674,8 @@ Piece Reader::State::arc(const Block& b, Direction dir) {
   int turns = 1;
   if (b.has('P')) {
     const double pv = b.get('P');
+    // A bound that keeps the count an int; no program turns a million times.
+    if (pv > 1e6) error(std::string("P word of ") + code + " asks for more than a million turns");
     turns = static_cast<int>(std::lround(pv));
     if (std::fabs(pv - turns) > 0.001) error(std::string("P word of ") + code + " is not an integer");
     if (turns < 1) error(std::string("P word of ") + code + " must be 1 or more");

@@ -582,6 +582,9 @@ TEST(GcodeErrors, NameTheLine) {
       {"G43 H9\n", "prog.ngc:1: error: tool 9 is not in the tool table"},
       {"G53 G2 X1 I1\n", "prog.ngc:1: error: G53 with an arc"},
       {"G1 X1 F100 U3\n", "prog.ngc:1: error: unsupported: U axis"},
+      {"G43 H99999999999\n", "prog.ngc:1: error: H word is not a tool number"},
+      {"G1 X0 F100\nG2 X0 Y0 I1 P10000000\n", "prog.ngc:2: error: P word of G2 asks for more than a million turns"},
+      {"G0 X1\nG1000000000 X2\n", "prog.ngc:2: error: unknown G code"},
   };
   for (const auto& c : cases) {
     const std::string err = reader_error(c.program);
