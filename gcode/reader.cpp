@@ -323,7 +323,7 @@ struct Reader::State {
 
   Piece straight(const Block& b, Kind kind, bool machine_coordinates);
   Piece arc(const Block& b, Direction dir);
-  void fill_timing(Piece& p, const Block& b, bool xyz_moves) const;
+  void fill_timing(Piece& p, bool xyz_moves) const;
   void check_feed(const Block& b, const char* code) const;
 };
 
@@ -622,7 +622,7 @@ void Reader::State::check_feed(const Block& b, const char* code) const {
 // Path length and duration. A move of the rotary axes alone is measured in
 // degrees, as LinuxCNC times it (F in degrees per minute); a move that also
 // moves X, Y or Z is measured along XYZ, the rotary axes keeping pace.
-void Reader::State::fill_timing(Piece& p, const Block& b, bool xyz_moves) const {
+void Reader::State::fill_timing(Piece& p, bool xyz_moves) const {
   const double da = p.rotary_end.a - p.rotary_start.a, db = p.rotary_end.b - p.rotary_start.b,
                dc = p.rotary_end.c - p.rotary_start.c;
   const double rotary = std::sqrt(da * da + db * db + dc * dc);
@@ -644,7 +644,6 @@ void Reader::State::fill_timing(Piece& p, const Block& b, bool xyz_moves) const 
     const double rate = p.path_in_degrees ? f_word : p.feed;
     p.duration = p.path_length > 0 ? 60 * p.path_length / rate : 0;
   }
-  (void)b;
 }
 
 Piece Reader::State::straight(const Block& b, Kind kind, bool machine_coordinates) {
@@ -658,7 +657,7 @@ Piece Reader::State::straight(const Block& b, Kind kind, bool machine_coordinate
   p.rotary_end = rotary_of(end);
   const double dx = p.end.x - p.start.x, dy = p.end.y - p.start.y, dz = p.end.z - p.start.z;
   p.path_length = std::sqrt(dx * dx + dy * dy + dz * dz);
-  fill_timing(p, b, p.path_length > 0);
+  fill_timing(p, p.path_length > 0);
   machine = end;
   return p;
 }
@@ -740,7 +739,7 @@ Piece Reader::State::arc(const Block& b, Direction dir) {
   p.sweep = sweep_angle(su, sv, eu, ev, cu, cv, dir, turns, kFullTurnFuzz / scale());
   const double dw = (end_p.v[iw] - start_p.v[iw]) * scale();
   p.path_length = std::hypot(p.radius * p.sweep, dw);
-  fill_timing(p, b, true);
+  fill_timing(p, true);
   machine = end_m;
   return p;
 }
