@@ -108,6 +108,9 @@ int main(int argc, char** argv) {
   optimize->add_option("--table", oc.table_path, "write the law to FILE.csv (written only when a law is certified)")
       ->required();
   optimize->add_option("--json", json_path, "write the JSON report to FILE ('-' for stdout)");
+  optimize->add_option("--plot", oc.plot_path,
+                       "draw the objective along T (law and fixed values) and the law in its admissible band "
+                       "into FILE.svg or FILE.png (gnuplot)");
   optimize->add_option("--dt", oc.options.dt, "time step (default 1/100 of the time range)")->check(kFinitePositive);
   optimize->add_option("--min-dt", oc.options.min_dt, "smallest step after halvings (default dt/64)")
       ->check(kFinitePositive);

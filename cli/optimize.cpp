@@ -2,6 +2,7 @@
 
 #include "cli/check.hpp"
 #include "cli/output.hpp"
+#include "cli/plot.hpp"
 #include "cli/verify.hpp"
 
 #include <fmt/core.h>
@@ -43,6 +44,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
     throw BadOption("--min-dt " + num(o0.min_dt) + " allows more than 100000 steps");
   check_output_path(command.table_path);
   check_output_path(command.json_path);
+  if (!command.plot_path.empty()) check_plot_path(command.plot_path);
 
   opt::OptimizeOptions options = command.options;
   options.interrupt = WatchInterrupts::flag();
@@ -148,6 +150,8 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
   OutputFailures failed;
   if (r.outcome == opt::OptimizeReport::Outcome::Law && !command.table_path.empty())
     failed.attempt([&] { write_output(command.table_path, opt::law_table(problem, r)); });
+  if (r.outcome == opt::OptimizeReport::Outcome::Law && !command.plot_path.empty())
+    failed.attempt([&] { write_optimize_plot(problem, r, command.plot_path); });
   if (command.json_path == "-") {
     write_output("-", j.dump(2) + "\n");
   } else {

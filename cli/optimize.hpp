@@ -12,6 +12,7 @@ struct OptimizeCommand {
   opt::OptimizeOptions options;
   std::string table_path;  // --table FILE.csv (required)
   std::string json_path;
+  std::string plot_path;  // --plot FILE.svg|FILE.png (drawn only when a law is certified)
   std::vector<std::string> fixes;  // NAME=VALUE
 };
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "core/problem.hpp"
+#include "optimizer/optimizer.hpp"
 #include "verifier/verifier.hpp"
 
 #include <string>
@@ -20,5 +21,11 @@ void check_plot_path(const std::string& path);
 // temporary directory that is always removed. Throws BadOption when a file
 // cannot be written, std::runtime_error when gnuplot fails.
 void write_plot(const Problem& problem, const VerifyReport& report, const std::string& path);
+
+// `optimize --plot`: the seed paper's Figure 3 (the objective along T for
+// the optimised law and for several fixed values of the free variable, with
+// the law's certified bound per step), then per free variable the law inside
+// its admissible band. Same rules for files and failures as write_plot.
+void write_optimize_plot(const Problem& problem, const opt::OptimizeReport& report, const std::string& path);
 
 }  // namespace ivm::cli

@@ -102,6 +102,7 @@ double certified_excess(Side side, const Interval& e, const Interval& bound) noe
 struct Objective {
   NodeId expr = kNoNode;  // scalar to minimise
   std::string text;
+  std::string unit;  // informative: that of its names when they agree (max(abs(tau)) with tau in N: N)
   SourceLoc where;
 };
 

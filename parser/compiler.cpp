@@ -222,6 +222,9 @@ class Compiler {
   }
   // Unit of an operand that is a single name with a unit, else "".
   std::string name_unit(std::uint32_t expr_id) const;
+  // The unit of a name, or of abs / max / min / norm of operands that all
+  // have it ("" otherwise): the objective's unit, for plots.
+  std::string magnitude_unit(std::uint32_t expr_id) const;
   // The one unit of those operands that are single names with a unit ("" when
   // none has one or they disagree): a bound has the unit of what it bounds.
   std::string bounds_unit(const Stmt& s, const std::vector<std::size_t>& operands) const;
@@ -723,6 +726,22 @@ std::string Compiler::name_unit(std::uint32_t expr_id) const {
   return it == names_.end() ? std::string() : it->second.unit;
 }
 
+std::string Compiler::magnitude_unit(std::uint32_t expr_id) const {
+  const Expr& x = ast_.exprs[expr_id];
+  if (x.kind == ExprKind::Name) return name_unit(expr_id);
+  if (x.kind != ExprKind::Call) return {};
+  // Functions whose value has the unit of their arguments.
+  const std::string_view f = ast_.name_of(x);
+  if (f != "abs" && f != "max" && f != "min" && f != "norm") return {};
+  std::string unit;
+  for (std::uint32_t k = 0; k < x.count; ++k) {
+    const std::string u = magnitude_unit(ast_.kids[x.first + k]);
+    if (u.empty() || (!unit.empty() && u != unit)) return {};
+    unit = u;
+  }
+  return unit;
+}
+
 std::string Compiler::bounds_unit(const Stmt& s, const std::vector<std::size_t>& operands) const {
   std::string unit;
   for (std::size_t k : operands) {
@@ -968,6 +987,7 @@ Problem Compiler::run() {
         body.body_begin = skip_blanks(ast_.files[s.file].text, s.begin + 8);
         o.text = normalized_text(body);
         o.where = locate(ast_.files[s.file], s.begin);
+        o.unit = magnitude_unit(s.exprs[0]);
         problem_.objective = o;
         break;
       }
