@@ -222,3 +222,38 @@ TEST(OptimizeE2E, BadOptionsExitThree) {
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("no free variable"), std::string::npos) << r.err;
 }
+
+// The milling example (a machine-tool geometry, 39 tolerances, the leg-force
+// objective), on 10 steps to keep the suite quick: a certified law that
+// beats the best fixed phi, re-certified by verify --law, and its figure.
+TEST(OptimizeE2E, TheMillingExampleGainsOnTheBestFixedPhiAndPlots) {
+  const std::string spec = ivm::test::source_path("trajectories/milling_nategh_free.ivm");
+  const std::string table = temp_dir() + "/milling.csv";
+  const std::string plot = temp_dir() + "/milling.svg";
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.1 --threads 2 --plot '" + plot +
+                              "' --json -");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["outcome"], "law");
+  ASSERT_TRUE(j.contains("peak_objective_fixed")) << r.out;
+  const double law = j["peak_objective"].get<double>(), fixed = j["peak_objective_fixed"].get<double>();
+  EXPECT_LT(law, fixed);
+  const auto v = run_ivmotion("verify '" + spec + "' --law '" + table + "'");
+  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+  // The figure: both panels, the law, a fixed value, the certified bound, units.
+  const std::string svg = read_file(plot);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  for (const char* s : {"optimised law", "best fixed", "certified bound (law)", "admissible (certified per step)",
+                        "max(abs(tau)) [N]", "phi [rad]"})
+    EXPECT_NE(svg.find(s), std::string::npos) << s;
+}
+
+TEST(OptimizeE2E, APlotPathThatCannotBeWrittenIsRefusedBeforeTheRun) {
+  const std::string spec = write_temp("track_plot.ivm", kTrack);
+  const std::string table = temp_dir() + "/track_plot.csv";
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --plot '" + temp_dir() + "/x.pdf'");
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.err.find("must end in .svg or .png"), std::string::npos) << r.err;
+  std::ifstream none(table);
+  EXPECT_FALSE(none.good());
+}
