@@ -349,6 +349,30 @@ std::string limit_data(const Panel& panel, bool upper) {
   return out;
 }
 
+// The terminal lines of a picture of `width` x `height` pixels, on stdout.
+std::string terminal(bool svg, int width, int height) {
+  return (svg ? fmt::format("set terminal svg size {},{} dynamic font 'Helvetica,10'\n", width, height)
+              : fmt::format("set terminal pngcairo size {},{} font 'Helvetica,9'\n", width, height)) +
+         "set output\n";  // stdout, read back by run_gnuplot
+}
+
+// One `plot` command of the items, a line each.
+std::string plot_command(const std::vector<std::string>& items) {
+  std::string plot = "plot ";
+  for (std::size_t i = 0; i < items.size(); ++i) plot += (i ? ", \\\n     " : "") + items[i];
+  return plot + "\n";
+}
+
+// Ends the multiplot, runs gnuplot on the script and writes the picture to
+// `path` whole.
+void render(const PrivateDir& dir, std::string script, const HoldSignals& hold, const std::string& path) {
+  script += "unset multiplot\n";
+  const fs::path script_file = dir.path() / "plot.gp";
+  write_private(script_file, script, path);
+  const std::string picture = run_gnuplot(dir.path(), script_file, hold, path);
+  write_output(path, picture);
+}
+
 }  // namespace
 
 void check_plot_path(const std::string& path) {
@@ -370,9 +394,7 @@ void write_plot(const Problem& p, const VerifyReport& report, const std::string&
   const HoldSignals hold;  // no interrupt between here and the removal of `dir`
   const PrivateDir dir(path);
   std::string script;
-  script += svg ? fmt::format("set terminal svg size {},{} dynamic font 'Helvetica,10'\n", width, height)
-                : fmt::format("set terminal pngcairo size {},{} font 'Helvetica,9'\n", width, height);
-  script += "set output\n";  // stdout, read back by run_gnuplot
+  script += terminal(svg, width, height);
   script += fmt::format("set multiplot layout {},{} rowsfirst title {} noenhanced\n", rows, cols,
                         quoted(p.file + ": enclosures along " + tname));
   script += "set style fill solid 0.6 noborder\nset grid\n";
@@ -448,15 +470,9 @@ void write_plot(const Problem& p, const VerifyReport& report, const std::string&
       items.push_back(fmt::format("keyentry with filledcurves lc rgb '{}' title 'proven violated'", kColor[kClassProvenViolated]));
     if (present[kClassUndecided] || !r.unknown.empty())
       items.push_back(fmt::format("keyentry with filledcurves lc rgb '{}' title 'undecided'", kColor[kClassUndecided]));
-    std::string plot = "plot ";
-    for (std::size_t i = 0; i < items.size(); ++i) plot += (i ? ", \\\n     " : "") + items[i];
-    script += plot + "\n";
+    script += plot_command(items);
   }
-  script += "unset multiplot\n";
-  const fs::path script_file = dir.path() / "plot.gp";
-  write_private(script_file, script, path);
-  const std::string picture = run_gnuplot(dir.path(), script_file, hold, path);
-  write_output(path, picture);
+  render(dir, std::move(script), hold, path);
 }
 
 }  // namespace ivm::cli
@@ -530,9 +546,7 @@ void write_optimize_plot(const Problem& p, const opt::OptimizeReport& r, const s
   const HoldSignals hold;
   const PrivateDir dir(path);
   std::string script;
-  script += svg ? fmt::format("set terminal svg size {},{} dynamic font 'Helvetica,10'\n", width, height)
-                : fmt::format("set terminal pngcairo size {},{} font 'Helvetica,9'\n", width, height);
-  script += "set output\n";
+  script += terminal(svg, width, height);
   script += fmt::format("set multiplot layout {},1 title {} noenhanced\n", panels,
                         cli::quoted(p.file + ": the optimised law of " + p.vars[free_vars[0]].name +
                                (free_vars.size() > 1 ? " (and the other free variables)" : "")));
@@ -601,9 +615,7 @@ void write_optimize_plot(const Problem& p, const opt::OptimizeReport& r, const s
                                  " (uncertain values at their midpoints; fixed values where admissible)"));
     script += "set ylabel " + cli::quoted(axis_label(p.objective->text, p.objective->unit)) + " noenhanced\n";
     script += fmt::format("set yrange [{}:{}]\n", num(lo), num(hi > lo ? hi : lo + 1));
-    std::string plot = "plot ";
-    for (std::size_t i = 0; i < items.size(); ++i) plot += (i ? ", \\\n     " : "") + items[i];
-    script += plot + "\n";
+    script += plot_command(items);
   }
 
   // Per free variable: the law inside the admissible band.
@@ -633,11 +645,7 @@ void write_optimize_plot(const Problem& p, const opt::OptimizeReport& r, const s
         "lc rgb '#d62728' title 'law (table rows)'\n",
         cli::quoted(file(bname)), cli::quoted(file(lname)));
   }
-  script += "unset multiplot\n";
-  const fs::path script_file = dir.path() / "plot.gp";
-  write_private(script_file, script, path);
-  const std::string picture = run_gnuplot(dir.path(), script_file, hold, path);
-  write_output(path, picture);
+  render(dir, std::move(script), hold, path);
 }
 
 }  // namespace ivm::cli
