@@ -208,8 +208,15 @@ TEST(Robots, NateghTolerancesCoverMeasuredMachine) {
 // Pose heights at which to compile each robot entry file.
 const std::map<std::string, std::string>& robot_heights() {
   static const std::map<std::string, std::string> m{
-      {"seed_gough", "0.7"}, {"linuxcnc_hexapod", "20"}, {"nategh_agheli", "565.4"}};
+      {"seed_gough", "0.7"}, {"linuxcnc_hexapod", "20"}, {"nategh_agheli", "565.4"},
+      {"nategh_agheli_calibrated", "565.4"}};
   return m;
+}
+
+// The geometry file of an entry file (a calibrated model shares its machine's).
+std::string geometry_of(const std::string& robot) {
+  const std::string machine = robot == "nategh_agheli_calibrated" ? "nategh_agheli" : robot;
+  return machine + "_geometry";
 }
 
 TEST(Robots, EveryRobotFileCompiles) {
@@ -221,6 +228,7 @@ TEST(Robots, EveryRobotFileCompiles) {
     seen.insert(stem);
     if (stem.rfind("gough_", 0) == 0) continue;  // generic parts, used below
     if (stem == "planar_3rpr") continue;         // not a Gough platform: tests/test_singular_crossing_e2e.cpp
+    if (stem.size() > 7 && stem.substr(stem.size() - 7) == "_common") continue;  // shared by entry files
     const std::string robot =
         stem.size() > 9 && stem.substr(stem.size() - 9) == "_geometry" ? stem.substr(0, stem.size() - 9)
                                                                         : stem;
@@ -228,7 +236,7 @@ TEST(Robots, EveryRobotFileCompiles) {
   }
   for (const auto& [robot, pz] : robot_heights()) {
     SCOPED_TRACE(robot);
-    EXPECT_TRUE(seen.count(robot) && seen.count(robot + "_geometry")) << robot;
+    EXPECT_TRUE(seen.count(robot) && seen.count(geometry_of(robot))) << robot;
     const std::string pose = "constants\n  px = 0;  py = 0;  pz = " + pz +
                              ";  psi = 0;  theta = 0;  phi = 0;\n";
     // The entry file alone: 6 leg constraints, 36 uncertain errors and T.
