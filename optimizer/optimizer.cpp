@@ -191,6 +191,68 @@ bool plan_path(const Problem& p, const ObjectiveModel& om, const std::vector<std
   return true;
 }
 
+// The rows of a planned path moved, one at a time, to lower the largest
+// estimated cost of the two segments they join (densely sampled), while
+// every segment stays inside one admissible box of its step and within the
+// largest rate: the candidates are a finite set, and the law's peak sits
+// between them. Point refinement only; the law is certified afterwards.
+void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<std::size_t>& free_vars,
+                 const std::vector<StepResult>& steps, const std::vector<std::vector<Box>>& boxes, double max_rate,
+                 std::vector<std::vector<double>>& rows, Workspace& ws) {
+  if (!p.objective || steps.empty()) return;
+  constexpr int kSamples = 8;
+  auto cost = [&](std::size_t k) {
+    double worst = -kInf;
+    std::vector<double> x = steps::midpoint(p.domain());
+    const Interval& t = steps[k].time;
+    for (int s = 0; s <= kSamples; ++s) {
+      const double f = static_cast<double>(s) / kSamples;
+      x[p.time_var] = t.lo() + (t.hi() - t.lo()) * f;
+      for (std::size_t j = 0; j < free_vars.size(); ++j) x[free_vars[j]] = rows[k][j] + (rows[k + 1][j] - rows[k][j]) * f;
+      forward_point(p.dag, x, ws, om.model.cone);
+      const double v = ws.point[om.constraint.expr];
+      worst = std::max(worst, std::isnan(v) ? kInf : v);
+    }
+    return worst;
+  };
+  auto allowed = [&](std::size_t k) {
+    if (!segment_inside(rows[k], rows[k + 1], boxes[k])) return false;
+    if (max_rate <= 0) return true;
+    const double dt = steps[k].time.hi() - steps[k].time.lo();
+    for (std::size_t v = 0; v < rows[k].size(); ++v)
+      if (std::fabs(rows[k + 1][v] - rows[k][v]) > max_rate * dt * 0.999) return false;
+    return true;
+  };
+  // The cost of the segments that row r joins.
+  auto around = [&](std::size_t r) {
+    double c = -kInf;
+    if (r > 0) c = std::max(c, cost(r - 1));
+    if (r < steps.size()) c = std::max(c, cost(r));
+    return c;
+  };
+  auto fits = [&](std::size_t r) { return (r == 0 || allowed(r - 1)) && (r == steps.size() || allowed(r)); };
+  for (std::size_t j = 0; j < free_vars.size(); ++j) {
+    const double width = p.vars[free_vars[j]].outer.width();
+    for (double delta = width / 64; delta > width * 1e-6; delta /= 2)
+      for (int pass = 0; pass < 4; ++pass) {
+        bool moved = false;
+        for (std::size_t r = 0; r < rows.size(); ++r) {
+          const double now = around(r), keep = rows[r][j];
+          double best = now, arg = keep;
+          for (double step : {-delta, delta}) {
+            rows[r][j] = keep + step;
+            if (!fits(r)) continue;
+            const double c = around(r);
+            if (c < best) best = c, arg = rows[r][j];
+          }
+          rows[r][j] = arg;
+          moved |= arg != keep;
+        }
+        if (!moved) break;
+      }
+  }
+}
+
 // ---- texts of the table --------------------------------------------------------------
 
 std::string decimal_of(double x) { return fmt::format("{:.17g}", x); }
@@ -502,6 +564,9 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
       report.steps = steps;
       return finish(OptimizeReport::Outcome::Undecided);
     }
+    std::vector<std::vector<double>> rows(steps.size() + 1);
+    for (std::size_t r = 0; r <= steps.size(); ++r) rows[r] = plan.cand[r][plan.chosen[r]];
+    refine_rows(problem, om, report.free_vars, steps, boxes, options.max_rate, rows, ws);
     // The table's texts, read back as a law exactly as `verify --law` reads it.
     std::string csv = problem.vars[problem.time_var].name;
     for (std::size_t v : report.free_vars) csv += "," + problem.vars[v].name;
@@ -509,7 +574,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     std::vector<std::vector<std::string>> values(steps.size() + 1);
     for (std::size_t r = 0; r <= steps.size(); ++r) {
       csv += times[r];
-      for (double x : plan.cand[r][plan.chosen[r]]) {
+      for (double x : rows[r]) {
         values[r].push_back(value_text(x));
         csv += "," + values[r].back();
       }
@@ -518,9 +583,8 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     const std::vector<VariableLaw> laws = bind_law(problem, parse_law_table(csv, "law"));
     double estimate_peak = 0;
     for (std::size_t k = 0; k < steps.size(); ++k)
-      estimate_peak = std::max(estimate_peak, std::fabs(edge_cost(problem, om, report.free_vars, steps[k].time,
-                                                                  plan.cand[k][plan.chosen[k]],
-                                                                  plan.cand[k + 1][plan.chosen[k + 1]], ws)));
+      estimate_peak = std::max(
+          estimate_peak, std::fabs(edge_cost(problem, om, report.free_vars, steps[k].time, rows[k], rows[k + 1], ws)));
     if (!std::isfinite(estimate_peak)) estimate_peak = 0;  // maximise's own relative tolerance then
     // The certified maximum of the objective along segment k of the law.
     auto segment_maximum = [&](std::size_t k, double tolerance, std::size_t max_boxes) {

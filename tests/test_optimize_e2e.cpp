@@ -4,6 +4,8 @@
 // on a grid and with the best continuous law of a dense search; then an
 // infeasible stroke, --max-rate, two free variables, thread counts and bad
 // options. No test depends on timing.
+#include "core/dag.hpp"
+#include "parser/spec.hpp"
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -256,4 +259,85 @@ TEST(OptimizeE2E, APlotPathThatCannotBeWrittenIsRefusedBeforeTheRun) {
   EXPECT_NE(r.err.find("must end in .svg or .png"), std::string::npos) << r.err;
   std::ifstream none(table);
   EXPECT_FALSE(none.good());
+}
+
+// The quality goal on the milling example without tolerances (every error
+// fixed at 0): the law's peak force, evaluated densely along the
+// interpolated law, is within 0.5% of the best continuous law's peak that a
+// dense search finds here: a grid of instants x values of phi (constraints
+// and objective evaluated at points), and the bottleneck path through it
+// that moves at most four grid values of phi per instant.
+TEST(OptimizeE2E, TheMillingLawIsWithinHalfAPercentOfTheBestContinuousLaw) {
+  const std::string spec = ivm::test::source_path("trajectories/milling_nategh_free.ivm");
+  ivm::Problem p = ivm::compile_spec_file(spec);
+  ASSERT_TRUE(p.objective);
+  std::string fixes;
+  std::vector<double> point(p.vars.size(), 0.0);
+  std::size_t phi = p.vars.size();
+  for (std::size_t v = 0; v < p.vars.size(); ++v) {
+    if (p.vars[v].kind == ivm::VarKind::Uncertain) fixes += " --fix " + p.vars[v].name + "=0";
+    if (p.vars[v].kind == ivm::VarKind::Free) phi = v;
+  }
+  ASSERT_LT(phi, p.vars.size());
+  const std::string table = temp_dir() + "/milling_nominal.csv";
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --threads 2 --json -" + fixes);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["outcome"], "law");
+
+  ivm::Workspace ws(p.dag);
+  // The objective at (t, phi) with every error 0; +inf where a constraint fails.
+  constexpr double kNever = std::numeric_limits<double>::infinity();
+  auto value = [&](double t, double x) -> double {
+    point[p.time_var] = t;
+    point[phi] = x;
+    ivm::forward_point(p.dag, point, ws);
+    for (const ivm::Constraint& c : p.constraints) {
+      const double e = ws.point[c.expr];
+      if (!std::isfinite(e)) return kNever;
+      if (c.kind == ivm::Constraint::Kind::NotZero) {
+        if (e == 0) return kNever;
+        continue;
+      }
+      if (c.lo != ivm::kNoNode && !(ws.point[c.lo] <= e)) return kNever;
+      if (c.hi != ivm::kNoNode && !(e <= ws.point[c.hi])) return kNever;
+    }
+    const double f = ws.point[p.objective->expr];
+    return std::isfinite(f) ? f : kNever;
+  };
+  // The law, densely.
+  const std::vector<Row> rows = read_law(table, 1);
+  double law_peak = 0;
+  for (int i = 0; i <= 10000; ++i) {
+    const double t = i / 10000.0, v = value(t, law_at(rows, t));
+    ASSERT_TRUE(std::isfinite(v)) << "the law breaks a constraint at T = " << t;
+    law_peak = std::max(law_peak, v);
+  }
+  // The best continuous law on the grid.
+  constexpr int kT = 500, kPhi = 1440, kMove = 4;  // up to 8.7 rad per unit of T
+  const double lo = p.vars[phi].outer.lo(), width = p.vars[phi].outer.width();
+  std::vector<double> best(kPhi + 1), next(kPhi + 1);
+  for (int i = 0; i <= kT; ++i) {
+    const double t = static_cast<double>(i) / kT;
+    for (int k = 0; k <= kPhi; ++k) {
+      const double f = value(t, lo + width * k / kPhi);
+      double before = 0;
+      if (i > 0) {
+        before = kNever;
+        for (int d = -kMove; d <= kMove; ++d)
+          if (k + d >= 0 && k + d <= kPhi) before = std::min(before, best[k + d]);
+      }
+      next[k] = std::max(f, before);
+    }
+    best.swap(next);
+  }
+  const double best_peak = *std::min_element(best.begin(), best.end());
+  ASSERT_TRUE(std::isfinite(best_peak));
+  RecordProperty("law_peak", std::to_string(law_peak));
+  RecordProperty("best_continuous_peak", std::to_string(best_peak));
+  std::printf("law peak %.6f, best continuous %.6f (%.3f%%)\n", law_peak, best_peak,
+              100.0 * (law_peak - best_peak) / best_peak);
+  EXPECT_LE(law_peak, 1.005 * best_peak) << "best continuous " << best_peak;
+  // And the certified peak bounds the dense one.
+  EXPECT_GE(j["peak_objective"].get<double>(), law_peak - 1e-9);
 }
