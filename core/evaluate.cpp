@@ -388,20 +388,22 @@ void reverse_gradient(const Dag& dag, const Box& box, Workspace& ws, std::span<c
         adj[n.a] = Interval(1.0);
       } else if constexpr (O::kind == OpKind::Solve) {
         // x = A^-1 b: with lambda = A^-T w (w the components' adjoints),
-        // d/db = lambda and d/dA(r, c) = -lambda_r x_c, with A^-1 enclosed
-        // over the box (unknown when A may be singular there).
+        // d/db = lambda and d/dA(r, c) = -lambda_r x_c (unknown when A may
+        // be singular on the box).
+        // One interval solve of the transposed system (it encloses
+        // A^-T w for every A and w of their enclosures), not A^-1.
         const int k = n.k;
         const auto args = dag.args(n);
-        IMatrix Ainv;
-        if (!enclose_inverse(gather_matrix(dag, n, v), Ainv)) {
+        IVector w(k), lambda(k);
+        for (int i = 0; i < k; ++i) w(i) = aux_adj[n.aux_begin + i];
+        const IMatrix At = gather_matrix(dag, n, v).transpose();
+        if (!enclose_solve(At, w, lambda)) {
           for (NodeId c : args) adj[c] = entire;
           return;
         }
         for (int r = 0; r < k; ++r) {
-          Interval lambda(0.0);
-          for (int i = 0; i < k; ++i) lambda += Ainv(i, r) * aux_adj[n.aux_begin + i];
-          adj[args[k * k + r]] += lambda;
-          for (int c = 0; c < k; ++c) adj[args[r * k + c]] -= lambda * ws.aux[n.aux_begin + c];
+          adj[args[k * k + r]] += lambda(r);
+          for (int c = 0; c < k; ++c) adj[args[r * k + c]] -= lambda(r) * ws.aux[n.aux_begin + c];
         }
       } else {
         Interval fa, fb;
