@@ -49,18 +49,28 @@ struct Piece {
 };
 
 // An enclosure of a smooth term over `box` (natural and mean-value forms,
-// each side also on the face where the ranges it is monotone in sit at
+// the side that bounds the term's largest magnitude (for_maximum) or its
+// smallest also on the face where the ranges it is monotone in sit at
 // their worst end: the many narrow tolerances, whose whole width no
 // bisection of 39 ranges could remove), with the gradient it used.
 // Empty when the term may be undefined on the box.
-Interval enclose_term(const Problem& p, const steps::ConstraintModel& m, const Box& box, std::vector<Interval>& g,
-                      Workspace& ws) {
+Interval enclose_term(const Problem& p, const ObjectiveModel::Term& t, const Box& box, std::vector<Interval>& g,
+                      bool for_maximum, Workspace& ws) {
+  const steps::ConstraintModel& m = t.model;
   steps::Enclosure en = steps::natural_with_gradient(p, m, box, ws, g);
   if (!en.defined) return Interval::empty();
   if (!en.continuous) return en.expr;
   Interval r = steps::mean_value(p, m, box, steps::midpoint(box), g, en.expr, ws);
-  const Interval up = steps::monotone(p, m, box, g, Side::Upper, ws);
-  const Interval down = steps::monotone(p, m, box, g, Side::Lower, ws);
+  // Only the sides that bound what is asked: the largest (or smallest)
+  // value of the term, or of its magnitude.
+  bool upper = for_maximum, lower = !for_maximum;
+  if (t.abs) {
+    const bool positive = r.lo() >= 0, negative = r.hi() <= 0;
+    upper = for_maximum ? !negative : negative && !positive;
+    lower = for_maximum ? !positive : positive && !negative;
+  }
+  const Interval up = upper ? steps::monotone(p, m, box, g, Side::Upper, ws) : Interval::entire();
+  const Interval down = lower ? steps::monotone(p, m, box, g, Side::Lower, ws) : Interval::entire();
   const Interval sharper(std::max(r.lo(), down.lo()), std::min(r.hi(), up.hi()));
   return sharper.lo() <= sharper.hi() ? sharper : r;
 }
@@ -119,7 +129,7 @@ Interval enclose_objective(const Problem& p, const ObjectiveModel& om, const Box
   std::vector<Interval> g;
   double lo = -Interval::inf(), hi = -Interval::inf();
   for (const auto& t : om.terms) {
-    const Interval e = enclose_term(p, t->model, box, g, ws);
+    const Interval e = enclose_term(p, *t, box, g, false, ws);
     if (e.is_empty()) return Interval::entire();
     hi = std::max(hi, term_upper(*t, e));
     lo = std::max(lo, t->abs ? (e.lo() > 0 ? e.lo() : e.hi() < 0 ? -e.hi() : 0.0) : e.lo());
@@ -142,7 +152,7 @@ Maximum maximise(const Problem& p, const ObjectiveModel& om, const Box& box, dou
   auto add = [&](Box b, int splits) {
     Piece piece{-Interval::inf(), std::move(b), {}, 0, splits};
     for (std::size_t k = 0; k < om.terms.size(); ++k) {
-      const double u = term_upper(*om.terms[k], enclose_term(p, om.terms[k]->model, piece.box, g, ws));
+      const double u = term_upper(*om.terms[k], enclose_term(p, *om.terms[k], piece.box, g, true, ws));
       if (u > piece.upper || k == 0) {
         piece.upper = u;
         piece.term = k;

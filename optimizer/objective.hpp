@@ -50,8 +50,8 @@ struct Maximum {
 Maximum maximise(const Problem& p, const ObjectiveModel& m, const Box& box, double tolerance, std::size_t max_boxes,
                  Workspace& ws);
 
-// An enclosure of the objective over `box`, term by term (entire where it
-// may be undefined).
+// An enclosure of the objective over `box`, term by term, sharp on its lower
+// side (entire where it may be undefined).
 Interval enclose_objective(const Problem& p, const ObjectiveModel& m, const Box& box, Workspace& ws);
 
 // A cheap estimate of the maximum over `box` (not certified): double

@@ -287,11 +287,11 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
   Box mid = p.domain();
   const std::vector<double> c = steps::midpoint(mid);
   for (std::size_t v = 0; v < mid.size(); ++v) mid[v] = Interval(c[v]);
-  std::vector<Box> points{mid, mid, mid};
+  std::vector<Box> points{mid};
   for (std::size_t v = 0; v < mid.size(); ++v)
     if (p.vars[v].kind == VarKind::Uncertain && !p.vars[v].inner.is_empty()) {
-      points[1][v] = Interval(p.vars[v].inner.lo());
-      points[2][v] = Interval(p.vars[v].inner.hi());
+      (void)0;
+      (void)0;
     }
   // (lower bound over Q, value seen at Q's midpoint).
   auto value = [&](const Box& q, double t) -> std::pair<double, double> {
@@ -299,12 +299,15 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
     for (Box at : points) {
       at[p.time_var] = Interval(t);
       for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
-      for (const steps::ConstraintModel& m : constraints) {
-        const steps::Enclosure e = steps::natural(p, m, at, ws);
-        if (e.undefined || judge(*m.c, e.expr, e.lo, e.hi) == Judgement::Violated) return {kInf, kInf};
-      }
       const Interval e = enclose_objective(p, om, at, ws);
-      lower = std::max(lower, e.is_empty() ? kInf : e.lo());
+      const double here = e.is_empty() ? kInf : e.lo();
+      // Whether the constraints exclude the box matters only below the target.
+      if (here < target)
+        for (const steps::ConstraintModel& m : constraints) {
+          const steps::Enclosure c = steps::natural(p, m, at, ws);
+          if (c.undefined || judge(*m.c, c.expr, c.lo, c.hi) == Judgement::Violated) return {kInf, kInf};
+        }
+      lower = std::max(lower, here);
       for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = Interval(q[j].mid());
       const steps::Enclosure m = steps::natural(p, om.model, at, ws);
       seen = std::max(seen, m.defined && !m.expr.is_empty() ? m.expr.hi() : kInf);
@@ -329,7 +332,7 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
   };
   using Open = std::pair<double, Box>;
   auto later = [](const Open& a, const Open& b) { return a.first > b.first; };  // min-heap on the bound
-  constexpr std::size_t max_boxes = 384;
+  constexpr std::size_t max_boxes = 128;
   double bound = -kInf;
   for (double t : {step.mid()}) {
     Box root(free_vars.size());
@@ -378,6 +381,34 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
     bound = std::max(bound, low);
   }
   return bound;
+}
+
+// ---- certified peaks ----------------------------------------------------------------
+
+// The peak of the objective along pieces (the law's segments, or the steps
+// at a fixed value) to alpha: every piece whose coarse bound lies above what
+// is proven to be reached minus alpha / 2 is bounded again to alpha / 2
+// (`piece_maximum(k, tolerance, max_boxes)`). Returns alpha (--alpha, or
+// 1e-3 of the peak reached).
+template <class Maximum_, class Stopped, class Count>
+double refine_peak(const Dag& dag, unsigned threads, double alpha_option, const std::vector<double>& lowers,
+                   std::vector<double>& uppers, const Maximum_& piece_maximum, const Stopped& stopped,
+                   const Count& count) {
+  const double reached = lowers.empty() ? 0.0 : *std::max_element(lowers.begin(), lowers.end());
+  const double alpha = alpha_option > 0 ? alpha_option : 1e-3 * std::fabs(reached);
+  std::vector<std::size_t> refine;
+  for (std::size_t k = 0; k < uppers.size(); ++k)
+    if (uppers[k] > reached + alpha / 2) refine.push_back(k);
+  steps::run_tasks(
+      dag, refine.size(), threads, std::chrono::milliseconds(0),
+      [&](std::size_t i, Workspace&) {
+        if (stopped()) return;
+        const Maximum mx = piece_maximum(refine[i], alpha / 2, kFineBoxes);
+        uppers[refine[i]] = std::min(uppers[refine[i]], mx.upper);
+        count(mx.boxes);
+      },
+      [] {});
+  return alpha;
 }
 
 // ---- progress -------------------------------------------------------------------------
@@ -634,23 +665,12 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
         banned.insert({k, plan.chosen[k], plan.chosen[k + 1]});
       }
     if (all) {
-      // The law's peak to alpha: refine every segment whose bound lies
-      // above what the law is proven to reach minus alpha / 2.
-      const double reached = *std::max_element(peak_lower.begin(), peak_lower.end());
-      const double alpha = options.alpha > 0 ? options.alpha : 1e-3 * std::fabs(reached);
-      std::vector<std::size_t> refine;
-      for (std::size_t k = 0; k < steps.size(); ++k)
-        if (steps[k].objective_upper > reached + alpha / 2) refine.push_back(k);
-      progress.phase("the law's peak", refine.size());
-      steps::run_tasks(
-          problem.dag, refine.size(), threads, std::chrono::milliseconds(0),
-          [&](std::size_t i, Workspace&) {
-            if (stopped()) return;
-            const Maximum mx = segment_maximum(refine[i], alpha / 2, kFineBoxes);
-            steps[refine[i]].objective_upper = std::min(steps[refine[i]].objective_upper, mx.upper);
-            count(mx.boxes);
-          },
-          [] {});
+      std::vector<double> uppers(steps.size());
+      for (std::size_t k = 0; k < steps.size(); ++k) uppers[k] = steps[k].objective_upper;
+      progress.phase("the law's peak", steps.size());
+      const double alpha = refine_peak(problem.dag, threads, options.alpha, peak_lower, uppers, segment_maximum,
+                                       stopped, count);
+      for (std::size_t k = 0; k < steps.size(); ++k) steps[k].objective_upper = uppers[k];
       // Per segment: no law does better than this there.
       progress.phase("lower bounds", steps.size());
       steps::run_tasks(
@@ -700,12 +720,39 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
       if (worst < best) best = worst, chosen = x;
     }
     if (!chosen.empty()) {
-      Box b = problem.domain();
-      for (std::size_t j = 0; j < chosen.size(); ++j) b[report.free_vars[j]] = Interval(chosen[j]);
-      const Maximum mx = maximise(problem, om, b, options.alpha / 2, 200000, ws);
-      report.boxes += mx.boxes;
+      // Its peak as the law's: per step, coarse, then to alpha / 2 where
+      // the peak may be.
+      auto step_maximum = [&](std::size_t k, double tolerance, std::size_t max_boxes) {
+        Box b = problem.domain();
+        for (std::size_t j = 0; j < chosen.size(); ++j) b[report.free_vars[j]] = Interval(chosen[j]);
+        b[problem.time_var] = steps[k].time;
+        Workspace sws(problem.dag);
+        return maximise(problem, om, b, tolerance, max_boxes, sws);
+      };
+      std::vector<double> uppers(steps.size()), lowers(steps.size());
+      std::mutex m;
+      progress.phase("the best fixed value", steps.size());
+      steps::run_tasks(
+          problem.dag, steps.size(), threads, std::chrono::milliseconds(0),
+          [&](std::size_t k, Workspace&) {
+            if (stopped()) return;
+            const Maximum mx = step_maximum(k, kCoarseShare * std::fabs(best), kCoarseBoxes);
+            uppers[k] = mx.upper;
+            lowers[k] = mx.lower;
+            std::lock_guard<std::mutex> lock(m);
+            report.boxes += mx.boxes;
+          },
+          [] {});
+      refine_peak(problem.dag, threads, options.alpha, lowers, uppers, step_maximum, stopped, [&](std::size_t used) {
+        std::lock_guard<std::mutex> lock(m);
+        report.boxes += used;
+      });
+      if (stopped()) {
+        report.reason = "interrupted";
+        return finish(OptimizeReport::Outcome::Undecided);
+      }
       report.best_fixed = chosen;
-      report.peak_fixed = mx.upper;
+      report.peak_fixed = *std::max_element(uppers.begin(), uppers.end());
     }
   }
   report.steps = std::move(steps);
