@@ -273,9 +273,9 @@ std::string value_text(double x) { return fmt::format("{:.12g}", x); }
 
 // A proven lower bound of the worst case of the objective over `step` for
 // any law: at the step's middle instant and for each box Q of free values,
-// the worst case over a few uncertain points (their midpoints and ends) is
-// at least the largest lower end of the objective's enclosures there; a box
-// where some constraint fails at one of them is no admissible law's (+inf).
+// the worst case over the uncertain values is at least the lower end of the
+// objective's enclosure at their midpoints; a box where some constraint
+// fails there is no admissible law's (+inf).
 // The smallest over Q, by best-first branch and bound (the box with the
 // smallest bound is split until that bound reaches `target`, or comes
 // within `tolerance` of the values seen, or `max_boxes`), bounds the law's
@@ -287,12 +287,10 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
   Box mid = p.domain();
   const std::vector<double> c = steps::midpoint(mid);
   for (std::size_t v = 0; v < mid.size(); ++v) mid[v] = Interval(c[v]);
-  std::vector<Box> points{mid};
-  for (std::size_t v = 0; v < mid.size(); ++v)
-    if (p.vars[v].kind == VarKind::Uncertain && !p.vars[v].inner.is_empty()) {
-      (void)0;
-      (void)0;
-    }
+  // The uncertain values at their midpoints: the worst case over them is at
+  // least the value there (more points sharpen the bound little, at their
+  // whole cost).
+  const std::vector<Box> points{mid};
   // (lower bound over Q, value seen at Q's midpoint).
   auto value = [&](const Box& q, double t) -> std::pair<double, double> {
     double lower = -kInf, seen = -kInf;
