@@ -114,6 +114,8 @@ class DagBuilder {
   // Does node `id` depend on some variable? (Its dependency bitset is not
   // empty.) A node that does not is a constant expression, folded or not.
   bool depends_on_variables(NodeId id) const noexcept;
+  // Does node `id` depend on variable `var`?
+  bool depends_on(NodeId id, std::size_t var) const noexcept { return dag_.depends_on(id, var); }
   // An empty Const node: a certainly undefined constant expression.
   bool is_empty_constant(NodeId id) const noexcept {
     return node(id).op == Op::Const && node(id).value.is_empty();
@@ -130,6 +132,8 @@ class DagBuilder {
   std::vector<NodeId> solve(std::span<const NodeId> matrix, std::span<const NodeId> rhs, int n);
 
   const Node& node(NodeId id) const noexcept { return dag_.nodes_[id]; }
+  // The arguments of a Det / Solve node built so far (empty for other nodes).
+  std::span<const NodeId> args(const Node& n) const noexcept { return dag_.args(n); }
   std::size_t size() const noexcept { return dag_.nodes_.size(); }
   std::size_t requested() const noexcept { return dag_.requested_; }
 

@@ -22,7 +22,12 @@
 //   backward(y, ARGS...)
 //                    the HC4 projection (core/projections.cpp), contracting the
 //                    arguments in place; false when proven empty;
-//   point(ARGS)      double evaluation (round-to-nearest, not rigorous).
+//   point(ARGS)      double evaluation (round-to-nearest, not rigorous);
+//   derive(d, y, ARGS, da[, db])
+//                    the node of the derivative of y = f(ARGS) by the chain
+//                    rule, built with d (core/derivative.hpp) from the
+//                    arguments' derivatives da, db: undefined where f is not
+//                    differentiable, sign-based where f is only Lipschitz.
 // The structural nodes (Const, Var, Det, Solve, Pick) are entries too, with
 // their kind and name only: each pass handles them itself.
 //
@@ -33,7 +38,8 @@
 // compiler inlines each operator's functions into its case.
 //
 // Adding an operator: its struct below, its name in IVM_OPERATORS, its
-// elementary function (interval.hpp) and projection (projections.hpp).
+// elementary function (interval.hpp), projection (projections.hpp) and
+// derivative rule (derive).
 #pragma once
 
 #include "core/interval.hpp"
@@ -122,6 +128,10 @@ struct Pick : Structural<OpKind::Pick> { static constexpr const char* name = "pi
 struct Add : BinaryOp {
   static constexpr const char* name = "+";
   static constexpr Spelling spelling = Spelling::Syntax;
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, [[maybe_unused]] N b, N da, N db) {
+    return d.add(da, db);
+  }
   static Interval forward(const Interval& a, const Interval& b) noexcept { return a + b; }
   static bool partials(const Interval&, const Interval&, const Interval&, Interval& fa, Interval& fb) noexcept {
     fa = Interval(1.0);
@@ -135,6 +145,10 @@ struct Add : BinaryOp {
 struct Sub : BinaryOp {
   static constexpr const char* name = "-";
   static constexpr Spelling spelling = Spelling::Syntax;
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, [[maybe_unused]] N b, N da, N db) {
+    return d.sub(da, db);
+  }
   static Interval forward(const Interval& a, const Interval& b) noexcept { return a - b; }
   static bool partials(const Interval&, const Interval&, const Interval&, Interval& fa, Interval& fb) noexcept {
     fa = Interval(1.0);
@@ -148,6 +162,10 @@ struct Sub : BinaryOp {
 struct Mul : BinaryOp {
   static constexpr const char* name = "*";
   static constexpr Spelling spelling = Spelling::Syntax;
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, [[maybe_unused]] N b, N da, N db) {
+    return d.add(d.mul(da, b), d.mul(a, db));
+  }
   static Interval forward(const Interval& a, const Interval& b) noexcept { return a * b; }
   static bool partials(const Interval& a, const Interval& b, const Interval&, Interval& fa, Interval& fb) noexcept {
     fa = b;
@@ -161,6 +179,10 @@ struct Mul : BinaryOp {
 struct Div : BinaryOp {
   static constexpr const char* name = "/";
   static constexpr Spelling spelling = Spelling::Syntax;
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, [[maybe_unused]] N b, N da, N db) {
+    return d.div(d.sub(da, d.mul(y, db)), b);  // (a' - y b') / b
+  }
   static Interval forward(const Interval& a, const Interval& b) noexcept { return a / b; }
   static bool defined(const Interval&, const Interval& b) noexcept { return inside_domain_div(b); }
   static bool partials(const Interval&, const Interval& b, const Interval& y, Interval& fa, Interval& fb) noexcept {
@@ -176,6 +198,10 @@ struct Div : BinaryOp {
 struct Neg : UnaryOp {
   static constexpr const char* name = "neg";
   static constexpr Spelling spelling = Spelling::Syntax;
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.neg(da);
+  }
   static Interval forward(const Interval& a) noexcept { return -a; }
   static bool partials(const Interval&, const Interval&, Interval& fa) noexcept {
     fa = -Interval(1.0);
@@ -187,6 +213,10 @@ struct Neg : UnaryOp {
 
 struct Sqr : UnaryOp {
   static constexpr const char* name = "sqr";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.mul(d.mul(d.cst(2.0), a), da);
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::sqr(a); }
   static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
     fa = Interval(2.0) * a;
@@ -201,6 +231,12 @@ struct Pown : Total {
   static constexpr OpKind kind = OpKind::UnaryInt;
   static constexpr Spelling spelling = Spelling::Syntax;
   static constexpr const char* name = "^";
+  template <class D, class N>
+  static N derive(D& d, N, N a, int k, N da) {
+    if (k == 0) return d.cst(0.0);
+    if (k == 1) return da;
+    return d.mul(d.mul(d.cst(static_cast<double>(k)), k == 2 ? a : d.pown(a, k - 1)), da);
+  }
   static Interval forward(const Interval& a, int k) noexcept { return ivm::pown(a, k); }
   static bool defined(const Interval& a, int k) noexcept { return k >= 0 || inside_domain_div(a); }
   static bool partials(const Interval& a, int k, const Interval&, Interval& fa) noexcept {
@@ -219,6 +255,10 @@ struct Pown : Total {
 // pow(x, y) = exp(y log x): x > 0, or x = 0 with y > 0.
 struct Pow : BinaryOp {
   static constexpr const char* name = "pow";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, [[maybe_unused]] N b, N da, N db) {
+    return d.mul(y, d.add(d.mul(db, d.unary(Op::Log, a)), d.div(d.mul(b, da), a)));  // y (b' log a + b a'/a)
+  }
   static Interval forward(const Interval& a, const Interval& b) noexcept { return ivm::pow(a, b); }
   static bool defined(const Interval& a, const Interval& b) noexcept { return inside_domain_pow(a, b); }
   static bool partials(const Interval& a, const Interval& b, const Interval& y, Interval& fa, Interval& fb) noexcept {
@@ -234,6 +274,10 @@ struct Pow : BinaryOp {
 // ---- elementary functions -------------------------------------------------------------
 struct Sqrt : UnaryOp {
   static constexpr const char* name = "sqrt";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.div(da, d.mul(d.cst(2.0), y));  // undefined at 0
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::sqrt(a); }
   static bool defined(const Interval& a) noexcept { return inside_domain_sqrt(a); }
   static bool partials(const Interval& a, const Interval& y, Interval& fa) noexcept {
@@ -247,6 +291,10 @@ struct Sqrt : UnaryOp {
 
 struct Exp : UnaryOp {
   static constexpr const char* name = "exp";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.mul(y, da);
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::exp(a); }
   static bool partials(const Interval&, const Interval& y, Interval& fa) noexcept {
     fa = y;
@@ -258,6 +306,10 @@ struct Exp : UnaryOp {
 
 struct Log : UnaryOp {
   static constexpr const char* name = "log";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.div(da, a);
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::log(a); }
   static bool defined(const Interval& a) noexcept { return inside_domain_log(a); }
   static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
@@ -271,6 +323,10 @@ struct Log : UnaryOp {
 
 struct Sin : UnaryOp {
   static constexpr const char* name = "sin";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.mul(d.unary(Op::Cos, a), da);
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::sin(a); }
   static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
     fa = ivm::cos(a);
@@ -282,6 +338,10 @@ struct Sin : UnaryOp {
 
 struct Cos : UnaryOp {
   static constexpr const char* name = "cos";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.neg(d.mul(d.unary(Op::Sin, a), da));
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::cos(a); }
   static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
     fa = -ivm::sin(a);
@@ -293,6 +353,10 @@ struct Cos : UnaryOp {
 
 struct Tan : UnaryOp {
   static constexpr const char* name = "tan";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.mul(d.add(d.cst(1.0), d.unary(Op::Sqr, y)), da);
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::tan(a); }
   static bool defined(const Interval& a) noexcept { return inside_domain_tan(a); }
   static bool partials(const Interval& a, const Interval& y, Interval& fa) noexcept {
@@ -306,6 +370,10 @@ struct Tan : UnaryOp {
 
 struct Asin : UnaryOp {
   static constexpr const char* name = "asin";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.div(da, d.unary(Op::Sqrt, d.sub(d.cst(1.0), d.unary(Op::Sqr, a))));  // undefined at +-1
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::asin(a); }
   static bool defined(const Interval& a) noexcept { return inside_domain_asin(a); }
   static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
@@ -320,6 +388,10 @@ struct Asin : UnaryOp {
 
 struct Acos : UnaryOp {
   static constexpr const char* name = "acos";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.neg(d.div(da, d.unary(Op::Sqrt, d.sub(d.cst(1.0), d.unary(Op::Sqr, a)))));
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::acos(a); }
   static bool defined(const Interval& a) noexcept { return inside_domain_asin(a); }
   static bool partials(const Interval& a, const Interval& y, Interval& fa) noexcept {
@@ -333,6 +405,10 @@ struct Acos : UnaryOp {
 
 struct Atan : UnaryOp {
   static constexpr const char* name = "atan";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.div(da, d.add(d.cst(1.0), d.unary(Op::Sqr, a)));
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::atan(a); }
   static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
     fa = Interval(1.0) / (Interval(1.0) + ivm::sqr(a));
@@ -344,6 +420,10 @@ struct Atan : UnaryOp {
 
 struct Sinh : UnaryOp {
   static constexpr const char* name = "sinh";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.mul(d.unary(Op::Cosh, a), da);
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::sinh(a); }
   static bool partials(const Interval&, const Interval& y, Interval& fa) noexcept {
     fa = ivm::sqrt(Interval(1.0) + ivm::sqr(y));  // cosh = sqrt(1 + sinh^2), from the node's value
@@ -355,6 +435,10 @@ struct Sinh : UnaryOp {
 
 struct Cosh : UnaryOp {
   static constexpr const char* name = "cosh";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.mul(d.unary(Op::Sinh, a), da);
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::cosh(a); }
   static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
     fa = ivm::sinh(a);
@@ -366,6 +450,10 @@ struct Cosh : UnaryOp {
 
 struct Tanh : UnaryOp {
   static constexpr const char* name = "tanh";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.mul(d.sub(d.cst(1.0), d.unary(Op::Sqr, y)), da);
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::tanh(a); }
   static bool partials(const Interval&, const Interval& y, Interval& fa) noexcept {
     fa = Interval(1.0) - ivm::sqr(y);  // 1 - tanh^2, from the node's value
@@ -379,6 +467,12 @@ struct Tanh : UnaryOp {
 // across y = 0 for x < 0 (the branch cut).
 struct Atan2 : BinaryOp {
   static constexpr const char* name = "atan2";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, [[maybe_unused]] N b, N da, N db) {
+    return d.guard(d.div(d.sub(d.mul(b, da), d.mul(a, db)), d.add(d.unary(Op::Sqr, a), d.unary(Op::Sqr, b))),
+                   // undefined where atan2 jumps (a = 0, b < 0): 1 / (a^2 + max(b, 0))
+                   d.div(d.cst(1.0), d.add(d.unary(Op::Sqr, a), d.binary(Op::Max, b, d.cst(0.0)))));
+  }
   static Interval forward(const Interval& a, const Interval& b) noexcept { return ivm::atan2(a, b); }
   static bool defined(const Interval& a, const Interval& b) noexcept {
     return !(a.contains_zero() && b.contains_zero());
@@ -397,6 +491,10 @@ struct Atan2 : BinaryOp {
 
 struct Abs : UnaryOp {
   static constexpr const char* name = "abs";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.mul(d.unary(Op::Sign, a), da);  // generalised: both one-sided derivatives over a box
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::abs(a); }
   static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
     fa = a.lo() > 0 ? Interval(1.0) : a.hi() < 0 ? -Interval(1.0) : Interval(-1.0, 1.0);
@@ -409,6 +507,10 @@ struct Abs : UnaryOp {
 // sign: -1, 0 or 1; jumps at 0.
 struct Sign : UnaryOp {
   static constexpr const char* name = "sign";
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, N da) {
+    return d.guard(d.cst(0.0), d.div(d.cst(1.0), a));  // 0, undefined at 0 where sign jumps
+  }
   static Interval forward(const Interval& a) noexcept { return ivm::sign(a); }
   static bool continuous(const Interval& a) noexcept { return !a.contains_zero(); }
   static bool partials(const Interval& a, const Interval&, Interval& fa) noexcept {
@@ -439,6 +541,11 @@ inline bool winner_partials(bool a_wins, bool b_wins, Interval& fa, Interval& fb
 struct Min : BinaryOp {
   static constexpr const char* name = "min";
   static constexpr Spelling spelling = Spelling::Fold;
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, [[maybe_unused]] N b, N da, N db) {
+    return d.sub(d.mul(d.cst(0.5), d.add(da, db)),
+                 d.mul(d.mul(d.cst(0.5), d.unary(Op::Sign, d.sub(a, b))), d.sub(da, db)));
+  }
   static Interval forward(const Interval& a, const Interval& b) noexcept { return ivm::min(a, b); }
   static bool partials(const Interval& a, const Interval& b, const Interval&, Interval& fa, Interval& fb) noexcept {
     return winner_partials(a.hi() < b.lo(), b.hi() < a.lo(), fa, fb);
@@ -453,6 +560,11 @@ struct Min : BinaryOp {
 struct Max : BinaryOp {
   static constexpr const char* name = "max";
   static constexpr Spelling spelling = Spelling::Fold;
+  template <class D, class N>
+  static N derive(D& d, [[maybe_unused]] N y, [[maybe_unused]] N a, [[maybe_unused]] N b, N da, N db) {
+    return d.add(d.mul(d.cst(0.5), d.add(da, db)),
+                 d.mul(d.mul(d.cst(0.5), d.unary(Op::Sign, d.sub(a, b))), d.sub(da, db)));
+  }
   static Interval forward(const Interval& a, const Interval& b) noexcept { return ivm::max(a, b); }
   static bool partials(const Interval& a, const Interval& b, const Interval&, Interval& fa, Interval& fb) noexcept {
     return winner_partials(a.lo() > b.hi(), b.lo() > a.hi(), fa, fb);

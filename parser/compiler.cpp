@@ -6,6 +6,7 @@
 // Recursion is bounded: the expression tree depth is bounded by the bracket
 // nesting (limited by the pre-scan) because chains are n-ary and sign runs
 // are collapsed by the grammar; chains are folded with loops.
+#include "core/derivative.hpp"
 #include "core/interval_eigen.hpp"
 #include "core/linalg.hpp"
 #include "parser/ast.hpp"
@@ -51,7 +52,7 @@ std::string shape_name(const Value& x) {
 // The functions of the language that are no operator of the Dag (the
 // operators' names come from the operator table, core/operators.hpp).
 const char* const kMatrixFunctions[] = {"transpose", "dot", "cross", "norm", "det", "solve",
-                                        "rotx", "roty", "rotz", "euler"};
+                                        "rotx", "roty", "rotz", "euler", "diff"};
 bool is_function(std::string_view n) {
   if (function_op(n)) return true;
   for (const char* f : kMatrixFunctions)
@@ -239,7 +240,9 @@ class Compiler {
   bool has_time_line_ = false;
   const ConstantScope* scope_ = nullptr;             // scope mode: the spec's names
   std::shared_ptr<ConstantScope> scope_out_;         // made by run()
-  DagBuilder b_;  // last: its initializer (count_vars) fills the members above
+  DagBuilder b_;  // last but one: its initializer (count_vars) fills the members above
+  // diff(e, T): the derivatives built so far, shared by every diff of the spec.
+  std::unique_ptr<Differentiator> diff_;
 };
 
 std::size_t Compiler::count_vars() {
@@ -570,6 +573,27 @@ Value Compiler::eval_call(const Expr& x) {
     Value r{m.rows, 1, s};
     r.vector1 = m.rows == 1;  // a vector even when n = 1
     return r;
+  }
+  if (f == "diff") {
+    // diff(e, T): the derivative of e with respect to the time variable,
+    // built on the Dag (core/derivative.hpp), componentwise.
+    arity(2, 2);
+    const Expr& t = arg_expr(1);
+    const std::string time_name = problem_.vars.empty() ? "T" : problem_.vars[problem_.time_var].name;
+    const std::string want = "diff(e, " + time_name + "): the second argument must be the time variable '" + time_name + "'";
+    if (t.kind != ExprKind::Name) error(t, want);
+    const std::string given(ast_.name_of(t));
+    const Value tv = eval(ast_.kids[x.first + 1]);  // errors for unknown names and names used too early
+    if (problem_.vars.empty() || given != time_name || !tv.scalar() || b_.node(tv.v[0]).op != Op::Var ||
+        static_cast<std::size_t>(b_.node(tv.v[0]).k) != problem_.time_var)
+      error(t, want + ", got '" + given + "'");
+    const Value e = eval(ast_.kids[x.first]);
+    if (!diff_) diff_ = std::make_unique<Differentiator>(b_, problem_.time_var);
+    try {
+      return map1(e, [&](NodeId n) { return (*diff_)(n); });
+    } catch (const DerivativeError& err) {
+      error_at(x.file, x.name_begin, err.what());
+    }
   }
   if (f == "rotx" || f == "roty" || f == "rotz") {
     arity(1, 1);
