@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -312,6 +313,32 @@ TEST(Derivative, CommandLine) {
   const std::string kink = write_temp("speed_kink.ivm", "constraints v: abs(diff(abs(T - 0.5), T)) <= 1.01;\n");
   const auto k = run_ivmotion("verify '" + kink + "'");
   EXPECT_EQ(k.exit_code, 0) << k.out << k.err;
+}
+
+TEST(Derivative, SeedCircleSpeedTrajectory) {
+  const std::string path = ivm::test::source_path("trajectories/seed_circle_speed.ivm");
+  const auto r = run_ivmotion("verify '" + path + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  // The peak quoted in the file: nominal leg speeds between 0.15 and 0.18 m/s,
+  // by sampling the compiled derivatives (checked against finite differences).
+  const Problem p = compile_spec_file(path);
+  double peak = 0;
+  for (int i = 0; i <= 2000; ++i) {
+    const double t = i / 2000.0;
+    for (int leg = 1; leg <= 6; ++leg) {
+      const double v = point_value(p, expr_of(p, "speed" + std::to_string(leg)), t);
+      peak = std::max(peak, v);
+    }
+  }
+  EXPECT_GT(peak, 0.15);
+  EXPECT_LT(peak, 0.18);
+  // With vmax = 0.15 the speed constraints are violated.
+  std::string text = ivm::test::read_file(path);
+  text.replace(text.find("vmax = 0.25 unit"), 11, "vmax = 0.15");
+  text.replace(text.find("\"../robots/"), 11, "\"" + ivm::test::source_path("robots") + "/");
+  const auto v = run_ivmotion("verify '" + write_temp("speed_015.ivm", text) + "'");
+  EXPECT_EQ(v.exit_code, 1) << v.out << v.err;
+  EXPECT_NE(v.out.find("speed1         VIOLATED"), std::string::npos) << v.out;
 }
 
 }  // namespace
