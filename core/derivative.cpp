@@ -70,15 +70,27 @@ void Differentiator::kids(NodeId id, std::vector<NodeId>& out) const {
 }
 
 // Is some node of e's cone possibly undefined somewhere (an operation not
-// defined on all reals, a Solve, an empty constant)?
-bool Differentiator::may_be_undefined(NodeId e) const {
+// defined on all reals, a Solve, an empty constant)? Memoised per node, so
+// that many diff() of one large model cost one pass over it.
+bool Differentiator::may_be_undefined(NodeId e) {
   std::vector<NodeId> stack{e}, k;
-  std::unordered_set<NodeId> seen{e};
   while (!stack.empty()) {
     const NodeId id = stack.back();
-    stack.pop_back();
+    if (partial_.count(id)) {
+      stack.pop_back();
+      continue;
+    }
+    k.clear();
+    kids(id, k);
+    bool ready = true;
+    for (NodeId c : k)
+      if (!partial_.count(c)) {
+        stack.push_back(c);
+        ready = false;
+      }
+    if (!ready) continue;
     const Node& n = b_.node(id);
-    const bool partial = visit_op(n.op, [&](auto o) -> bool {
+    bool partial = visit_op(n.op, [&](auto o) -> bool {
       using O = decltype(o);
       const Interval all = Interval::entire();
       if constexpr (O::kind == OpKind::Const) return n.value.is_empty();
@@ -88,18 +100,19 @@ bool Differentiator::may_be_undefined(NodeId e) const {
       else if constexpr (O::kind == OpKind::Solve || O::kind == OpKind::Pick) return true;
       else return false;  // Var, Det
     });
-    if (partial) return true;
-    k.clear();
-    kids(id, k);
-    for (NodeId c : k)
-      if (seen.insert(c).second) stack.push_back(c);
+    for (NodeId c : k) partial = partial || partial_.at(c);
+    partial_.emplace(id, partial);
+    stack.pop_back();
   }
-  return false;
+  return partial_.at(e);
 }
 
 // Does node `from` depend on node `target`? (Arguments come before the nodes
-// that use them, so nodes numbered below target are not searched.)
+// that use them, so nodes numbered below target are not searched.) Gives up,
+// answering no, after kReachBudget nodes: the caller then adds the guard,
+// which is sound either way; so a hostile spec cannot make this quadratic.
 bool Differentiator::reaches(NodeId from, NodeId target) const {
+  constexpr std::size_t kReachBudget = 4096;
   if (from == target) return true;
   if (from < target) return false;
   std::vector<NodeId> stack{from}, k;
@@ -113,6 +126,7 @@ bool Differentiator::reaches(NodeId from, NodeId target) const {
       if (c == target) return true;
       if (c > target && seen.insert(c).second) stack.push_back(c);
     }
+    if (seen.size() > kReachBudget) return false;
   }
   return false;
 }

@@ -74,7 +74,7 @@ class Differentiator {
   NodeId raw(NodeId e);          // the chain rule, without the root guard
   NodeId rule(NodeId id);        // one node, its arguments' derivatives known
   void solve_rule(NodeId sid);   // the derivatives of a Solve node's components
-  bool may_be_undefined(NodeId e) const;
+  bool may_be_undefined(NodeId e);
   bool reaches(NodeId from, NodeId target) const;
   void kids(NodeId id, std::vector<NodeId>& out) const;
 
@@ -82,6 +82,7 @@ class Differentiator {
   std::size_t var_;
   std::unordered_map<NodeId, NodeId> memo_;
   std::unordered_map<NodeId, std::vector<NodeId>> solved_;  // Solve node -> component derivatives
+  std::unordered_map<NodeId, bool> partial_;                // may_be_undefined, per node
 };
 
 // The derivative of node e with respect to variable `var` (one-off).
