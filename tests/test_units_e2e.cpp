@@ -190,7 +190,11 @@ TEST(UnitsE2E, RobotsAndTrajectoriesReportTheirUnits) {
     EXPECT_EQ(vars.at("ea3x"), length);  // from tol_joint, through robots/gough_kinematics.ivm
     EXPECT_EQ(vars.at("eb6z"), length);
     EXPECT_EQ(cons.at("leg3"), length);  // from rho_min / rho_max, through robots/gough_legs.ivm
-    if (cons.count("det_margin")) EXPECT_EQ(cons.at("det_margin"), std::string(length) + "^3");
-    if (cons.count("joint_base1")) EXPECT_TRUE(cons.at("joint_base1").is_null());  // a cosine
+    if (cons.count("det_margin")) {
+      EXPECT_EQ(cons.at("det_margin"), std::string(length) + "^3");
+    }
+    if (cons.count("joint_base1")) {
+      EXPECT_TRUE(cons.at("joint_base1").is_null());  // a cosine
+    }
   }
 }
