@@ -148,32 +148,88 @@ double edge_cost(const Problem& p, const ObjectiveModel& om, const std::vector<s
   return worst;
 }
 
+// The edges between consecutive rows' candidates, per step k, and their
+// costs: the estimated worst case of the objective along the edge (at both
+// ends and halfway). The ends' values are computed once per candidate, on the
+// threads; the halfway value only for the edges the path search could still
+// use (below), once, whatever the replanning.
+struct EdgeCosts {
+  std::vector<std::vector<double>> start, end;  // per step: per candidate of its first / last row
+  std::vector<std::vector<double>> cost;        // per step: [i * n + j]; NaN: not computed yet
+  std::vector<std::vector<char>> usable;        // per step: inside an admissible box, within the rate
+};
+
+EdgeCosts edge_costs(const Problem& p, const ObjectiveModel& om, const std::vector<std::size_t>& free_vars,
+                     const std::vector<StepResult>& steps, const std::vector<std::vector<Box>>& boxes,
+                     double max_rate, const Plan& plan, unsigned threads) {
+  EdgeCosts e;
+  e.start.resize(steps.size());
+  e.end.resize(steps.size());
+  e.cost.resize(steps.size());
+  e.usable.resize(steps.size());
+  steps::run_tasks(
+      p.dag, steps.size(), threads, std::chrono::milliseconds(0),
+      [&](std::size_t k, Workspace& ws) {
+        const auto& from = plan.cand[k];
+        const auto& to = plan.cand[k + 1];
+        const Interval& t = steps[k].time;
+        const double dt = t.hi() - t.lo();
+        for (const auto& a : from) e.start[k].push_back(edge_cost(p, om, free_vars, Interval(t.lo()), a, a, ws));
+        for (const auto& b : to) e.end[k].push_back(edge_cost(p, om, free_vars, Interval(t.hi()), b, b, ws));
+        e.cost[k].assign(from.size() * to.size(), std::numeric_limits<double>::quiet_NaN());
+        e.usable[k].assign(from.size() * to.size(), 0);
+        for (std::size_t i = 0; i < from.size(); ++i)
+          for (std::size_t j = 0; j < to.size(); ++j) {
+            const auto &a = from[i], &b = to[j];
+            bool fast = false;
+            if (max_rate > 0)
+              for (std::size_t v = 0; v < a.size(); ++v) fast |= std::fabs(b[v] - a[v]) > max_rate * dt;
+            e.usable[k][i * to.size() + j] = !fast && segment_inside(a, b, boxes[k]);
+          }
+      },
+      [] {});
+  return e;
+}
+
 // The bottleneck shortest path over the rows' candidates (smallest largest
-// edge cost, then smallest sum); false when no path exists.
+// edge cost, then smallest sum); false when no path exists. An edge's
+// halfway value is computed only when the edge could still improve the best
+// path into its end (the ends' values alone bound its cost from below).
 bool plan_path(const Problem& p, const ObjectiveModel& om, const std::vector<std::size_t>& free_vars,
-               const std::vector<StepResult>& steps, const std::vector<std::vector<Box>>& boxes, double max_rate,
+               const std::vector<StepResult>& steps, EdgeCosts& e,
                const std::set<std::tuple<std::size_t, std::size_t, std::size_t>>& banned, Plan& plan, Workspace& ws) {
   const std::size_t rows = steps.size() + 1;
   std::vector<std::vector<std::pair<double, double>>> best(rows);  // (bottleneck, sum)
   std::vector<std::vector<std::size_t>> from(rows);
   best[0].assign(plan.cand[0].size(), {-kInf, 0.0});
+  std::vector<std::size_t> order;
   for (std::size_t k = 0; k + 1 < rows; ++k) {
     const std::size_t nj = plan.cand[k + 1].size();
     best[k + 1].assign(nj, {kInf, kInf});
     from[k + 1].assign(nj, 0);
-    const double dt = steps[k].time.hi() - steps[k].time.lo();
-    for (std::size_t i = 0; i < plan.cand[k].size(); ++i) {
+    // The best paths first, so that the bound prunes the rest.
+    order.resize(plan.cand[k].size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return best[k][a] < best[k][b]; });
+    for (const std::size_t i : order) {
       if (best[k][i].first == kInf) continue;
-      const auto& a = plan.cand[k][i];
       for (std::size_t j = 0; j < nj; ++j) {
-        const auto& b = plan.cand[k + 1][j];
-        if (banned.count({k, i, j}) || !segment_inside(a, b, boxes[k])) continue;
-        if (max_rate > 0) {
-          bool fast = false;
-          for (std::size_t v = 0; v < a.size(); ++v) fast |= std::fabs(b[v] - a[v]) > max_rate * dt;
-          if (fast) continue;
+        const std::size_t at = i * nj + j;
+        if (!e.usable[k][at] || banned.count({k, i, j})) continue;
+        // The edge's cost is at least its ends' values: a path through it
+        // that cannot beat the best one into j is not costed.
+        const double ends = std::max(e.start[k][i], e.end[k][j]);
+        if (!(std::pair<double, double>{std::max(best[k][i].first, ends), best[k][i].second + ends} <
+              best[k + 1][j]))
+          continue;
+        if (std::isnan(e.cost[k][at])) {
+          const auto &a = plan.cand[k][i], &b = plan.cand[k + 1][j];
+          std::vector<double> mid(a.size());
+          for (std::size_t v = 0; v < a.size(); ++v) mid[v] = a[v] + (b[v] - a[v]) / 2;
+          const double halfway = edge_cost(p, om, free_vars, Interval(steps[k].time.mid()), mid, mid, ws);
+          e.cost[k][at] = std::max({e.start[k][i], e.end[k][j], halfway});
         }
-        const double c = edge_cost(p, om, free_vars, steps[k].time, a, b, ws);
+        const double c = e.cost[k][at];
         const std::pair<double, double> val{std::max(best[k][i].first, c), best[k][i].second + c};
         if (val < best[k + 1][j]) {
           best[k + 1][j] = val;
@@ -198,10 +254,10 @@ bool plan_path(const Problem& p, const ObjectiveModel& om, const std::vector<std
 // between them. Point refinement only; the law is certified afterwards.
 void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<std::size_t>& free_vars,
                  const std::vector<StepResult>& steps, const std::vector<std::vector<Box>>& boxes, double max_rate,
-                 std::vector<std::vector<double>>& rows, Workspace& ws) {
+                 unsigned threads, std::vector<std::vector<double>>& rows) {
   if (!p.objective || steps.empty()) return;
   constexpr int kSamples = 8;
-  auto cost = [&](std::size_t k) {
+  auto cost = [&](std::size_t k, Workspace& ws) {
     double worst = -kInf;
     std::vector<double> x = steps::midpoint(p.domain());
     const Interval& t = steps[k].time;
@@ -224,29 +280,38 @@ void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<s
     return true;
   };
   // The cost of the segments that row r joins.
-  auto around = [&](std::size_t r) {
+  auto around = [&](std::size_t r, Workspace& ws) {
     double c = -kInf;
-    if (r > 0) c = std::max(c, cost(r - 1));
-    if (r < steps.size()) c = std::max(c, cost(r));
+    if (r > 0) c = std::max(c, cost(r - 1, ws));
+    if (r < steps.size()) c = std::max(c, cost(r, ws));
     return c;
   };
   auto fits = [&](std::size_t r) { return (r == 0 || allowed(r - 1)) && (r == steps.size() || allowed(r)); };
+  // Rows of one parity share no segment: each pass moves the even rows on
+  // the threads, then the odd ones (the same result for any thread count).
   for (std::size_t j = 0; j < free_vars.size(); ++j) {
     const double width = p.vars[free_vars[j]].outer.width();
     for (double delta = width / 64; delta > width * 1e-6; delta /= 2)
       for (int pass = 0; pass < 4; ++pass) {
-        bool moved = false;
-        for (std::size_t r = 0; r < rows.size(); ++r) {
-          const double now = around(r), keep = rows[r][j];
-          double best = now, arg = keep;
-          for (double step : {-delta, delta}) {
-            rows[r][j] = keep + step;
-            if (!fits(r)) continue;
-            const double c = around(r);
-            if (c < best) best = c, arg = rows[r][j];
-          }
-          rows[r][j] = arg;
-          moved |= arg != keep;
+        std::atomic<bool> moved{false};
+        for (std::size_t parity : {0, 1}) {
+          const std::size_t count = (rows.size() - parity + 1) / 2;
+          steps::run_tasks(
+              p.dag, count, threads, std::chrono::milliseconds(0),
+              [&](std::size_t i, Workspace& ws) {
+                const std::size_t r = parity + 2 * i;
+                const double keep = rows[r][j];
+                double best = around(r, ws), arg = keep;
+                for (double step : {-delta, delta}) {
+                  rows[r][j] = keep + step;
+                  if (!fits(r)) continue;
+                  const double c = around(r, ws);
+                  if (c < best) best = c, arg = rows[r][j];
+                }
+                rows[r][j] = arg;
+                if (arg != keep) moved = true;
+              },
+              [] {});
         }
         if (!moved) break;
       }
@@ -582,11 +647,13 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
 
   // 3. Plan, certify the interpolated law, and plan again without the
   // segments that could not be proven.
+  EdgeCosts costs =
+      edge_costs(problem, om, report.free_vars, steps, boxes, options.max_rate, plan, threads);
   std::set<std::tuple<std::size_t, std::size_t, std::size_t>> banned;
   const std::vector<std::string> times = time_texts(problem, steps);
   for (int attempt = 0;; ++attempt) {
     Workspace ws(problem.dag);
-    if (!plan_path(problem, om, report.free_vars, steps, boxes, options.max_rate, banned, plan, ws)) {
+    if (!plan_path(problem, om, report.free_vars, steps, costs, banned, plan, ws)) {
       report.where = time;
       report.reason = options.max_rate > 0 ? "no law within the admissible values and the largest rate"
                                            : "no law within the admissible values could be certified";
@@ -595,7 +662,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     }
     std::vector<std::vector<double>> rows(steps.size() + 1);
     for (std::size_t r = 0; r <= steps.size(); ++r) rows[r] = plan.cand[r][plan.chosen[r]];
-    refine_rows(problem, om, report.free_vars, steps, boxes, options.max_rate, rows, ws);
+    refine_rows(problem, om, report.free_vars, steps, boxes, options.max_rate, threads, rows);
     // The table's texts, read back as a law exactly as `verify --law` reads it.
     std::string csv = problem.vars[problem.time_var].name;
     for (std::size_t v : report.free_vars) csv += "," + problem.vars[v].name;
