@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <mutex>
 #include <set>
@@ -257,8 +258,9 @@ void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<s
                  unsigned threads, std::vector<std::vector<double>>& rows) {
   if (!p.objective || steps.empty()) return;
   constexpr int kSamples = 8;
+  // The largest and the mean sampled value along segment k.
   auto cost = [&](std::size_t k, Workspace& ws) {
-    double worst = -kInf;
+    double worst = -kInf, sum = 0;
     std::vector<double> x = steps::midpoint(p.domain());
     const Interval& t = steps[k].time;
     for (int s = 0; s <= kSamples; ++s) {
@@ -266,10 +268,11 @@ void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<s
       x[p.time_var] = t.lo() + (t.hi() - t.lo()) * f;
       for (std::size_t j = 0; j < free_vars.size(); ++j) x[free_vars[j]] = rows[k][j] + (rows[k + 1][j] - rows[k][j]) * f;
       forward_point(p.dag, x, ws, om.model.cone);
-      const double v = ws.point[om.constraint.expr];
-      worst = std::max(worst, std::isnan(v) ? kInf : v);
+      const double v = std::isnan(ws.point[om.constraint.expr]) ? kInf : ws.point[om.constraint.expr];
+      worst = std::max(worst, v);
+      sum += v;
     }
-    return worst;
+    return std::pair<double, double>{worst, sum / (kSamples + 1)};
   };
   auto allowed = [&](std::size_t k) {
     if (!segment_inside(rows[k], rows[k + 1], boxes[k])) return false;
@@ -279,14 +282,31 @@ void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<s
       if (std::fabs(rows[k + 1][v] - rows[k][v]) > max_rate * dt * 0.999) return false;
     return true;
   };
-  // The cost of the segments that row r joins.
+  // The cost of the segments that row r joins: their largest value, then
+  // the sum of their means (a move that keeps the largest, at the far end
+  // of a segment, and lowers the rest lets the next rows follow).
   auto around = [&](std::size_t r, Workspace& ws) {
-    double c = -kInf;
-    if (r > 0) c = std::max(c, cost(r - 1, ws));
-    if (r < steps.size()) c = std::max(c, cost(r, ws));
+    std::pair<double, double> c{-kInf, 0.0};
+    for (std::size_t k : {r - 1, r})
+      if (k < steps.size()) {  // r - 1 wraps around for r = 0
+        const auto [worst, mean] = cost(k, ws);
+        c.first = std::max(c.first, worst);
+        c.second += mean;
+      }
     return c;
   };
-  auto fits = [&](std::size_t r) { return (r == 0 || allowed(r - 1)) && (r == steps.size() || allowed(r)); };
+  // Inside the free variables' domains as written (their inner enclosure:
+  // -pi is a bound, not the double just below it).
+  auto in_domain = [&](std::size_t r) {
+    for (std::size_t j = 0; j < free_vars.size(); ++j) {
+      const Interval& in = p.vars[free_vars[j]].inner;
+      if (!in.is_empty() && !(in.lo() <= rows[r][j] && rows[r][j] <= in.hi())) return false;
+    }
+    return true;
+  };
+  auto fits = [&](std::size_t r) {
+    return in_domain(r) && (r == 0 || allowed(r - 1)) && (r == steps.size() || allowed(r));
+  };
   // Rows of one parity share no segment: each pass moves the even rows on
   // the threads, then the odd ones (the same result for any thread count).
   for (std::size_t j = 0; j < free_vars.size(); ++j) {
@@ -301,11 +321,12 @@ void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<s
               [&](std::size_t i, Workspace& ws) {
                 const std::size_t r = parity + 2 * i;
                 const double keep = rows[r][j];
-                double best = around(r, ws), arg = keep;
+                std::pair<double, double> best = around(r, ws);
+                double arg = keep;
                 for (double step : {-delta, delta}) {
                   rows[r][j] = keep + step;
                   if (!fits(r)) continue;
-                  const double c = around(r, ws);
+                  const std::pair<double, double> c = around(r, ws);
                   if (c < best) best = c, arg = rows[r][j];
                 }
                 rows[r][j] = arg;
@@ -332,7 +353,16 @@ std::vector<std::string> time_texts(const Problem& p, const std::vector<StepResu
   return out;
 }
 
-std::string value_text(double x) { return fmt::format("{:.12g}", x); }
+// A row value as the table prints it: 12 digits (the law certified is the
+// one these texts describe), unless they read back outside the variable's
+// domain (a value at its end, -pi say, rounded outwards): then the shortest
+// text that reads back as the value itself.
+std::string value_text(double x, const Interval& domain) {
+  std::string text = fmt::format("{:.12g}", x);
+  const double back = std::strtod(text.c_str(), nullptr);
+  if (!(domain.lo() <= back && back <= domain.hi())) text = fmt::format("{}", x);
+  return text;
+}
 
 // ---- lower bounds ------------------------------------------------------------------
 
@@ -670,8 +700,8 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     std::vector<std::vector<std::string>> values(steps.size() + 1);
     for (std::size_t r = 0; r <= steps.size(); ++r) {
       csv += times[r];
-      for (double x : rows[r]) {
-        values[r].push_back(value_text(x));
+      for (std::size_t j = 0; j < rows[r].size(); ++j) {
+        values[r].push_back(value_text(rows[r][j], problem.vars[report.free_vars[j]].outer));
         csv += "," + values[r].back();
       }
       csv += "\n";
@@ -774,7 +804,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     Workspace ws(problem.dag);
     double best = kInf;
     std::vector<double> chosen;
-    for (const auto& x : candidates(common, 16, 64)) {
+    auto estimate = [&](const std::vector<double>& x) {
       Box b = problem.domain();
       for (std::size_t j = 0; j < x.size(); ++j) b[report.free_vars[j]] = Interval(x[j]);
       double worst = -kInf;
@@ -782,7 +812,29 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
         b[problem.time_var] = s.time;
         worst = std::max(worst, estimate_maximum(problem, om, b, 4, ws));
       }
+      return worst;
+    };
+    for (const auto& x : candidates(common, 16, 64)) {
+      const double worst = estimate(x);
       if (worst < best) best = worst, chosen = x;
+    }
+    // Then moved while that lowers its estimated peak, inside the common
+    // boxes (the lattice alone can miss the best value by 1/32 of a box).
+    for (std::size_t j = 0; j < chosen.size(); ++j) {
+      const double width = problem.vars[report.free_vars[j]].outer.width();
+      for (double delta = width / 64; !chosen.empty() && delta > width * 1e-6; delta /= 2)
+        for (bool moved = true; moved;) {
+          moved = false;
+          for (double step : {-delta, delta}) {
+            std::vector<double> x = chosen;
+            x[j] += step;
+            bool in = false;
+            for (const Box& c : common) in |= inside(x, c);
+            if (!in) continue;
+            const double worst = estimate(x);
+            if (worst < best) best = worst, chosen = x, moved = true;
+          }
+        }
     }
     if (!chosen.empty()) {
       // Its peak as the law's: per step, coarse, then to alpha / 2 where

@@ -266,7 +266,8 @@ TEST(OptimizeE2E, APlotPathThatCannotBeWrittenIsRefusedBeforeTheRun) {
 // interpolated law, is within 0.5% of the best continuous law's peak that a
 // dense search finds here: a grid of instants x values of phi (constraints
 // and objective evaluated at points), and the bottleneck path through it
-// that moves at most four grid values of phi per instant.
+// that moves at most four grid values of phi per instant; and no worse
+// than any admissible fixed phi of the grid.
 TEST(OptimizeE2E, TheMillingLawIsWithinHalfAPercentOfTheBestContinuousLaw) {
   const std::string spec = ivm::test::source_path("trajectories/milling_nategh_free.ivm");
   ivm::Problem p = ivm::compile_spec_file(spec);
@@ -316,11 +317,12 @@ TEST(OptimizeE2E, TheMillingLawIsWithinHalfAPercentOfTheBestContinuousLaw) {
   // The best continuous law on the grid.
   constexpr int kT = 500, kPhi = 1440, kMove = 4;  // up to 8.7 rad per unit of T
   const double lo = p.vars[phi].outer.lo(), width = p.vars[phi].outer.width();
-  std::vector<double> best(kPhi + 1), next(kPhi + 1);
+  std::vector<double> best(kPhi + 1), next(kPhi + 1), fixed(kPhi + 1, 0.0);
   for (int i = 0; i <= kT; ++i) {
     const double t = static_cast<double>(i) / kT;
     for (int k = 0; k <= kPhi; ++k) {
       const double f = value(t, lo + width * k / kPhi);
+      fixed[k] = std::max(fixed[k], f);  // the peak of phi held at this value
       double before = 0;
       if (i > 0) {
         before = kNever;
@@ -338,6 +340,30 @@ TEST(OptimizeE2E, TheMillingLawIsWithinHalfAPercentOfTheBestContinuousLaw) {
   std::printf("law peak %.6f, best continuous %.6f (%.3f%%)\n", law_peak, best_peak,
               100.0 * (law_peak - best_peak) / best_peak);
   EXPECT_LE(law_peak, 1.005 * best_peak) << "best continuous " << best_peak;
+  // No admissible fixed phi of the grid does better.
+  const double best_fixed = *std::min_element(fixed.begin(), fixed.end());
+  ASSERT_TRUE(std::isfinite(best_fixed));
+  EXPECT_LE(law_peak, best_fixed) << "best fixed " << best_fixed;
   // And the certified peak bounds the dense one.
   EXPECT_GE(j["peak_objective"].get<double>(), law_peak - 1e-9);
+}
+
+// A law at the end of its domain (the objective pushes phi to -pi): the
+// table's text must read back inside the domain (-pi to 12 digits,
+// -3.14159265359, lies outside it), and verify --law proves it.
+TEST(OptimizeE2E, ALawAtTheEndOfItsDomainIsPrintedInsideIt) {
+  const std::string spec = write_temp("edge.ivm",
+                                      "time T in [0, 1];\nfree phi in [-pi, pi];\nconstraints\n"
+                                      "  c: -4 <= phi + T <= 5;\nobjective\n  minimize phi;\nend\n");
+  const std::string table = temp_dir() + "/edge.csv";
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.25");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::vector<Row> rows = read_law(table, 1);
+  ASSERT_FALSE(rows.empty());
+  for (const Row& row : rows) {
+    EXPECT_GE(row.v[0], -M_PI) << "row at T = " << row.t;
+    EXPECT_LT(row.v[0], -3.14) << "the objective wants phi at -pi";
+  }
+  const auto v = run_ivmotion("verify '" + spec + "' --law '" + table + "'");
+  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
 }
