@@ -379,99 +379,89 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
                   const std::vector<std::size_t>& free_vars, const Interval& step, double target, double tolerance,
                   Workspace& ws) {
   if (!p.objective) return 0;
-  Box mid = p.domain();
-  const std::vector<double> c = steps::midpoint(mid);
-  for (std::size_t v = 0; v < mid.size(); ++v) mid[v] = Interval(c[v]);
-  // The uncertain values at their midpoints: the worst case over them is at
-  // least the value there (more points sharpen the bound little, at their
-  // whole cost).
-  const std::vector<Box> points{mid};
+  // The instant, and the uncertain values at their midpoints: the worst
+  // case over them is at least the value there (more points sharpen the
+  // bound little, at their whole cost).
+  const double t = step.mid();
+  Box point = p.domain();
+  const std::vector<double> c = steps::midpoint(point);
+  for (std::size_t v = 0; v < point.size(); ++v) point[v] = Interval(c[v]);
+  point[p.time_var] = Interval(t);
   // (lower bound over Q, value seen at Q's midpoint).
-  auto value = [&](const Box& q, double t) -> std::pair<double, double> {
-    double lower = -kInf, seen = -kInf;
-    for (Box at : points) {
-      at[p.time_var] = Interval(t);
-      for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
-      const Interval e = enclose_objective(p, om, at, ws);
-      const double here = e.is_empty() ? kInf : e.lo();
-      // Whether the constraints exclude the box matters only below the target.
-      if (here < target)
-        for (const steps::ConstraintModel& m : constraints) {
-          const steps::Enclosure c = steps::natural(p, m, at, ws);
-          if (c.undefined || judge(*m.c, c.expr, c.lo, c.hi) == Judgement::Violated) return {kInf, kInf};
-        }
-      lower = std::max(lower, here);
-      for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = Interval(q[j].mid());
-      const steps::Enclosure m = steps::natural(p, om.model, at, ws);
-      seen = std::max(seen, m.defined && !m.expr.is_empty() ? m.expr.hi() : kInf);
-    }
-    return {lower, seen};
+  auto value = [&](const Box& q) -> std::pair<double, double> {
+    Box at = point;
+    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
+    const Interval e = enclose_objective(p, om, at, ws);
+    const double lower = e.is_empty() ? kInf : e.lo();
+    // Whether the constraints exclude the box matters only below the target.
+    if (lower < target)
+      for (const steps::ConstraintModel& m : constraints) {
+        const steps::Enclosure ce = steps::natural(p, m, at, ws);
+        if (ce.undefined || judge(*m.c, ce.expr, ce.lo, ce.hi) == Judgement::Violated) return {kInf, kInf};
+      }
+    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = Interval(q[j].mid());
+    const steps::Enclosure m = steps::natural(p, om.model, at, ws);
+    return {lower, m.defined && !m.expr.is_empty() ? m.expr.hi() : kInf};
   };
   // A narrow box where the objective may be undefined: is it excluded by a
   // determinant bound, enclosed by the centred form (sharper than the
   // natural one that `value` tried, and dearer)?
-  auto excluded_near_singularity = [&](const Box& q, double t) {
-    for (Box at : points) {
-      at[p.time_var] = Interval(t);
-      for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
-      for (const steps::ConstraintModel& m : constraints) {
-        if (m.det == kNoNode) continue;
-        const steps::Enclosure e = steps::natural(p, m, at, ws);
-        const Interval d = intersect(e.expr, steps::centred_det(p, m, at, ws));
-        if (d.is_empty() || judge(*m.c, d, e.lo, e.hi) == Judgement::Violated) return true;
-      }
+  auto excluded_near_singularity = [&](const Box& q) {
+    Box at = point;
+    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
+    for (const steps::ConstraintModel& m : constraints) {
+      if (m.det == kNoNode) continue;
+      const steps::Enclosure e = steps::natural(p, m, at, ws);
+      const Interval d = intersect(e.expr, steps::centred_det(p, m, at, ws));
+      if (d.is_empty() || judge(*m.c, d, e.lo, e.hi) == Judgement::Violated) return true;
     }
     return false;
   };
   using Open = std::pair<double, Box>;
   auto later = [](const Open& a, const Open& b) { return a.first > b.first; };  // min-heap on the bound
   constexpr std::size_t max_boxes = 128;
-  double bound = -kInf;
-  for (double t : {step.mid()}) {
-    Box root(free_vars.size());
-    for (std::size_t j = 0; j < free_vars.size(); ++j) root[j] = p.vars[free_vars[j]].outer;
-    std::vector<Open> open;
-    double best_seen = kInf, low = kInf;
-    auto push = [&](Box q) {
-      const auto [lo, seen] = value(q, t);
-      best_seen = std::min(best_seen, seen);
-      open.emplace_back(lo, std::move(q));
-      std::push_heap(open.begin(), open.end(), later);
-    };
-    push(root);
-    for (std::size_t boxes = 1; !open.empty();) {
-      const double lo = open.front().first;
-      // A box where the objective may be undefined (the interval solve
-      // fails on wide boxes; near a singularity, where the constraints
-      // exclude it) is split first, down to a resolution.
-      const bool undefined = lo == -kInf;
-      if (lo >= target || lo >= best_seen - tolerance || boxes >= max_boxes) {
-        low = lo;
-        break;
-      }
-      std::pop_heap(open.begin(), open.end(), later);
-      Box q = std::move(open.back().second);
-      open.pop_back();
-      int widest = -1;
-      double w = 0;
-      for (std::size_t j = 0; j < free_vars.size(); ++j) {
-        const double s = q[j].width() / std::max(p.vars[free_vars[j]].outer.width(), 1e-300);
-        if (s > w && (!undefined || s > 1.0 / 8192) && q[j].lo() < q[j].mid() && q[j].mid() < q[j].hi())
-          w = s, widest = static_cast<int>(j);
-      }
-      if (widest < 0) {  // at the resolution: its bound stands
-        if (undefined && excluded_near_singularity(q, t)) continue;
-        low = lo;
-        break;
-      }
-      Box l = q, r = q;
-      l[widest] = Interval(q[widest].lo(), q[widest].mid());
-      r[widest] = Interval(q[widest].mid(), q[widest].hi());
-      push(std::move(l));
-      push(std::move(r));
-      boxes += 2;
+  Box root(free_vars.size());
+  for (std::size_t j = 0; j < free_vars.size(); ++j) root[j] = p.vars[free_vars[j]].outer;
+  std::vector<Open> open;
+  double best_seen = kInf, bound = kInf;
+  auto push = [&](Box q) {
+    const auto [lo, seen] = value(q);
+    best_seen = std::min(best_seen, seen);
+    open.emplace_back(lo, std::move(q));
+    std::push_heap(open.begin(), open.end(), later);
+  };
+  push(root);
+  for (std::size_t boxes = 1; !open.empty();) {
+    const double lo = open.front().first;
+    // A box where the objective may be undefined (the interval solve
+    // fails on wide boxes; near a singularity, where the constraints
+    // exclude it) is split first, down to a resolution.
+    const bool undefined = lo == -kInf;
+    if (lo >= target || lo >= best_seen - tolerance || boxes >= max_boxes) {
+      bound = lo;
+      break;
     }
-    bound = std::max(bound, low);
+    std::pop_heap(open.begin(), open.end(), later);
+    Box q = std::move(open.back().second);
+    open.pop_back();
+    int widest = -1;
+    double w = 0;
+    for (std::size_t j = 0; j < free_vars.size(); ++j) {
+      const double s = q[j].width() / std::max(p.vars[free_vars[j]].outer.width(), 1e-300);
+      if (s > w && (!undefined || s > 1.0 / 8192) && q[j].lo() < q[j].mid() && q[j].mid() < q[j].hi())
+        w = s, widest = static_cast<int>(j);
+    }
+    if (widest < 0) {  // at the resolution: its bound stands
+      if (undefined && excluded_near_singularity(q)) continue;
+      bound = lo;
+      break;
+    }
+    Box l = q, r = q;
+    l[widest] = Interval(q[widest].lo(), q[widest].mid());
+    r[widest] = Interval(q[widest].mid(), q[widest].hi());
+    push(std::move(l));
+    push(std::move(r));
+    boxes += 2;
   }
   return bound;
 }
@@ -822,7 +812,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     // boxes (the lattice alone can miss the best value by 1/32 of a box).
     for (std::size_t j = 0; j < chosen.size(); ++j) {
       const double width = problem.vars[report.free_vars[j]].outer.width();
-      for (double delta = width / 64; !chosen.empty() && delta > width * 1e-6; delta /= 2)
+      for (double delta = width / 64; delta > width * 1e-6; delta /= 2)
         for (bool moved = true; moved;) {
           moved = false;
           for (double step : {-delta, delta}) {
