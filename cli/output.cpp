@@ -6,7 +6,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <fmt/core.h>
+
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -135,6 +139,25 @@ HoldSignals::HoldSignals() {
 }
 
 HoldSignals::~HoldSignals() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+
+ProgressLine::ProgressLine(std::string command) : command_(std::move(command)), tty_(isatty(fileno(stderr))) {}
+
+ProgressLine::~ProgressLine() {
+  if (printed_ && tty_) std::fputs("\n", stderr);
+}
+
+void ProgressLine::show(double fraction_done, double seconds, const std::string& detail) {
+  if (seconds < 1.0) return;
+  if (!tty_ && printed_ && seconds - last_ < 5.0) return;
+  last_ = seconds;
+  const double f = std::min(1.0, fraction_done);
+  std::string left = "time left unknown";
+  if (f > 0.001) left = fmt::format("about {:.0f} s left", std::ceil(seconds * (1 - f) / f));
+  std::fprintf(stderr, "%s%s: %.1f%% decided, %s, %.1f s, %s%s", tty_ ? "\r" : "", command_.c_str(), 100.0 * f,
+               detail.c_str(), seconds, left.c_str(), tty_ ? "   " : "\n");
+  std::fflush(stderr);
+  printed_ = true;
+}
 
 void OutputFailures::attempt(const std::function<void()>& write) noexcept {
   try {

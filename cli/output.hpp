@@ -58,6 +58,25 @@ class WatchInterrupts {
   static const std::atomic<bool>* flag();
 };
 
+// The progress line of a long run on stderr: nothing in the first second,
+// then, on a terminal, one line rewritten in place (on a pipe, one line every
+// 5 s), with an estimate of the time left from the share done so far:
+// "COMMAND: 12.5% decided, DETAIL, 3.2 s, about 22 s left".
+class ProgressLine {
+ public:
+  explicit ProgressLine(std::string command);
+  ~ProgressLine();  // ends the line on a terminal
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+  void show(double fraction_done, double seconds, const std::string& detail);
+
+ private:
+  std::string command_;
+  bool tty_ = false;
+  bool printed_ = false;
+  double last_ = 0;
+};
+
 class OutputFailures {
  public:
   void attempt(const std::function<void()>& write) noexcept;

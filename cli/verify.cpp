@@ -1,6 +1,7 @@
 #include "cli/verify.hpp"
 
 #include "cli/check.hpp"
+#include "cli/json.hpp"
 #include "cli/output.hpp"
 #include "cli/units.hpp"
 #include "cli/plot.hpp"
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <memory>
 #include <cstdio>
 #include <unistd.h>
 
@@ -69,11 +71,6 @@ nlohmann::json point_json(const Problem& p, const Box& w) {
   nlohmann::json j = nlohmann::json::object();
   for (std::size_t i = 0; i < p.vars.size(); ++i) j[p.vars[i].name] = w[i].mid();
   return j;
-}
-
-nlohmann::json range_json(const Interval& r) {
-  if (r.is_empty()) return nullptr;
-  return {r.lo(), r.hi()};
 }
 
 // The bounds of a constraint over the whole domain (they may depend on
@@ -180,8 +177,8 @@ std::string summary_line(const Problem& p, const Constraint& c, const Constraint
   return s + "\n";
 }
 
-// --only: keeps the constraints named (a vector constraint's name keeps all
-// its components, "legs" for "legs[1]", "legs[2]", ...), in the spec's order.
+}  // namespace
+
 void select_constraints(Problem& problem, const std::vector<std::string>& only) {
   auto base = [](const std::string& name) { return name.substr(0, name.find('[')); };
   std::vector<Constraint> kept;
@@ -205,8 +202,6 @@ void select_constraints(Problem& problem, const std::vector<std::string>& only) 
       }
   problem.constraints = std::move(kept);
 }
-
-}  // namespace
 
 void apply_fixes(Problem& problem, const std::vector<std::string>& fixes) {
   for (const std::string& f : fixes) {
@@ -236,29 +231,16 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
 
   VerifyOptions options = command.options;
   options.interrupt = WatchInterrupts::flag();
-  const bool tty = isatty(fileno(stderr));
-  bool printed_progress = false;
-  double last_line = 0;
-  // The progress line starts after one second, on a terminal or not (then
-  // one line every 5 s), with an estimate of the time left from the share of
-  // the run decided so far.
+  // The progress line (it ends its line when the run is over).
+  auto progress = std::make_unique<ProgressLine>("verify");
   options.progress = [&](const VerifyProgress& pr) {
-    if (pr.seconds < 1.0) return;
-    if (!tty && printed_progress && pr.seconds - last_line < 5.0) return;
-    last_line = pr.seconds;
-    const double f = std::min(1.0, pr.fraction_done);
-    std::string left = "time left unknown";
-    if (f > 0.001) left = fmt::format("about {:.0f} s left", std::ceil(pr.seconds * (1 - f) / f));
-    std::fprintf(stderr, "%sverify: %.1f%% decided, %zu boxes, %.1f s, %s%s", tty ? "\r" : "", 100.0 * f, pr.boxes,
-                 pr.seconds, left.c_str(), tty ? "   " : "\n");
-    std::fflush(stderr);
-    printed_progress = true;
+    progress->show(pr.fraction_done, pr.seconds, fmt::format("{} boxes", pr.boxes));
   };
   const VerifyReport report = [&] {
     const WatchInterrupts watch;
     return laws.empty() ? verify(problem, options) : verify_law(problem, laws, options);
   }();
-  if (printed_progress && tty) std::fputs("\n", stderr);
+  progress.reset();
 
   // JSON report.
   nlohmann::json j;
@@ -300,11 +282,8 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
         jc["bound"] = r.broken_bound > 0 ? "upper" : "lower";
         jc["excess"] = r.excess;
       }
-      nlohmann::json vr = nlohmann::json::array(), pr = nlohmann::json::array();
-      for (const auto& t : r.violated) vr.push_back({t.lo, t.hi});
-      for (const auto& t : r.proven_violated) pr.push_back({t.lo, t.hi});
-      jc["violated"] = vr;
-      jc["proven_violated"] = pr;
+      jc["violated"] = ranges_json(r.violated);
+      jc["proven_violated"] = ranges_json(r.proven_violated);
     }
     if (r.verdict == Verdict::Safe) {
       const double m = safety_margin(c, r.range, limits_over_domain(problem, c));
@@ -313,11 +292,7 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
     if (r.budget_exhausted) jc["budget_exhausted"] = true;
     if (r.mapping_stopped) jc["mapping_stopped"] = true;
     jc["max_boxes"] = r.max_boxes;
-    if (!r.unknown.empty()) {
-      nlohmann::json ur = nlohmann::json::array();
-      for (const auto& t : r.unknown) ur.push_back({t.lo, t.hi});
-      jc["unknown"] = ur;
-    }
+    if (!r.unknown.empty()) jc["unknown"] = ranges_json(r.unknown);
     cons.push_back(jc);
     text += summary_line(problem, c, r, width);
   }

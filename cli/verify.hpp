@@ -32,6 +32,11 @@ struct VerifyCommand {
 // reason when one is malformed or refused (fix_variable).
 void apply_fixes(Problem& problem, const std::vector<std::string>& fixes);
 
+// --only NAME,...: keeps the constraints named (a vector constraint's name
+// keeps all its components, "legs" for "legs[1]", "legs[2]", ...), in the
+// spec's order; throws BadOption for a name that matches none.
+void select_constraints(Problem& problem, const std::vector<std::string>& only);
+
 // `ivmotion verify`: runs the verifier, prints the summary, writes the JSON
 // report and the plot. Returns the exit code.
 int run_verify(Problem& problem, const VerifyCommand& command);
