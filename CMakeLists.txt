@@ -70,6 +70,7 @@ add_library(ivmotion_lib
   optimizer/admissible.cpp
   optimizer/optimizer.cpp
   gcode/reader.cpp
+  gcode/block_spec.cpp
 )
 set_target_properties(ivmotion_lib PROPERTIES OUTPUT_NAME ivmotion EXPORT_NAME ivmotion
                       POSITION_INDEPENDENT_CODE ON)
@@ -92,6 +93,7 @@ add_executable(ivmotion_cli
   cli/optimize.cpp
   cli/output.cpp
   cli/plot.cpp
+  cli/gcode.cpp
 )
 set_target_properties(ivmotion_cli PROPERTIES OUTPUT_NAME ivmotion)
 target_compile_options(ivmotion_cli PRIVATE ${IVM_WARNINGS})

@@ -1,5 +1,6 @@
-// The ivmotion command: check | verify | optimize (docs/cli.md).
+// The ivmotion command: check | verify | optimize | gcode (docs/cli.md).
 #include "cli/check.hpp"
+#include "cli/gcode.hpp"
 #include "cli/optimize.hpp"
 #include "cli/output.hpp"
 #include "cli/verify.hpp"
@@ -122,6 +123,21 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1u, 4096u));
   optimize->add_option("--fix", oc.fixes, "fix a free (or uncertain) variable: NAME=VALUE; once per NAME");
 
+  GcodeCommand gc;
+  auto* gcode = app.add_subcommand("gcode", "verify every block of a G-code program on a machine, by program line");
+  gcode->add_option("PROGRAM", gc.program_path, "G-code program (.ngc)")->required();
+  gcode->add_option("--machine", gc.machine_path, "machine file (robots/NAME_machine.ivm)")->required();
+  gcode->add_option("--json", gc.json_path, "write the JSON report (per block and summary) to FILE ('-' for stdout)");
+  gcode->add_option("--plot", gc.plot_path, "draw the tool path (XY and XZ views) coloured by verdict into FILE.svg or FILE.png");
+  gcode->add_option("--emit-spec", gc.emit_dir, "write each block's spec to DIR/line_NNNNN.ivm (rerun with ivmotion verify)");
+  gcode->add_option("--threads", gc.threads, "worker threads, one block each (default: all cores)")
+      ->check(CLI::Range(1u, 4096u));
+  gcode->add_option("--resolution", gc.resolution, "per block: time width under which a box is left undecided (default 1e-6 of the block)")
+      ->check(kFinitePositive);
+  gcode->add_option("--max-boxes", gc.max_boxes, "per block: boxes one constraint may process (as verify)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 50));
+  gcode->add_option("--only", gc.only, "verify only these constraints of the machine (NAME,...)")->delimiter(',');
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -141,6 +157,7 @@ int main(int argc, char** argv) {
       return bad_input("--fix " + twice + " given twice");
 
   try {
+    if (*gcode) return run_gcode(gc);
     ivm::Problem problem = ivm::compile_spec_file(spec_path);
     if (*check) return run_check(problem, json_path);
     if (*optimize) {

@@ -8,6 +8,7 @@
 #include "optimizer/optimizer.hpp"
 #include "verifier/verifier.hpp"
 
+#include <array>
 #include <string>
 
 namespace ivm::cli {
@@ -27,5 +28,11 @@ void write_plot(const Problem& problem, const VerifyReport& report, const std::s
 // the law's certified bound per step), then per free variable the law inside
 // its admissible band. Same rules for files and failures as write_plot.
 void write_optimize_plot(const Problem& problem, const opt::OptimizeReport& report, const std::string& path);
+
+// `gcode --plot`: the tool path in two views (XY, XZ), each block coloured
+// by its verdict. `paths` holds gnuplot data ("x y z" rows, a blank line
+// between blocks) of the safe, violated and unknown blocks. Same rules for
+// files and failures as write_plot.
+void write_toolpath_plot(const std::string& title, const std::array<std::string, 3>& paths, const std::string& path);
 
 }  // namespace ivm::cli

@@ -229,6 +229,7 @@ TEST(Robots, EveryRobotFileCompiles) {
     if (stem.rfind("gough_", 0) == 0) continue;  // generic parts, used below
     if (stem == "planar_3rpr") continue;         // not a Gough platform: tests/test_singular_crossing_e2e.cpp
     if (stem.size() > 7 && stem.substr(stem.size() - 7) == "_common") continue;  // shared by entry files
+    if (stem.size() > 8 && stem.substr(stem.size() - 8) == "_machine") continue;  // tests/test_gcode_machine.cpp
     const std::string robot =
         stem.size() > 9 && stem.substr(stem.size() - 9) == "_geometry" ? stem.substr(0, stem.size() - 9)
                                                                         : stem;

@@ -1,0 +1,397 @@
+#include "cli/gcode.hpp"
+
+#include "cli/check.hpp"
+#include "cli/json.hpp"
+#include "cli/output.hpp"
+#include "cli/plot.hpp"
+#include "cli/units.hpp"
+#include "cli/verify.hpp"
+#include "gcode/block_spec.hpp"
+#include "gcode/reader.hpp"
+#include "parser/spec.hpp"
+#include "verifier/verifier.hpp"
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+namespace ivm::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using gcode::Piece;
+using gcode::Shape;
+
+// Blocks read ahead per worker thread: enough to keep the threads busy
+// between two reports, few enough that memory stays flat.
+constexpr std::size_t kBlocksPerWorker = 64;
+// Points per arc in the tool path plot (a picture, not a proof).
+constexpr int kArcPlotPoints = 24;
+// The tool table the machine may give: machine_tool_table_1 .. this.
+constexpr int kToolTableSize = 99;
+
+std::string num(double x) { return fmt::format("{:.10g}", x); }
+
+const char* kind_name(gcode::Kind k) {
+  switch (k) {
+    case gcode::Kind::traverse: return "traverse";
+    case gcode::Kind::feed_line: return "feed_line";
+    case gcode::Kind::arc: return "arc";
+    case gcode::Kind::dwell: return "dwell";
+  }
+  return "?";
+}
+
+std::string trimmed(const std::string& s) {
+  const std::size_t a = s.find_first_not_of(" \t\r\f\v");
+  if (a == std::string::npos) return {};
+  return s.substr(a, s.find_last_not_of(" \t\r\f\v") - a + 1);
+}
+
+// ---- the machine: a template Problem per block shape -------------------------
+
+// A compiled template and where its parameters and time are.
+struct ShapeModel {
+  Problem problem;
+  std::vector<std::size_t> params;  // indices in problem.vars, in parameter_names order
+};
+
+struct Machine {
+  std::string path;  // absolute
+  std::array<ShapeModel, gcode::kShapes> shapes;
+  gcode::Options reader_options;
+};
+
+ShapeModel compile_shape(Shape shape, const std::string& machine_path, const std::vector<std::string>& only) {
+  ShapeModel m{compile_spec(gcode::block_template(shape, machine_path), machine_path + " (block template)"), {}};
+  for (const std::string& name : gcode::parameter_names(shape)) {
+    const int i = m.problem.find_var("gcode_" + name);
+    if (i < 0) throw std::logic_error("block template without parameter gcode_" + name);
+    m.params.push_back(static_cast<std::size_t>(i));
+  }
+  if (m.problem.vars[m.problem.time_var].name != gcode::kTimeName)
+    throw BadOption("machine file " + machine_path + " declares its own time: the block spec gives T");
+  if (!only.empty()) select_constraints(m.problem, only);
+  return m;
+}
+
+// A number of the machine file, for the reader (rates, tool lengths): the
+// midpoint of its enclosure, which must be finite and > 0.
+std::optional<double> machine_number(const Problem& p, const std::string& name, const std::string& machine) {
+  Interval x;
+  try {
+    x = p.enclose_constant(name);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+  if (!(x.lo() > 0) || !std::isfinite(x.hi()))
+    throw BadOption("machine file " + machine + ": " + name + " must be a finite number > 0");
+  return x.mid();
+}
+
+Machine load_machine(const std::string& path, const std::vector<std::string>& only) {
+  read_input_file(path);  // a missing file is "PATH: error: ..." on its own
+  Machine m;
+  m.path = fs::absolute(path).lexically_normal().string();
+  for (std::size_t s = 0; s < gcode::kShapes; ++s) m.shapes[s] = compile_shape(static_cast<Shape>(s), m.path, only);
+  const Problem& p = m.shapes[0].problem;
+  for (const char* rate : {"machine_rapid_feed", "machine_rapid_rotary_feed"})
+    if (!machine_number(p, rate, path))
+      throw BadOption("machine file " + path + " defines no constant " + rate + " (docs/gcode.md, \"Machine files\")");
+  m.reader_options.rapid_feed = *machine_number(p, "machine_rapid_feed", path);
+  m.reader_options.rapid_rotary_feed = *machine_number(p, "machine_rapid_rotary_feed", path);
+  for (int tool = 1; tool <= kToolTableSize; ++tool)
+    if (const auto length = machine_number(p, fmt::format("machine_tool_table_{}", tool), path))
+      m.reader_options.tool_lengths[tool] = *length;
+  return m;
+}
+
+// ---- one block ----------------------------------------------------------------
+
+struct Block {
+  Piece piece;
+  double t0 = 0, t1 = 0;  // program time; t1 = t0 for a block that lasts no time
+};
+
+struct BlockOutcome {
+  Verdict verdict = Verdict::Safe;
+  std::vector<std::string> findings;  // what is not safe, one phrase per constraint
+  nlohmann::json json;
+};
+
+// "30% to 41% of the block" for a time range of the block.
+std::string share_of_block(const Block& b, const std::vector<TimeRange>& ranges) {
+  if (!(b.t1 > b.t0)) return "at the block's instant";
+  auto pct = [&](double t) { return fmt::format("{:.3g}%", std::clamp(100 * (t - b.t0) / (b.t1 - b.t0), 0.0, 100.0)); };
+  std::string s;
+  const std::size_t shown = std::min<std::size_t>(ranges.size(), 3);
+  for (std::size_t i = 0; i < shown; ++i) s += (i ? ", " : "") + pct(ranges[i].lo) + " to " + pct(ranges[i].hi);
+  if (ranges.size() > shown) s += fmt::format(" (and {} more ranges)", ranges.size() - shown);
+  return s + " of the block";
+}
+
+std::string violation_phrase(const Problem& p, const Constraint& c, const ConstraintReport& r, const Block& b) {
+  const std::string cu = in_unit(c.unit);
+  std::string s = r.name;
+  if (r.witness && r.witness->undefined) {
+    s += " undefined";
+  } else if (r.broken_bound != 0 && r.witness) {
+    const bool upper = r.broken_bound > 0;
+    Workspace ws(p.dag);
+    forward(p.dag, r.witness->point, ws);
+    const Interval bound = ws.values[upper ? c.hi : c.lo];
+    s += fmt::format(" {} its {} bound {}{} by at least {}{}", upper ? "over" : "under", upper ? "upper" : "lower",
+                     num(upper ? bound.hi() : bound.lo()), cu, format_lower(r.excess, 4), cu);
+  } else {
+    s += " violated";
+  }
+  if (!(b.t1 > b.t0)) return s + " at the block's instant";
+  if (!r.proven_violated.empty()) return s + " at every instant of " + share_of_block(b, r.proven_violated);
+  return s + " somewhere in " + share_of_block(b, r.violated);
+}
+
+// The block's values in its shape's template (exact doubles: degenerate
+// domains), T over the block.
+void set_block(ShapeModel& m, const Block& b) {
+  const std::vector<double> values = gcode::block_parameters(b.piece, b.t0);
+  auto set = [](Variable& v, Interval x) {
+    v.outer = x;
+    v.inner = x;
+    v.lo_bound = v.hi_bound = Interval::empty();
+  };
+  for (std::size_t i = 0; i < values.size(); ++i) set(m.problem.vars[m.params[i]], values[i]);
+  set(m.problem.vars[m.problem.time_var], Interval(b.t0, gcode::block_end(b.piece, b.t0)));
+}
+
+BlockOutcome verify_block(ShapeModel& m, const Block& b, const VerifyOptions& options) {
+  set_block(m, b);
+  const Problem& p = m.problem;
+  const VerifyReport report = verify(p, options);
+  BlockOutcome out;
+  out.verdict = report.verdict;
+  nlohmann::json cons = nlohmann::json::array();
+  for (std::size_t i = 0; i < report.constraints.size(); ++i) {
+    const ConstraintReport& r = report.constraints[i];
+    const Constraint& c = p.constraints[i];
+    nlohmann::json jc = {{"name", r.name}, {"verdict", verdict_name(r.verdict)}, {"range", range_json(r.range)},
+                         {"unit", unit_json(c.unit)}};
+    if (r.verdict == Verdict::Violated) {
+      out.findings.push_back(violation_phrase(p, c, r, b));
+      if (r.broken_bound) {
+        jc["bound"] = r.broken_bound > 0 ? "upper" : "lower";
+        jc["excess"] = r.excess;
+      }
+      jc["violated"] = ranges_json(r.violated);
+      jc["proven_violated"] = ranges_json(r.proven_violated);
+    }
+    if (!r.unknown.empty()) {
+      jc["unknown"] = ranges_json(r.unknown);
+      if (r.verdict == Verdict::Unknown)
+        out.findings.push_back(r.name + " undecided " +
+                               (b.t1 > b.t0 ? "for " + share_of_block(b, r.unknown) : std::string("at the block's instant")) +
+                               (r.budget_exhausted ? " (box budget exhausted: raise --max-boxes)" : ""));
+    }
+    cons.push_back(std::move(jc));
+  }
+  const Piece& pc = b.piece;
+  out.json = {{"line", pc.line}, {"source", pc.source}, {"kind", kind_name(pc.kind)}, {"time", {b.t0, b.t1}},
+              {"verdict", verdict_name(report.verdict)}, {"constraints", std::move(cons)}};
+  out.json["n"] = pc.n ? nlohmann::json(*pc.n) : nlohmann::json(nullptr);
+  if (!(b.t1 > b.t0)) out.json["instant"] = true;
+  return out;
+}
+
+// ---- the run ------------------------------------------------------------------------
+
+// The tool path of the blocks by verdict, as gnuplot data (x y z rows, a
+// blank line between blocks).
+struct PathData {
+  std::array<std::string, 3> by_verdict;  // safe, violated, unknown
+  void add(const Piece& p, Verdict v) {
+    std::string& d = by_verdict[static_cast<std::size_t>(v)];
+    const int n = p.kind == gcode::Kind::arc ? kArcPlotPoints : 1;
+    for (int k = 0; k <= n; ++k) {
+      const gcode::Point3 q = gcode::position_at(p, static_cast<double>(k) / n);
+      d += fmt::format("{} {} {}\n", q.x, q.y, q.z);
+    }
+    d += "\n";
+  }
+};
+
+// Counts and outputs of the blocks reported so far.
+struct Tally {
+  std::size_t safe = 0, violated = 0, unknown = 0;
+  std::string text;
+  std::string json_blocks;  // comma-separated block objects
+  PathData path;
+  Verdict verdict() const {
+    return violated ? Verdict::Violated : unknown ? Verdict::Unknown : Verdict::Safe;
+  }
+};
+
+std::string block_label(const Piece& p) { return fmt::format("line {} ({})", p.line, trimmed(p.source)); }
+
+std::string emitted_name(const fs::path& dir, std::size_t line) {
+  return (dir / fmt::format("line_{:05}.ivm", line)).string();
+}
+
+// The whole program read once before anything is verified: bad G-code is
+// found before any output. Returns the number of blocks.
+std::size_t count_blocks(const std::string& path, const gcode::Options& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw gcode::GcodeError(path, 0, "cannot open the program");
+  gcode::Reader reader(in, path, options);
+  std::size_t n = 0;
+  while (reader.next()) ++n;
+  return n;
+}
+
+// Verifies the blocks of `batch` on `workers` threads, each with its own
+// copy of the machine's templates.
+void verify_batch(std::vector<Block>& batch, std::vector<BlockOutcome>& outcomes,
+                  std::vector<std::array<ShapeModel, gcode::kShapes>>& workers, const VerifyOptions& options) {
+  outcomes.assign(batch.size(), {});
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto work = [&](std::array<ShapeModel, gcode::kShapes>& shapes) {
+    try {
+      for (std::size_t k; (k = next.fetch_add(1)) < batch.size();)
+        outcomes[k] = verify_block(shapes[static_cast<std::size_t>(gcode::shape_of(batch[k].piece))], batch[k], options);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next.store(batch.size());
+    }
+  };
+  const std::size_t n_threads = std::min(workers.size(), batch.size());
+  std::vector<std::thread> threads;
+  for (std::size_t w = 1; w < n_threads; ++w) threads.emplace_back(work, std::ref(workers[w]));
+  work(workers[0]);
+  for (std::thread& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+void report_block(const Block& b, const BlockOutcome& o, Tally& tally, const GcodeCommand& command,
+                  const Machine& machine) {
+  (o.verdict == Verdict::Safe ? tally.safe : o.verdict == Verdict::Violated ? tally.violated : tally.unknown)++;
+  for (const std::string& f : o.findings) tally.text += block_label(b.piece) + ": " + f + "\n";
+  if (!command.json_path.empty()) tally.json_blocks += (tally.json_blocks.empty() ? "" : ",\n") + o.json.dump();
+  if (!command.plot_path.empty()) tally.path.add(b.piece, o.verdict);
+  if (!command.emit_dir.empty())
+    write_output(emitted_name(command.emit_dir, b.piece.line), gcode::block_spec(b.piece, b.t0, machine.path));
+}
+
+void prepare_emit_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw BadOption("--emit-spec: cannot create the directory '" + dir + "'");
+  check_output_path((fs::path(dir) / "line_00001.ivm").string());
+}
+
+}  // namespace
+
+int run_gcode(const GcodeCommand& command) {
+  check_output_path(command.json_path);  // before the run, not after
+  if (!command.plot_path.empty()) check_plot_path(command.plot_path);
+  const Machine machine = load_machine(command.machine_path, command.only);
+  std::size_t total = 0;
+  try {
+    total = count_blocks(command.program_path, machine.reader_options);
+  } catch (const gcode::GcodeError& e) {
+    std::fprintf(stderr, "%s\n", e.format().c_str());
+    return kBadInput;
+  }
+  if (!command.emit_dir.empty()) prepare_emit_dir(command.emit_dir);
+
+  const unsigned n_workers = command.threads ? command.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::array<ShapeModel, gcode::kShapes>> workers(n_workers, machine.shapes);
+  VerifyOptions options;
+  options.threads = 1;  // the blocks are the parallel tasks
+  options.resolution = command.resolution;
+  options.max_boxes_per_constraint = command.max_boxes;
+  options.interrupt = WatchInterrupts::flag();
+  const WatchInterrupts watch;
+
+  const auto start = std::chrono::steady_clock::now();
+  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  std::ifstream in(command.program_path, std::ios::binary);
+  gcode::Reader reader(in, command.program_path, machine.reader_options);
+  Tally tally;
+  double clock = 0;  // program time at the next block's start
+  std::size_t done = 0;
+  bool interrupted = false;
+  std::vector<Block> batch;
+  std::vector<BlockOutcome> outcomes;
+  {
+    ProgressLine progress("gcode");
+    while (!interrupted) {
+      batch.clear();
+      while (batch.size() < kBlocksPerWorker * n_workers) {
+        std::optional<Piece> piece = reader.next();
+        if (!piece) break;
+        const double t0 = clock;
+        clock += piece->duration;
+        batch.push_back({std::move(*piece), t0, clock});
+      }
+      if (batch.empty()) break;
+      verify_batch(batch, outcomes, workers, options);
+      for (std::size_t k = 0; k < batch.size(); ++k) report_block(batch[k], outcomes[k], tally, command, machine);
+      done += batch.size();
+      interrupted = WatchInterrupts::flag()->load();
+      progress.show(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0, seconds(),
+                    fmt::format("{} of {} blocks", done, total));
+    }
+  }
+  const std::size_t unverified = total - done;
+  const Verdict verdict = unverified && tally.verdict() == Verdict::Safe ? Verdict::Unknown : tally.verdict();
+  const double elapsed = seconds();
+
+  std::string text = fmt::format("{} on {}: {} blocks, program time {} s\n", command.program_path,
+                                 command.machine_path, total, num(clock)) +
+                     tally.text;
+  text += fmt::format("verdict: {} ({} blocks: {} safe, {} violated, {} unknown{}); {:.3g} s\n", verdict_name(verdict),
+                      total, tally.safe, tally.violated, tally.unknown,
+                      unverified ? fmt::format(", {} not verified (interrupted)", unverified) : std::string(),
+                      elapsed);
+  OutputFailures failed;
+  if (!command.json_path.empty()) {
+    nlohmann::json summary = {{"program", command.program_path}, {"machine", command.machine_path},
+                              {"verdict", verdict_name(verdict)}, {"blocks", total},
+                              {"safe", tally.safe}, {"violated", tally.violated}, {"unknown", tally.unknown},
+                              {"not_verified", unverified}, {"program_time", clock}, {"seconds", elapsed}};
+    const std::string json = "{\"summary\": " + summary.dump() + ",\n\"blocks\": [\n" + tally.json_blocks + "\n]}\n";
+    if (command.json_path == "-")
+      write_output("-", json);
+    else
+      failed.attempt([&] { write_output(command.json_path, json); });
+  }
+  if (command.json_path != "-") std::fputs(text.c_str(), stdout);
+  if (!command.plot_path.empty())
+    failed.attempt([&] {
+      write_toolpath_plot(command.program_path + " on " + command.machine_path, tally.path.by_verdict,
+                          command.plot_path);
+    });
+  if (const int code = failed.report()) return code;
+  switch (verdict) {
+    case Verdict::Safe: return kSafe;
+    case Verdict::Violated: return kViolated;
+    case Verdict::Unknown: return kUnknown;
+  }
+  return kInternal;
+}
+
+}  // namespace ivm::cli
