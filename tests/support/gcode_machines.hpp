@@ -21,6 +21,7 @@ struct MachineModel {
   double tool_length_mm = 0;    // machine_tool_length
   Vec3 origin{};                // machine_origin (robot unit)
   double rho_min = 0, rho_max = 0;
+  double rapid_feed = 0, rapid_rotary_feed = 0;  // mm/min, deg/min
   // The widest a leg's length can move off its nominal value under the
   // machine's tolerances (36 joint errors and 3 control errors, robot unit):
   // a nominal sample farther than this beyond a bound is a certain violation.
@@ -41,6 +42,7 @@ inline MachineModel seed_machine() {
   m.tool_length_mm = 100;
   m.origin = {0, 0, 0.6};
   m.rho_min = 0.55, m.rho_max = 0.95;
+  m.rapid_feed = 3000, m.rapid_rotary_feed = 1800;
   m.tolerance_reach = 2 * std::sqrt(3.0) * 1e-4 + std::sqrt(3.0) * 1e-5;
   return m;
 }
@@ -54,6 +56,7 @@ inline MachineModel linuxcnc_machine() {
   m.tool_length_mm = 101.6;
   m.origin = {0, 0, 20 - 101.6 / 25.4};
   m.rho_min = 25, m.rho_max = 35;
+  m.rapid_feed = 2540, m.rapid_rotary_feed = 1800;
   m.tolerance_reach = 2 * std::sqrt(3.0) * 1e-3 + std::sqrt(3.0) * 4e-4;
   return m;
 }
@@ -69,6 +72,7 @@ inline MachineModel nategh_machine(bool calibrated) {
   m.tool_length_mm = 150;
   m.origin = {0, 0, 565.4 - 150};
   m.rho_min = 500, m.rho_max = 700;
+  m.rapid_feed = 5000, m.rapid_rotary_feed = 1800;
   const double tol = calibrated ? 0.05 : 5;
   m.tolerance_reach = 2 * std::sqrt(3.0) * tol + std::sqrt(3.0) * 0.01;
   return m;
