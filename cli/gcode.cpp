@@ -88,18 +88,36 @@ ShapeModel compile_shape(Shape shape, const std::string& machine_path, const std
   return m;
 }
 
-// A number of the machine file, for the reader (rates, tool lengths): the
-// midpoint of its enclosure, which must be finite and > 0.
-std::optional<double> machine_number(const Problem& p, const std::string& name, const std::string& machine) {
+// A number of the machine file for the reader (rates, tool lengths,
+// offsets), or nothing when the machine does not define it: the midpoint of
+// its enclosure, which must be finite (and > 0 when `positive`). The reader
+// takes doubles: these numbers define the program's path and times, the
+// proof is then about that path.
+std::optional<double> machine_number(const Problem& p, const std::string& name, const std::string& machine,
+                                     bool positive) {
   Interval x;
   try {
     x = p.enclose_constant(name);
   } catch (const std::invalid_argument&) {
     return std::nullopt;
   }
-  if (!(x.lo() > 0) || !std::isfinite(x.hi()))
-    throw BadOption("machine file " + machine + ": " + name + " must be a finite number > 0");
+  if (x.is_empty() || !std::isfinite(x.lo()) || !std::isfinite(x.hi()) || (positive && !(x.lo() > 0)))
+    throw BadOption("machine file " + machine + ": " + name + " must be a finite number" + (positive ? " > 0" : ""));
   return x.mid();
+}
+
+// The names of the work offsets' systems, in Options::work_offsets' order.
+constexpr const char* kWorkSystems[9] = {"g54", "g55", "g56", "g57", "g58", "g59", "g59_1", "g59_2", "g59_3"};
+
+// machine_g55_x .. machine_g55_c (mm, degrees), each 0 when not defined.
+gcode::WorkOffset work_offset(const Problem& p, const std::string& system, const std::string& machine) {
+  auto get = [&](const char* axis) {
+    return machine_number(p, "machine_" + system + "_" + axis, machine, false).value_or(0.0);
+  };
+  gcode::WorkOffset o;
+  o.linear = {get("x"), get("y"), get("z")};
+  o.rotary = {get("a"), get("b"), get("c")};
+  return o;
 }
 
 Machine load_machine(const std::string& path, const std::vector<std::string>& only) {
@@ -108,14 +126,18 @@ Machine load_machine(const std::string& path, const std::vector<std::string>& on
   m.path = fs::absolute(path).lexically_normal().string();
   for (std::size_t s = 0; s < gcode::kShapes; ++s) m.shapes[s] = compile_shape(static_cast<Shape>(s), m.path, only);
   const Problem& p = m.shapes[0].problem;
-  for (const char* rate : {"machine_rapid_feed", "machine_rapid_rotary_feed"})
-    if (!machine_number(p, rate, path))
-      throw BadOption("machine file " + path + " defines no constant " + rate + " (docs/gcode.md, \"Machine files\")");
-  m.reader_options.rapid_feed = *machine_number(p, "machine_rapid_feed", path);
-  m.reader_options.rapid_rotary_feed = *machine_number(p, "machine_rapid_rotary_feed", path);
+  auto rate = [&](const char* name) {
+    const auto x = machine_number(p, name, path, true);
+    if (!x) throw BadOption("machine file " + path + " defines no constant " + name + " (docs/gcode.md, \"Machine files\")");
+    return *x;
+  };
+  m.reader_options.rapid_feed = rate("machine_rapid_feed");
+  m.reader_options.rapid_rotary_feed = rate("machine_rapid_rotary_feed");
   for (int tool = 1; tool <= kToolTableSize; ++tool)
-    if (const auto length = machine_number(p, fmt::format("machine_tool_table_{}", tool), path))
+    if (const auto length = machine_number(p, fmt::format("machine_tool_table_{}", tool), path, false))
       m.reader_options.tool_lengths[tool] = *length;
+  for (std::size_t k = 0; k < std::size(kWorkSystems); ++k)
+    m.reader_options.work_offsets[k] = work_offset(p, kWorkSystems[k], path);
   return m;
 }
 

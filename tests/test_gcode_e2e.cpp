@@ -41,6 +41,8 @@ std::vector<ivm::gcode::Piece> pieces_of(const std::string& program, const Machi
   ivm::gcode::Options o;
   o.rapid_feed = m.rapid_feed;
   o.rapid_rotary_feed = m.rapid_rotary_feed;
+  if (m.tool_1 > 0) o.tool_lengths[1] = m.tool_1;
+  o.work_offsets[1].linear.z = m.g55_z;
   return ivm::gcode::read_file(program, o);
 }
 
@@ -317,6 +319,26 @@ TEST(GcodeE2E, LegSpeedLimitsAgreeWithFiniteDifferences) {
   }
   EXPECT_EQ(report["blocks"][1]["verdict"], "safe");      // line 3, slow
   EXPECT_EQ(report["blocks"][2]["verdict"], "violated");  // line 4, fast
+}
+
+// The machine's tool table (machine_tool_table_1 = 50 mm) and work offsets
+// (machine_g55_z = 100 mm) reach the reader: Z150 is safe under G54 without
+// a tool length, over the upper stroke (Z above 228 mm in the machine
+// frame) with G43 H1 or under G55.
+TEST(GcodeE2E, TheMachinesToolTableAndWorkOffsetsReachTheReader) {
+  const MachineModel m = ivm::test::seed_machine();
+  const std::string program = write_temp("offsets.ngc",
+                                         "G21 G90\nG0 X0 Y0 Z150\nG43 H1\nG0 Z180.5\nG49\nG0 Z150\n"
+                                         "G55 G0 Z150.5\nG54 G0 Z150\nG0 Z180.5\nM2\n");
+  const json report = gcode_json(program, m);
+  ASSERT_EQ(report["blocks"].size(), 6u);
+  EXPECT_EQ(report["blocks"][0]["verdict"], "safe");
+  EXPECT_EQ(report["blocks"][1]["verdict"], "violated");  // Z 230.5 in the machine frame
+  EXPECT_EQ(report["blocks"][2]["verdict"], "violated");  // back down from there
+  EXPECT_EQ(report["blocks"][3]["verdict"], "violated");  // Z 250.5
+  EXPECT_EQ(report["blocks"][4]["verdict"], "violated");  // back down from there
+  EXPECT_EQ(report["blocks"][5]["verdict"], "safe");      // Z 180.5 without the tool length
+  check_against_dense(program, m, report);
 }
 
 TEST(GcodeE2E, PlotDrawsTheToolPathByVerdict) {

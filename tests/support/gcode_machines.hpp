@@ -22,6 +22,7 @@ struct MachineModel {
   Vec3 origin{};                // machine_origin (robot unit)
   double rho_min = 0, rho_max = 0;
   double rapid_feed = 0, rapid_rotary_feed = 0;  // mm/min, deg/min
+  double tool_1 = 0, g55_z = 0;  // machine_tool_table_1, machine_g55_z (mm), when given
   // The widest a leg's length can move off its nominal value under the
   // machine's tolerances (36 joint errors and 3 control errors, robot unit):
   // a nominal sample farther than this beyond a bound is a certain violation.
@@ -43,6 +44,7 @@ inline MachineModel seed_machine() {
   m.origin = {0, 0, 0.6};
   m.rho_min = 0.55, m.rho_max = 0.95;
   m.rapid_feed = 3000, m.rapid_rotary_feed = 1800;
+  m.tool_1 = 50, m.g55_z = 100;
   m.tolerance_reach = 2 * std::sqrt(3.0) * 1e-4 + std::sqrt(3.0) * 1e-5;
   return m;
 }
@@ -57,6 +59,7 @@ inline MachineModel linuxcnc_machine() {
   m.origin = {0, 0, 20 - 101.6 / 25.4};
   m.rho_min = 25, m.rho_max = 35;
   m.rapid_feed = 2540, m.rapid_rotary_feed = 1800;
+  m.tool_1 = 25.4;
   m.tolerance_reach = 2 * std::sqrt(3.0) * 1e-3 + std::sqrt(3.0) * 4e-4;
   return m;
 }
