@@ -273,6 +273,8 @@ std::string emitted_name(const fs::path& dir, std::size_t line) {
 // The whole program read once before anything is verified: bad G-code is
 // found before any output. Returns the number of blocks.
 std::size_t count_blocks(const std::string& path, const gcode::Options& options) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw gcode::GcodeError(path, 0, "cannot read the program: it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw gcode::GcodeError(path, 0, "cannot open the program");
   gcode::Reader reader(in, path, options);

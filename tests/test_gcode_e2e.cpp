@@ -247,6 +247,14 @@ TEST(GcodeE2E, MalformedProgramsExit3WithTheirLineAndWriteNothing) {
   }
 }
 
+TEST(GcodeE2E, AProgramThatCannotBeReadExits3) {
+  for (const std::string& program : {ivm::test::temp_dir(), ivm::test::temp_dir() + "/no_such_program.ngc"}) {
+    const auto r = run_ivmotion("gcode '" + program + "' --machine '" + source_path("robots/seed_gough_machine.ivm") + "'");
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_NE(r.err.find(program + ": error: "), std::string::npos) << r.err;
+  }
+}
+
 TEST(GcodeE2E, BadMachineFilesAndOutputsExit3) {
   const std::string program = source_path("trajectories/gcode/fiveaxis.ngc");
   const std::string machine = write_temp("bad_machine.ivm", "constants\n  machine_rapid_feed = 3000;\n  x = ;\n");
