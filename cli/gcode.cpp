@@ -257,7 +257,7 @@ struct PathData {
 struct Tally {
   std::size_t safe = 0, violated = 0, unknown = 0;
   std::string text;
-  std::string json_blocks;  // comma-separated block objects
+  std::size_t json_blocks = 0;
   PathData path;
   Verdict verdict() const {
     return violated ? Verdict::Violated : unknown ? Verdict::Unknown : Verdict::Safe;
@@ -309,11 +309,11 @@ void verify_batch(std::vector<Block>& batch, std::vector<BlockOutcome>& outcomes
   if (failure) std::rethrow_exception(failure);
 }
 
-void report_block(const Block& b, const BlockOutcome& o, Tally& tally, const GcodeCommand& command,
+void report_block(const Block& b, const BlockOutcome& o, Tally& tally, SpooledOutput& json, const GcodeCommand& command,
                   const Machine& machine) {
   (o.verdict == Verdict::Safe ? tally.safe : o.verdict == Verdict::Violated ? tally.violated : tally.unknown)++;
   for (const std::string& f : o.findings) tally.text += block_label(b.piece) + ": " + f + "\n";
-  if (!command.json_path.empty()) tally.json_blocks += (tally.json_blocks.empty() ? "" : ",\n") + o.json.dump();
+  if (!command.json_path.empty()) json.append((tally.json_blocks++ ? ",\n" : "") + o.json.dump());
   if (!command.plot_path.empty()) tally.path.add(b.piece, o.verdict);
   if (!command.emit_dir.empty())
     write_output(emitted_name(command.emit_dir, b.piece.line), gcode::block_spec(b.piece, b.t0, machine.path));
@@ -355,6 +355,9 @@ int run_gcode(const GcodeCommand& command) {
   std::ifstream in(command.program_path, std::ios::binary);
   gcode::Reader reader(in, command.program_path, machine.reader_options);
   Tally tally;
+  // The JSON report: the blocks as they are reported, the summary last.
+  SpooledOutput json(command.json_path);
+  json.append("{\"blocks\": [\n");
   double clock = 0;  // program time at the next block's start
   std::size_t done = 0;
   bool interrupted = false;
@@ -373,7 +376,7 @@ int run_gcode(const GcodeCommand& command) {
       }
       if (batch.empty()) break;
       verify_batch(batch, outcomes, workers, options);
-      for (std::size_t k = 0; k < batch.size(); ++k) report_block(batch[k], outcomes[k], tally, command, machine);
+      for (std::size_t k = 0; k < batch.size(); ++k) report_block(batch[k], outcomes[k], tally, json, command, machine);
       done += batch.size();
       interrupted = WatchInterrupts::flag()->load();
       progress.show(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0, seconds(),
@@ -397,11 +400,11 @@ int run_gcode(const GcodeCommand& command) {
                               {"verdict", verdict_name(verdict)}, {"blocks", total},
                               {"safe", tally.safe}, {"violated", tally.violated}, {"unknown", tally.unknown},
                               {"not_verified", unverified}, {"program_time", clock}, {"seconds", elapsed}};
-    const std::string json = "{\"summary\": " + summary.dump() + ",\n\"blocks\": [\n" + tally.json_blocks + "\n]}\n";
+    json.append("\n],\n\"summary\": " + summary.dump() + "}\n");
     if (command.json_path == "-")
-      write_output("-", json);
+      json.publish();
     else
-      failed.attempt([&] { write_output(command.json_path, json); });
+      failed.attempt([&] { json.publish(); });
   }
   if (command.json_path != "-") std::fputs(text.c_str(), stdout);
   if (!command.plot_path.empty())

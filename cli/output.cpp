@@ -83,12 +83,11 @@ void check_output_path(const std::string& path) {
     cannot_write(path, "directory '" + dir.string() + "' is not writable (" + std::strerror(errno) + ")");
 }
 
-void write_output(const std::string& path, const std::string& content) {
-  if (path == "-") {
-    std::fwrite(content.data(), 1, content.size(), stdout);
-    std::fflush(stdout);
-    return;
-  }
+namespace {
+
+// write_output for a content that `write_to` writes to a file descriptor
+// (false on failure, errno set).
+void write_file_with(const std::string& path, const std::function<bool(int)>& write_to) {
   const fs::path target = resolved(path);
   struct stat st {};
   const bool exists = ::stat(target.c_str(), &st) == 0;
@@ -97,7 +96,7 @@ void write_output(const std::string& path, const std::string& content) {
   if (exists && !S_ISREG(st.st_mode)) {  // a device or a FIFO: no rename over it
     const int fd = ::open(target.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
     if (fd < 0) cannot_write(path, std::strerror(errno));
-    const bool ok = write_all(fd, content);
+    const bool ok = write_to(fd);
     const int err = errno;
     ::close(fd);
     if (!ok) cannot_write(path, std::strerror(err));
@@ -115,7 +114,7 @@ void write_output(const std::string& path, const std::string& content) {
     ::umask(mask);
     mode = 0666 & ~mask;
   }
-  bool ok = ::fchmod(fd, mode) == 0 && write_all(fd, content) && ::fsync(fd) == 0;
+  bool ok = ::fchmod(fd, mode) == 0 && write_to(fd) && ::fsync(fd) == 0;
   int err = errno;
   if (::close(fd) != 0 && ok) ok = false, err = errno;
   if (ok && ::rename(tmp.c_str(), target.c_str()) != 0) ok = false, err = errno;
@@ -129,6 +128,52 @@ void write_output(const std::string& path, const std::string& content) {
     ::fsync(dfd);
     ::close(dfd);
   }
+}
+
+}  // namespace
+
+void write_output(const std::string& path, const std::string& content) {
+  if (path == "-") {
+    std::fwrite(content.data(), 1, content.size(), stdout);
+    std::fflush(stdout);
+    return;
+  }
+  write_file_with(path, [&](int fd) { return write_all(fd, content); });
+}
+
+SpooledOutput::SpooledOutput(std::string path) : path_(std::move(path)) {
+  if (path_.empty()) return;
+  spool_ = std::tmpfile();
+  if (!spool_) failed_ = errno;
+}
+
+SpooledOutput::~SpooledOutput() {
+  if (spool_) std::fclose(spool_);
+}
+
+void SpooledOutput::append(const std::string& text) {
+  if (!spool_ || failed_) return;
+  if (std::fwrite(text.data(), 1, text.size(), spool_) != text.size()) failed_ = errno ? errno : EIO;
+}
+
+void SpooledOutput::publish() {
+  if (path_.empty()) return;
+  if (failed_ || !spool_ || std::fflush(spool_) != 0)
+    cannot_write(path_, std::string("cannot spool the output: ") + std::strerror(failed_ ? failed_ : errno));
+  // Copies the spool to `put` in chunks; false when a chunk cannot be written.
+  auto copy = [&](const std::function<bool(const std::string&)>& put) {
+    std::rewind(spool_);
+    std::string chunk(1 << 16, '\0');
+    for (std::size_t n; (n = std::fread(chunk.data(), 1, chunk.size(), spool_)) > 0;)
+      if (!put(chunk.substr(0, n))) return false;
+    return !std::ferror(spool_);
+  };
+  if (path_ == "-") {
+    copy([](const std::string& c) { return std::fwrite(c.data(), 1, c.size(), stdout) == c.size(); });
+    std::fflush(stdout);
+    return;
+  }
+  write_file_with(path_, [&](int fd) { return copy([fd](const std::string& c) { return write_all(fd, c); }); });
 }
 
 HoldSignals::HoldSignals() {

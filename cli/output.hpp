@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <utility>
@@ -26,6 +27,26 @@ void check_output_path(const std::string& path);
 // file as it was and no temporary file behind. An existing target that is not
 // a regular file (/dev/null, a FIFO) is written in place.
 void write_output(const std::string& path, const std::string& content);
+
+// An output too large to hold in memory (the JSON report of a long G-code
+// program): appended to a private temporary file during the run, then
+// written to `path` whole by publish() (as write_output, "-" for stdout).
+// "" is no output: nothing is kept. An append that fails (disk full) makes
+// publish throw BadOption; the target is then left as it was.
+class SpooledOutput {
+ public:
+  explicit SpooledOutput(std::string path);
+  ~SpooledOutput();
+  SpooledOutput(const SpooledOutput&) = delete;
+  SpooledOutput& operator=(const SpooledOutput&) = delete;
+  void append(const std::string& text);
+  void publish();
+
+ private:
+  std::string path_;
+  std::FILE* spool_ = nullptr;
+  int failed_ = 0;
+};
 
 // SIGINT, SIGTERM, SIGHUP and SIGQUIT are held while an object lives (and
 // delivered when it dies), so that no temporary file outlives an interrupt.
