@@ -154,13 +154,26 @@ struct BlockOutcome {
   nlohmann::json json;
 };
 
-// "30% to 41% of the block" for a time range of the block.
+// A share of the block in percent, with the digits that tell `lo` from `hi`.
+std::pair<std::string, std::string> percents(double lo, double hi) {
+  std::string a, b;
+  for (int digits = 3; digits <= 9 && a == b; ++digits) {
+    a = fmt::format("{:.{}g}%", lo, digits);
+    b = fmt::format("{:.{}g}%", hi, digits);
+  }
+  return {a, b};
+}
+
+// "30% to 41% of the block" for time ranges of the block.
 std::string share_of_block(const Block& b, const std::vector<TimeRange>& ranges) {
   if (!(b.t1 > b.t0)) return "at the block's instant";
-  auto pct = [&](double t) { return fmt::format("{:.3g}%", std::clamp(100 * (t - b.t0) / (b.t1 - b.t0), 0.0, 100.0)); };
+  auto share = [&](double t) { return std::clamp(100 * (t - b.t0) / (b.t1 - b.t0), 0.0, 100.0); };
   std::string s;
   const std::size_t shown = std::min<std::size_t>(ranges.size(), 3);
-  for (std::size_t i = 0; i < shown; ++i) s += (i ? ", " : "") + pct(ranges[i].lo) + " to " + pct(ranges[i].hi);
+  for (std::size_t i = 0; i < shown; ++i) {
+    const auto [lo, hi] = percents(share(ranges[i].lo), share(ranges[i].hi));
+    s += (i ? ", " : "") + (lo == hi ? lo : lo + " to " + hi);
+  }
   if (ranges.size() > shown) s += fmt::format(" (and {} more ranges)", ranges.size() - shown);
   return s + " of the block";
 }

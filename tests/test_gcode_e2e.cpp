@@ -349,6 +349,19 @@ TEST(GcodeE2E, TheMachinesToolTableAndWorkOffsetsReachTheReader) {
   check_against_dense(program, m, report);
 }
 
+// A constraint that touches its bound inside a block (gx (20 - gx) = 100 at
+// X10) cannot be proven with a small box budget: unknown, exit 2, with the
+// undecided share of the block; never safe, never violated.
+TEST(GcodeE2E, AnUndecidedBlockIsUnknownWithItsShareOfTheBlock) {
+  const std::string machine = write_temp("touch_machine.ivm", "include \"" + source_path("robots/seed_gough_machine.ivm") +
+                                                                  "\";\nconstraints\n  touch: gx*(20 - gx) <= 100;\n");
+  const std::string program = write_temp("touch.ngc", "G21 G90\nG0 X0 Y0 Z0\nG1 X20 F600\nG1 X5\nM2\n");
+  const auto r = run_ivmotion("gcode '" + program + "' --machine '" + machine + "' --max-boxes 200");
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.out.find("line 4 (G1 X5): touch undecided for "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("verdict: unknown (3 blocks: 2 safe, 0 violated, 1 unknown)"), std::string::npos) << r.out;
+}
+
 TEST(GcodeE2E, PlotDrawsTheToolPathByVerdict) {
   const std::string svg = ivm::test::temp_dir() + "/pocket.svg";
   const auto r = run_ivmotion("gcode '" + source_path("trajectories/gcode/pocket.ngc") + "' --machine '" +
