@@ -277,6 +277,10 @@ struct Tally {
   }
 };
 
+// One line of JSON. A comment of the program may hold bytes that are not
+// UTF-8 (the reader keeps them): they become U+FFFD instead of an error.
+std::string json_text(const nlohmann::json& j) { return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
+
 std::string block_label(const Piece& p) { return fmt::format("line {} ({})", p.line, trimmed(p.source)); }
 
 std::string emitted_name(const fs::path& dir, std::size_t line) {
@@ -326,7 +330,7 @@ void report_block(const Block& b, const BlockOutcome& o, Tally& tally, SpooledOu
                   const Machine& machine) {
   (o.verdict == Verdict::Safe ? tally.safe : o.verdict == Verdict::Violated ? tally.violated : tally.unknown)++;
   for (const std::string& f : o.findings) tally.text += block_label(b.piece) + ": " + f + "\n";
-  if (!command.json_path.empty()) json.append((tally.json_blocks++ ? ",\n" : "") + o.json.dump());
+  if (!command.json_path.empty()) json.append((tally.json_blocks++ ? ",\n" : "") + json_text(o.json));
   if (!command.plot_path.empty()) tally.path.add(b.piece, o.verdict);
   if (!command.emit_dir.empty())
     write_output(emitted_name(command.emit_dir, b.piece.line), gcode::block_spec(b.piece, b.t0, machine.path));
@@ -413,7 +417,7 @@ int run_gcode(const GcodeCommand& command) {
                               {"verdict", verdict_name(verdict)}, {"blocks", total},
                               {"safe", tally.safe}, {"violated", tally.violated}, {"unknown", tally.unknown},
                               {"not_verified", unverified}, {"program_time", clock}, {"seconds", elapsed}};
-    json.append("\n],\n\"summary\": " + summary.dump() + "}\n");
+    json.append("\n],\n\"summary\": " + json_text(summary) + "}\n");
     if (command.json_path == "-")
       json.publish();
     else

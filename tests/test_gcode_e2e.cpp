@@ -247,6 +247,17 @@ TEST(GcodeE2E, MalformedProgramsExit3WithTheirLineAndWriteNothing) {
   }
 }
 
+// A comment may hold any byte above 0x7F (LinuxCNC reads it): the JSON
+// report still parses.
+TEST(GcodeE2E, CommentsThatAreNotUtf8GiveAValidJsonReport) {
+  const MachineModel m = ivm::test::seed_machine();
+  const std::string program = write_temp("latin1.ngc", "G21 G90\nG0 X0 Y0 Z0 (caf\xe9 \xff)\nG1 X5 F600\nM2\n");
+  int code = -1;
+  const json report = gcode_json(program, m, "", &code);
+  EXPECT_EQ(code, 0);
+  EXPECT_EQ(report["summary"]["blocks"], 2);
+}
+
 TEST(GcodeE2E, AProgramThatCannotBeReadExits3) {
   for (const std::string& program : {ivm::test::temp_dir(), ivm::test::temp_dir() + "/no_such_program.ngc"}) {
     const auto r = run_ivmotion("gcode '" + program + "' --machine '" + source_path("robots/seed_gough_machine.ivm") + "'");
