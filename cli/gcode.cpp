@@ -124,6 +124,8 @@ Machine load_machine(const std::string& path, const std::vector<std::string>& on
   read_input_file(path);  // a missing file is "PATH: error: ..." on its own
   Machine m;
   m.path = fs::absolute(path).lexically_normal().string();
+  if (m.path.find_first_of("\"\n") != std::string::npos)
+    throw BadOption("machine file '" + path + "': a path with a double quote cannot be included in a block spec");
   for (std::size_t s = 0; s < gcode::kShapes; ++s) m.shapes[s] = compile_shape(static_cast<Shape>(s), m.path, only);
   const Problem& p = m.shapes[0].problem;
   auto rate = [&](const char* name) {
@@ -296,7 +298,17 @@ std::size_t count_blocks(const std::string& path, const gcode::Options& options)
   if (!in) throw gcode::GcodeError(path, 0, "cannot open the program");
   gcode::Reader reader(in, path, options);
   std::size_t n = 0;
-  while (reader.next()) ++n;
+  double clock = 0;
+  while (const std::optional<Piece> piece = reader.next()) {
+    // Numbers the reader accepts may still overflow a path length or a time
+    // (X1e300): no spec can be written for such a block.
+    const double t0 = clock;
+    clock += piece->duration;
+    bool finite = std::isfinite(clock);
+    for (const double x : gcode::block_parameters(*piece, t0)) finite &= std::isfinite(x);
+    if (!finite) throw gcode::GcodeError(path, piece->line, "a number too large: the block's path or time overflows");
+    ++n;
+  }
   return n;
 }
 

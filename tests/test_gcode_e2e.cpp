@@ -229,7 +229,8 @@ TEST(GcodeE2E, MalformedProgramsExit3WithTheirLineAndWriteNothing) {
       {"unknown_word.ngc", "G21\nG0 X0 Y0 Z0\nG1 X1 E5 F100\n", ":3: error: ", "unknown word"},
       {"radius.ngc", "G21\nG0 X0 Y0 Z0\nG1 X1 F100\nG2 X10 Y0 I3 J0\n", ":4: error: ", "radius"},
       {"g93.ngc", "G21\nG0 X0 Y0 Z0\nG93\nG1 X5 Y0\n", ":4: error: ", "F"},
-      {"binary.ngc", std::string("G21\nG0 X0 Y0 Z0\nG1 X1 F100\n\x01\x02\xff\xfe\n", 31), ":4: error: ", ""},
+      {"binary.ngc", std::string("G21\nG0 X0 Y0 Z0\nG1 X1 F100\n\x01\x02\xff\xfe\n"), ":4: error: ", ""},
+      {"overflow.ngc", "G21\nG0 X0 Y0 Z0\nG0 X1" + std::string(300, '0') + "\n", ":3: error: ", "too large"},
   };
   for (const Bad& b : cases) {
     SCOPED_TRACE(b.name);
