@@ -200,6 +200,14 @@ std::string violation_phrase(const Problem& p, const Constraint& c, const Constr
   return s + " somewhere in " + share_of_block(b, r.violated);
 }
 
+// Time ranges of a block in the JSON; a block that lasts no time is
+// verified over a placeholder range (block_parameters): its ranges are its
+// instant.
+nlohmann::json block_ranges_json(const Block& b, const std::vector<TimeRange>& ranges) {
+  if (b.t1 > b.t0 || ranges.empty()) return ranges_json(ranges);
+  return ranges_json({TimeRange{b.t0, b.t0}});
+}
+
 // The block's values in its shape's template (exact doubles: degenerate
 // domains), T over the block.
 void set_block(ShapeModel& m, const Block& b) {
@@ -231,15 +239,15 @@ BlockOutcome verify_block(ShapeModel& m, const Block& b, const VerifyOptions& op
         jc["bound"] = r.broken_bound > 0 ? "upper" : "lower";
         jc["excess"] = r.excess;
       }
-      jc["violated"] = ranges_json(r.violated);
-      jc["proven_violated"] = ranges_json(r.proven_violated);
+      jc["violated"] = block_ranges_json(b, r.violated);
+      jc["proven_violated"] = block_ranges_json(b, r.proven_violated);
     }
-    if (!r.unknown.empty()) {
-      jc["unknown"] = ranges_json(r.unknown);
-      if (r.verdict == Verdict::Unknown)
-        out.findings.push_back(r.name + " undecided " +
-                               (b.t1 > b.t0 ? "for " + share_of_block(b, r.unknown) : std::string("at the block's instant")) +
-                               (r.budget_exhausted ? " (box budget exhausted: raise --max-boxes)" : ""));
+    if (!r.unknown.empty()) jc["unknown"] = block_ranges_json(b, r.unknown);
+    if (r.verdict == Verdict::Unknown) {
+      std::string where = "at the block's instant";
+      if (b.t1 > b.t0) where = r.unknown.empty() ? "(the run stopped)" : "for " + share_of_block(b, r.unknown);
+      out.findings.push_back(r.name + " undecided " + where +
+                             (r.budget_exhausted ? " (box budget exhausted: raise --max-boxes)" : ""));
     }
     cons.push_back(std::move(jc));
   }
