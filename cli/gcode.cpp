@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <thread>
 
@@ -38,8 +39,8 @@ using gcode::Shape;
 // Blocks read ahead per worker thread: enough to keep the threads busy
 // between two reports, few enough that memory stays flat.
 constexpr std::size_t kBlocksPerWorker = 64;
-// Points per arc in the tool path plot (a picture, not a proof).
-constexpr int kArcPlotPoints = 24;
+// Points per full turn of an arc in the tool path plot (a picture, not a proof).
+constexpr double kArcPlotPointsPerTurn = 72;
 // The tool table the machine may give: machine_tool_table_1 .. this.
 constexpr int kToolTableSize = 99;
 
@@ -267,7 +268,9 @@ struct PathData {
   std::array<std::string, 3> by_verdict;  // safe, violated, unknown
   void add(const Piece& p, Verdict v) {
     std::string& d = by_verdict[static_cast<std::size_t>(v)];
-    const int n = p.kind == gcode::Kind::arc ? kArcPlotPoints : 1;
+    const int n = p.kind == gcode::Kind::arc
+                      ? std::clamp(static_cast<int>(std::ceil(p.sweep / (2 * std::numbers::pi) * kArcPlotPointsPerTurn)), 4, 100000)
+                      : 1;
     for (int k = 0; k <= n; ++k) {
       const gcode::Point3 q = gcode::position_at(p, static_cast<double>(k) / n);
       d += fmt::format("{} {} {}\n", q.x, q.y, q.z);

@@ -671,14 +671,17 @@ void write_toolpath_plot(const std::string& title, const std::array<std::string,
   }
   std::string script = terminal(svg, kPanelWidthOneColumn, 2 * kPanelHeight + 120);
   script += fmt::format("set multiplot layout 2,1 title {} noenhanced\n", quoted(title + ": tool path by verdict"));
-  script += "set grid\nset size ratio -1\nset key outside right top vertical noenhanced\n";
+  script += "set grid\nset key outside right top vertical noenhanced\n";
   if (xy.empty()) {  // a program without motion: empty views
     script += "set xrange [-1:1]\nset yrange [-1:1]\n";
     xy.push_back("1/0 notitle");
     xz.push_back("1/0 notitle");
   }
-  script += "set title 'XY view (machine frame)'\nset xlabel 'X [mm]'\nset ylabel 'Y [mm]'\n" + plot_command(xy);
-  script += "set title 'XZ view (machine frame)'\nset xlabel 'X [mm]'\nset ylabel 'Z [mm]'\n" + plot_command(xz);
+  // XY to scale (a pocket looks like one); XZ fills its panel (Z moves may be much longer).
+  script += "set size ratio -1\nset title 'XY view (machine frame)'\nset xlabel 'X [mm]'\nset ylabel 'Y [mm]'\n" +
+            plot_command(xy);
+  script += "set size noratio\nset title 'XZ view (machine frame)'\nset xlabel 'X [mm]'\nset ylabel 'Z [mm]'\n" +
+            plot_command(xz);
   render(dir, std::move(script), hold, path);
 }
 
