@@ -25,6 +25,17 @@ nlohmann::json bound_json(double x) {
 
 std::string time_range(const Interval& t) { return "[" + num(t.lo()) + ", " + num(t.hi()) + "]"; }
 
+// The seed's decision to alpha, in words: what no law can beat, and whether
+// the law is proven within alpha of it.
+std::string optimality_text(const opt::OptimizeReport& r) {
+  if (!std::isfinite(r.best_peak_lower))
+    return fmt::format("optimality: no lower bound of the best law's peak could be proven (alpha {})\n", num(r.alpha));
+  const double gap = (Interval(r.peak_law) - Interval(r.best_peak_lower)).hi();
+  return fmt::format("optimality: no admissible law peaks below {} (proven); the law is within {} of it, {} alpha {}\n",
+                     format_lower(r.best_peak_lower, 10), format_upper(gap, 10),
+                     r.decided ? "within" : "NOT proven within", num(r.alpha));
+}
+
 }  // namespace
 
 int run_optimize(Problem& problem, const OptimizeCommand& command) {
@@ -106,13 +117,13 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
       if (!command.table_path.empty()) text += " (" + command.table_path + ")";
       text += "\n";
       if (problem.objective) {
-        text += fmt::format("peak of the objective {}: law <= {}", problem.objective->text, num(r.peak_law));
+        text += fmt::format("peak of the objective {}: law <= {}", problem.objective->text, format_upper(r.peak_law, 10));
         if (r.best_fixed) {
           std::string at;
           for (std::size_t i = 0; i < free_vars.size(); ++i)
             at += (at.empty() ? "" : ", ") + problem.vars[free_vars[i]].name + " = " + num((*r.best_fixed)[i]);
           const double gain = 100.0 * (r.peak_fixed - r.peak_law) / std::fabs(r.peak_fixed);
-          text += fmt::format("; best fixed {}: <= {}; gain {:.1f}%", at, num(r.peak_fixed), gain);
+          text += fmt::format("; best fixed {}: <= {}; gain {:.1f}%", at, format_upper(r.peak_fixed, 10), gain);
           j["best_fixed"] = nlohmann::json::object();
           for (std::size_t i = 0; i < free_vars.size(); ++i)
             j["best_fixed"][problem.vars[free_vars[i]].name] = (*r.best_fixed)[i];
@@ -121,6 +132,10 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
           text += "; no fixed value is admissible over the whole range";
         }
         text += "\n";
+        text += optimality_text(r);
+        j["best_peak_lower"] = bound_json(r.best_peak_lower);
+        j["alpha"] = r.alpha;
+        j["decided_to_alpha"] = r.decided;
       }
       break;
     }

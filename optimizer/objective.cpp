@@ -137,6 +137,68 @@ Interval enclose_objective(const Problem& p, const ObjectiveModel& om, const Box
   return Interval(lo, hi);
 }
 
+namespace {
+
+// A lower bound of a term's magnitude from its enclosure.
+double magnitude_lower(const ObjectiveModel::Term& t, const Interval& e) {
+  if (!t.abs) return e.lo();
+  return e.lo() > 0 ? e.lo() : e.hi() < 0 ? -e.hi() : 0.0;
+}
+
+}  // namespace
+
+std::vector<TermCorner> worst_corners(const Problem& p, const ObjectiveModel& om, const Box& point, double share,
+                                      Workspace& ws) {
+  std::vector<TermCorner> corners;
+  if (!p.objective) return corners;
+  std::vector<Interval> g;
+  std::vector<double> values;
+  for (std::size_t k = 0; k < om.terms.size(); ++k) {
+    const ObjectiveModel::Term& t = *om.terms[k];
+    const steps::Enclosure em = steps::natural_with_gradient(p, t.model, point, ws, g);
+    if (!em.defined || em.expr.is_empty() || g.size() != t.model.vars.size()) continue;
+    // Which way the term's magnitude grows at the point.
+    const double sign = t.abs && em.expr.mid() < 0 ? -1.0 : 1.0;
+    TermCorner c{k, point};
+    bool real = true;
+    for (std::size_t j = 0; j < t.model.vars.size(); ++j) {
+      const std::size_t v = t.model.vars[j];
+      const Variable& var = p.vars[v];
+      if (var.kind != VarKind::Uncertain) continue;
+      // A real value of its whole range (inside the inner enclosure), at
+      // the end where the term's magnitude grows, or its middle.
+      if (var.inner.is_empty()) real = false;
+      const double slope = sign * g[j].mid();
+      c.at[v] = Interval(slope > 0 ? var.inner.hi() : slope < 0 ? var.inner.lo() : var.inner.mid());
+    }
+    if (!real) continue;
+    const steps::Enclosure ec = steps::natural(p, t.model, c.at, ws);
+    if (!ec.defined || ec.expr.is_empty()) continue;
+    values.push_back(magnitude_lower(t, ec.expr));
+    corners.push_back(std::move(c));
+  }
+  if (corners.empty()) return corners;
+  // Only the terms that come close to the largest can be the maximum nearby.
+  const double top = *std::max_element(values.begin(), values.end());
+  std::vector<TermCorner> near;
+  for (std::size_t i = 0; i < corners.size(); ++i)
+    if (values[i] >= top - share * std::fabs(top)) near.push_back(std::move(corners[i]));
+  return near;
+}
+
+double corner_lower(const Problem& p, const ObjectiveModel& om, const std::vector<TermCorner>& corners,
+                    const std::vector<std::size_t>& free_vars, const Box& free_box, Workspace& ws) {
+  std::vector<Interval> g;
+  double best = -Interval::inf();
+  for (const TermCorner& c : corners) {
+    Box at = c.at;
+    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = free_box[j];
+    const Interval e = enclose_term(p, *om.terms[c.term], at, g, false, ws);
+    if (!e.is_empty()) best = std::max(best, magnitude_lower(*om.terms[c.term], e));
+  }
+  return best;
+}
+
 Maximum maximise(const Problem& p, const ObjectiveModel& om, const Box& box, double tolerance, std::size_t max_boxes,
                  Workspace& ws) {
   Maximum best;

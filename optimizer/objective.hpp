@@ -54,6 +54,25 @@ Maximum maximise(const Problem& p, const ObjectiveModel& m, const Box& box, doub
 // side (entire where it may be undefined).
 Interval enclose_objective(const Problem& p, const ObjectiveModel& m, const Box& box, Workspace& ws);
 
+// Lower bounds of the objective's worst case over the uncertain values,
+// valid for every value of a box of free values at once: the worst case is
+// at least each term's magnitude at any real point of the uncertain ranges.
+// worst_corners picks, for each term, the corner of the uncertain values
+// (inside their inner enclosures) where its magnitude grows at `point` (by
+// the signs of its gradient there), and keeps the terms whose value there
+// comes within `share` of the largest (only they can be the maximum nearby).
+struct TermCorner {
+  std::size_t term;  // index in ObjectiveModel::terms
+  Box at;            // `point` with the term's uncertain values at their corner
+};
+std::vector<TermCorner> worst_corners(const Problem& p, const ObjectiveModel& m, const Box& point, double share,
+                                      Workspace& ws);
+// The largest lower bound of the terms at their corners, with the free
+// variables over `free_box` (one interval per entry of free_vars); -inf when
+// none can be enclosed.
+double corner_lower(const Problem& p, const ObjectiveModel& m, const std::vector<TermCorner>& corners,
+                    const std::vector<std::size_t>& free_vars, const Box& free_box, Workspace& ws);
+
 // A cheap estimate of the maximum over `box` (not certified): double
 // evaluation at its midpoint and at `samples` instants along time with the
 // other variables at their midpoints.

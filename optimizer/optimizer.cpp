@@ -29,6 +29,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kCoarseShare = 1e-2;
 constexpr std::size_t kCoarseBoxes = 400;
 constexpr std::size_t kFineBoxes = 20000;
+// Lower bounds of the best law: boxes of free values per step, and per
+// instant when deciding to alpha, and the instants per step then.
+constexpr std::size_t kLowerBoxes = 128;
+constexpr std::size_t kDecideBoxes = 2048;
+constexpr int kDecideInstants = 8;
+// The terms of the objective within this share of the largest at a point,
+// whose worst corners the decision bounds.
+constexpr double kNearShare = 0.05;
 
 // ---- boxes of free values ---------------------------------------------------------
 
@@ -366,42 +374,90 @@ std::string value_text(double x, const Interval& domain) {
 
 // ---- lower bounds ------------------------------------------------------------------
 
-// A proven lower bound of the worst case of the objective over `step` for
-// any law: at the step's middle instant and for each box Q of free values,
-// the worst case over the uncertain values is at least the lower end of the
-// objective's enclosure at their midpoints; a box where some constraint
-// fails there is no admissible law's (+inf).
-// The smallest over Q, by best-first branch and bound (the box with the
-// smallest bound is split until that bound reaches `target`, or comes
-// within `tolerance` of the values seen, or `max_boxes`), bounds the law's
-// value at that instant from below.
+// A point of the uncertain values where a constraint comes closest to
+// failing near a law's value (each end of its range where its expression
+// grows towards a bound it has): an admissible law must satisfy the
+// constraint there too, so a box of free values that fails it there is no
+// admissible law's.
+struct ConstraintCorner {
+  const steps::ConstraintModel* model;
+  Box at;
+};
+
+std::vector<ConstraintCorner> constraint_corners(const Problem& p,
+                                                 const std::vector<steps::ConstraintModel>& constraints,
+                                                 const Box& point, Workspace& ws) {
+  std::vector<ConstraintCorner> out;
+  std::vector<Interval> g;
+  for (const steps::ConstraintModel& m : constraints) {
+    if (m.c->kind != Constraint::Kind::Bounds) continue;
+    const steps::Enclosure e = steps::natural_with_gradient(p, m, point, ws, g);
+    if (!e.defined || g.size() != m.vars.size()) continue;
+    for (const double towards : {1.0, -1.0}) {  // the upper bound, then the lower one
+      if ((towards > 0 ? m.c->hi : m.c->lo) == kNoNode) continue;
+      ConstraintCorner x{&m, point};
+      bool moved = false;
+      for (std::size_t j = 0; j < m.vars.size(); ++j) {
+        const Variable& var = p.vars[m.vars[j]];
+        if (var.kind != VarKind::Uncertain || var.inner.is_empty()) continue;
+        const double slope = towards * g[j].mid();
+        if (slope == 0) continue;
+        x.at[m.vars[j]] = Interval(slope > 0 ? var.inner.hi() : var.inner.lo());
+        moved = true;
+      }
+      if (moved) out.push_back(std::move(x));
+    }
+  }
+  return out;
+}
+
+// A proven lower bound of the worst case of the objective for any law, at
+// one instant and one set of uncertain values: `point` holds them (every
+// variable but the free ones a single value). Any law passes through some
+// free value at that instant, and its worst case over the uncertain values
+// is at least its value at `point`; a box Q of free values where some
+// constraint fails at `point` is no admissible law's (+inf).
+// The smallest lower end of the objective over the boxes Q, by best-first
+// branch and bound (the box with the smallest bound is split until that
+// bound reaches `target`, or comes within `tolerance` of the values seen,
+// or `max_boxes`), bounds every admissible law's worst case from below.
 double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<steps::ConstraintModel>& constraints,
-                  const std::vector<std::size_t>& free_vars, const Interval& step, double target, double tolerance,
-                  Workspace& ws) {
+                  const std::vector<std::size_t>& free_vars, const Box& point, double target, double tolerance,
+                  std::size_t max_boxes, const std::vector<TermCorner>& corners,
+                  const std::vector<ConstraintCorner>& exclusions, bool until_target, Workspace& ws) {
   if (!p.objective) return 0;
-  // The instant, and the uncertain values at their midpoints: the worst
-  // case over them is at least the value there (more points sharpen the
-  // bound little, at their whole cost).
-  const double t = step.mid();
-  Box point = p.domain();
-  const std::vector<double> c = steps::midpoint(point);
-  for (std::size_t v = 0; v < point.size(); ++v) point[v] = Interval(c[v]);
-  point[p.time_var] = Interval(t);
+  // Does some constraint fail for every free value of q, at `point` or at
+  // one of the exclusion corners?
+  auto excluded = [&](const Box& q) {
+    Box at = point;
+    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
+    for (const steps::ConstraintModel& m : constraints) {
+      const steps::Enclosure ce = steps::natural(p, m, at, ws);
+      if (ce.undefined || judge(*m.c, ce.expr, ce.lo, ce.hi) == Judgement::Violated) return true;
+    }
+    for (const ConstraintCorner& x : exclusions) {
+      Box cat = x.at;
+      for (std::size_t j = 0; j < free_vars.size(); ++j) cat[free_vars[j]] = q[j];
+      const steps::Enclosure ce = steps::natural(p, *x.model, cat, ws);
+      if (ce.undefined || judge(*x.model->c, ce.expr, ce.lo, ce.hi) == Judgement::Violated) return true;
+    }
+    return false;
+  };
   // (lower bound over Q, value seen at Q's midpoint).
   auto value = [&](const Box& q) -> std::pair<double, double> {
     Box at = point;
     for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
     const Interval e = enclose_objective(p, om, at, ws);
-    const double lower = e.is_empty() ? kInf : e.lo();
+    const double lower = e.is_empty() ? kInf : std::max(e.lo(), corner_lower(p, om, corners, free_vars, q, ws));
     // Whether the constraints exclude the box matters only below the target.
-    if (lower < target)
-      for (const steps::ConstraintModel& m : constraints) {
-        const steps::Enclosure ce = steps::natural(p, m, at, ws);
-        if (ce.undefined || judge(*m.c, ce.expr, ce.lo, ce.hi) == Judgement::Violated) return {kInf, kInf};
-      }
-    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = Interval(q[j].mid());
+    if (lower < target && excluded(q)) return {kInf, kInf};
+    Box mid(free_vars.size());
+    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = mid[j] = Interval(q[j].mid());
     const steps::Enclosure m = steps::natural(p, om.model, at, ws);
-    return {lower, m.defined && !m.expr.is_empty() ? m.expr.hi() : kInf};
+    // A value seen bounds the best law's from above only where the
+    // constraints may hold.
+    if (!m.defined || m.expr.is_empty() || excluded(mid)) return {lower, kInf};
+    return {lower, std::max(m.expr.hi(), corner_lower(p, om, corners, free_vars, mid, ws))};
   };
   // A narrow box where the objective may be undefined: is it excluded by a
   // determinant bound, enclosed by the centred form (sharper than the
@@ -419,7 +475,6 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
   };
   using Open = std::pair<double, Box>;
   auto later = [](const Open& a, const Open& b) { return a.first > b.first; };  // min-heap on the bound
-  constexpr std::size_t max_boxes = 128;
   Box root(free_vars.size());
   for (std::size_t j = 0; j < free_vars.size(); ++j) root[j] = p.vars[free_vars[j]].outer;
   std::vector<Open> open;
@@ -437,7 +492,10 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
     // fails on wide boxes; near a singularity, where the constraints
     // exclude it) is split first, down to a resolution.
     const bool undefined = lo == -kInf;
-    if (lo >= target || lo >= best_seen - tolerance || boxes >= max_boxes) {
+    // A value seen below the target: no bound can reach it here, and the
+    // bound is then wanted (`until_target`) only to a quarter of the gap.
+    const double tol = until_target && best_seen < target ? std::max(tolerance, (target - best_seen) / 4) : tolerance;
+    if (lo >= target || lo >= best_seen - tol || boxes >= max_boxes) {
       bound = lo;
       break;
     }
@@ -464,6 +522,85 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
     boxes += 2;
   }
   return bound;
+}
+
+// The point of a step's lower bound: the instant and uncertain values where
+// the law's own worst case was found on the step (`at`, from its certified
+// maximum), or, without one, the step's middle instant with the uncertain
+// values at their midpoints.
+// A real value of variable v's domain: x, or the nearest end of its inner
+// enclosure (a point of a maximum may sit on an outer bound, a rounding
+// outside the domain, where no law is bound to anything).
+Interval real_value(const Problem& p, std::size_t v, double x) {
+  const Interval& real = p.vars[v].inner;
+  if (real.is_empty()) return Interval(x);
+  return Interval(x < real.lo() ? real.lo() : x > real.hi() ? real.hi() : x);
+}
+
+Box lower_point(const Problem& p, const Interval& step, const Box& at) {
+  Box point = p.domain();
+  const std::vector<double> c = steps::midpoint(point);
+  for (std::size_t v = 0; v < point.size(); ++v)
+    if (p.vars[v].kind != VarKind::Free) point[v] = real_value(p, v, at.empty() ? c[v] : at[v].mid());
+  if (at.empty()) point[p.time_var] = real_value(p, p.time_var, step.mid());
+  return point;
+}
+
+// The seed paper's decision to alpha, for the law as a whole: with the law's
+// certified peak P as the running best bound, prove that no admissible law
+// has a peak below P - alpha, i.e. that at some instant of some step every
+// admissible free value gives at least P - alpha at some uncertain values.
+// Only the segments whose certified bound reaches P - alpha can hold such an
+// instant (elsewhere the law itself stays below it). On each, more instants
+// (the law's worst one, then the step's ends and inner points) with the
+// uncertain values of the law's worst case, and a larger budget; the steps'
+// lower bounds only grow. Stops as soon as one reaches P - alpha.
+template <class Stopped>
+void decide_to_alpha(const Problem& p, const ObjectiveModel& om,
+                     const std::vector<steps::ConstraintModel>& constraints, const std::vector<std::size_t>& free_vars,
+                     unsigned threads, double alpha, const std::vector<VariableLaw>& laws,
+                     const std::vector<Box>& peak_at, std::vector<StepResult>& steps, const Stopped& stopped) {
+  if (!p.objective || steps.empty()) return;
+  double peak = -kInf, reached = -kInf;
+  for (const StepResult& s : steps) {
+    peak = std::max(peak, s.objective_upper);
+    reached = std::max(reached, s.best_lower);
+  }
+  if (!std::isfinite(peak)) return;
+  const double target = (Interval(peak) - Interval(alpha)).lo();
+  if (reached >= target) return;
+  std::vector<std::size_t> candidates;
+  for (std::size_t k = 0; k < steps.size(); ++k)
+    if (steps[k].objective_upper >= target) candidates.push_back(k);
+  // The highest bounds first: there the law is most likely at its best.
+  std::sort(candidates.begin(), candidates.end(),
+            [&](std::size_t a, std::size_t b) { return steps[a].objective_upper > steps[b].objective_upper; });
+  std::atomic<bool> done{false};
+  steps::run_tasks(
+      p.dag, candidates.size(), threads, std::chrono::milliseconds(0),
+      [&](std::size_t i, Workspace& ws) {
+        const std::size_t k = candidates[i];
+        if (done || stopped()) return;
+        const Box base = lower_point(p, steps[k].time, peak_at[k]);
+        std::vector<double> instants{base[p.time_var].mid()};
+        for (int j = 0; j <= kDecideInstants; ++j)
+          instants.push_back(steps[k].time.lo() + steps[k].time.width() * j / kDecideInstants);
+        double best = steps[k].best_lower;
+        for (double t : instants) {
+          if (done || stopped()) break;
+          Box point = base;
+          point[p.time_var] = real_value(p, p.time_var, t);
+          // Each term at its worst corner for the law's value there.
+          for (const VariableLaw& law : laws) point[law.var] = Interval(law_value(law, point[p.time_var]).mid());
+          const std::vector<TermCorner> corners = worst_corners(p, om, point, kNearShare, ws);
+          const std::vector<ConstraintCorner> exclusions = constraint_corners(p, constraints, point, ws);
+          best = std::max(best, best_lower(p, om, constraints, free_vars, point, target, alpha / 8, kDecideBoxes,
+                                           corners, exclusions, true, ws));
+          if (best >= target) done = true;
+        }
+        steps[k].best_lower = best;
+      },
+      [] {});
 }
 
 // ---- certified peaks ----------------------------------------------------------------
@@ -703,14 +840,23 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
           estimate_peak, std::fabs(edge_cost(problem, om, report.free_vars, steps[k].time, rows[k], rows[k + 1], ws)));
     if (!std::isfinite(estimate_peak)) estimate_peak = 0;  // maximise's own relative tolerance then
     // The certified maximum of the objective along segment k of the law.
+    std::vector<char> proven(steps.size(), 0);
+    std::vector<double> peak_lower(steps.size(), -kInf);  // the law reaches it on the segment
+    // Where: the instant and uncertain values of that value (the segment's
+    // problem has the same variables), where no law can do much better if
+    // the law is good.
+    std::vector<Box> peak_at(steps.size());
     auto segment_maximum = [&](std::size_t k, double tolerance, std::size_t max_boxes) {
       const LawSegment seg = law_segment(problem, laws, k);
       const ObjectiveModel som(seg.problem);
       Workspace sws(seg.problem.dag);
-      return maximise(seg.problem, som, seg.problem.domain(), tolerance, max_boxes, sws);
+      Maximum mx = maximise(seg.problem, som, seg.problem.domain(), tolerance, max_boxes, sws);
+      if (mx.lower > peak_lower[k] && mx.at.size() == problem.vars.size()) {
+        peak_lower[k] = mx.lower;
+        peak_at[k] = mx.at;
+      }
+      return mx;
     };
-    std::vector<char> proven(steps.size(), 0);
-    std::vector<double> peak_lower(steps.size(), -kInf);  // the law reaches it on the segment
     std::mutex boxes_mutex;
     auto count = [&](std::size_t used) {
       std::lock_guard<std::mutex> lock(boxes_mutex);
@@ -733,7 +879,6 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
             // law's peak are refined to alpha (below).
             const Maximum mx = segment_maximum(k, kCoarseShare * std::fabs(estimate_peak), kCoarseBoxes);
             steps[k].objective_upper = mx.upper;
-            peak_lower[k] = mx.lower;
             used += mx.boxes;
           }
           count(used);
@@ -762,11 +907,18 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
           problem.dag, steps.size(), threads, std::chrono::milliseconds(0),
           [&](std::size_t k, Workspace& ws) {
             if (stopped()) return;
-            steps[k].best_lower = best_lower(problem, om, constraint_models, report.free_vars, steps[k].time,
-                                             steps[k].objective_upper - alpha, alpha / 4, ws);
+            steps[k].best_lower = best_lower(problem, om, constraint_models, report.free_vars,
+                                             lower_point(problem, steps[k].time, peak_at[k]),
+                                             steps[k].objective_upper - alpha, alpha / 4, kLowerBoxes, {}, {}, false, ws);
             count(0);
           },
           [] {});
+      if (stopped()) {
+        report.reason = "interrupted";
+        return finish(OptimizeReport::Outcome::Undecided);
+      }
+      report.alpha = alpha;
+      decide_to_alpha(problem, om, constraint_models, report.free_vars, threads, alpha, laws, peak_at, steps, stopped);
       if (stopped()) {
         report.reason = "interrupted";
         return finish(OptimizeReport::Outcome::Undecided);
@@ -784,7 +936,12 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     }
   }
   report.peak_law = -kInf;
-  for (const StepResult& s : steps) report.peak_law = std::max(report.peak_law, s.objective_upper);
+  report.best_peak_lower = -kInf;
+  for (const StepResult& s : steps) {
+    report.peak_law = std::max(report.peak_law, s.objective_upper);
+    report.best_peak_lower = std::max(report.best_peak_lower, s.best_lower);
+  }
+  report.decided = (Interval(report.peak_law) - Interval(report.best_peak_lower)).hi() <= report.alpha;
 
   // The best fixed value: admissible on every step, chosen by estimates,
   // its peak certified.

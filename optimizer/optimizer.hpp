@@ -63,6 +63,13 @@ struct OptimizeReport {
   // Peaks of the objective: the law's (certified), the best fixed value's
   // (certified for that value; the value chosen by estimates), and the value.
   double peak_law = Interval::inf();
+  // The seed's decision to alpha for the law as a whole: no admissible law
+  // has a peak below best_peak_lower (proven: the largest of the steps'
+  // best_lower); decided when peak_law - best_peak_lower <= alpha (the
+  // tolerance used: --alpha, or 1e-3 of the law's peak).
+  double best_peak_lower = -Interval::inf();
+  double alpha = 0;
+  bool decided = false;
   std::optional<std::vector<double>> best_fixed;
   double peak_fixed = Interval::inf();
   std::size_t boxes = 0;

@@ -122,6 +122,13 @@ TEST(OptimizeE2E, TheLawIsSafeGoodAndCertified) {
   }
   ASSERT_TRUE(j.contains("peak_objective_fixed"));
   EXPECT_LT(certified, j["peak_objective_fixed"].get<double>());
+  // The seed's decision to alpha: no law peaks below the proven bound, so it
+  // lies below the best continuous law's peak (known in closed form here),
+  // and the law is within the stated gap of it.
+  const double proven = j["best_peak_lower"].get<double>();
+  EXPECT_LE(proven, best + 1e-12) << "best continuous " << best;
+  EXPECT_GT(proven, best - 0.05) << "best continuous " << best;
+  EXPECT_EQ(j["decided_to_alpha"].get<bool>(), certified - proven <= j["alpha"].get<double>());
   // Each row's step: its proven lower bound is below its certified bound.
   for (const json& row : j["law"])
     if (row.contains("objective_bound")) {
@@ -241,6 +248,10 @@ TEST(OptimizeE2E, TheMillingExampleGainsOnTheBestFixedPhiAndPlots) {
   ASSERT_TRUE(j.contains("peak_objective_fixed")) << r.out;
   const double law = j["peak_objective"].get<double>(), fixed = j["peak_objective_fixed"].get<double>();
   EXPECT_LT(law, fixed);
+  // No law does better than the proven bound (10 rows are too few for the
+  // law to come within alpha of it: the 100-step run is, below).
+  EXPECT_LE(j["best_peak_lower"].get<double>(), law);
+  EXPECT_GT(j["best_peak_lower"].get<double>(), 0.95 * law);
   const auto v = run_ivmotion("verify '" + spec + "' --law '" + table + "'");
   EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
   // The figure: both panels, the law, a fixed value, the certified bound, units.
@@ -346,6 +357,15 @@ TEST(OptimizeE2E, TheMillingLawIsWithinHalfAPercentOfTheBestContinuousLaw) {
   EXPECT_LE(law_peak, best_fixed) << "best fixed " << best_fixed;
   // And the certified peak bounds the dense one.
   EXPECT_GE(j["peak_objective"].get<double>(), law_peak - 1e-9);
+  // The seed's decision to alpha: the proven lower bound of every admissible
+  // law's peak lies below this law's (dense, up to what 10 000 instants can
+  // miss of its peak) and the grid's best law's, and is within alpha of the
+  // certified peak.
+  const double proven = j["best_peak_lower"].get<double>();
+  EXPECT_LE(proven, law_peak + 1e-3) << "dense law peak " << law_peak;
+  EXPECT_LE(proven, best_peak + 1e-3) << "best continuous " << best_peak;
+  EXPECT_TRUE(j["decided_to_alpha"].get<bool>()) << r.out;
+  EXPECT_LE(j["peak_objective"].get<double>() - proven, j["alpha"].get<double>());
 }
 
 // A law at the end of its domain (the objective pushes phi to -pi): the
