@@ -524,6 +524,19 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
   return bound;
 }
 
+// best_lower at `point` (an instant and real uncertain values) with each
+// term of the objective at its worst corner, and each constraint also at its
+// critical corner, both chosen for the law's value at that instant; wanted
+// only as far as `target`, or to a share of the gap to it.
+double law_lower(const Problem& p, const ObjectiveModel& om, const std::vector<steps::ConstraintModel>& constraints,
+                 const std::vector<std::size_t>& free_vars, const std::vector<VariableLaw>& laws, Box point,
+                 double target, double tolerance, std::size_t max_boxes, Workspace& ws) {
+  for (const VariableLaw& law : laws) point[law.var] = Interval(law_value(law, point[p.time_var]).mid());
+  const std::vector<TermCorner> corners = worst_corners(p, om, point, kNearShare, ws);
+  const std::vector<ConstraintCorner> exclusions = constraint_corners(p, constraints, point, ws);
+  return best_lower(p, om, constraints, free_vars, point, target, tolerance, max_boxes, corners, exclusions, true, ws);
+}
+
 // The point of a step's lower bound: the instant and uncertain values where
 // the law's own worst case was found on the step (`at`, from its certified
 // maximum), or, without one, the step's middle instant with the uncertain
@@ -590,12 +603,8 @@ void decide_to_alpha(const Problem& p, const ObjectiveModel& om,
           if (done || stopped()) break;
           Box point = base;
           point[p.time_var] = real_value(p, p.time_var, t);
-          // Each term at its worst corner for the law's value there.
-          for (const VariableLaw& law : laws) point[law.var] = Interval(law_value(law, point[p.time_var]).mid());
-          const std::vector<TermCorner> corners = worst_corners(p, om, point, kNearShare, ws);
-          const std::vector<ConstraintCorner> exclusions = constraint_corners(p, constraints, point, ws);
-          best = std::max(best, best_lower(p, om, constraints, free_vars, point, target, alpha / 8, kDecideBoxes,
-                                           corners, exclusions, true, ws));
+          best = std::max(best, law_lower(p, om, constraints, free_vars, laws, point, target, alpha / 8,
+                                          kDecideBoxes, ws));
           if (best >= target) done = true;
         }
         steps[k].best_lower = best;
