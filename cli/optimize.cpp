@@ -31,7 +31,6 @@ std::string optimality_text(const opt::OptimizeReport& r) {
   if (!std::isfinite(r.best_peak_lower))
     return fmt::format("optimality: no lower bound of the best law's peak could be proven (alpha {})\n", num(r.alpha));
   const double gap = (Interval(r.peak_law) - Interval(r.best_peak_lower)).hi();
-
   return fmt::format("optimality: no admissible law peaks below {} (proven); the law is within {} of it, {} alpha {}\n",
                      format_lower(r.best_peak_lower, 10), format_upper(gap, 10),
                      r.decided ? "within" : "NOT proven within", num(r.alpha));
