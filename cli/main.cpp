@@ -121,6 +121,8 @@ int main(int argc, char** argv) {
   optimize->add_option("--threads", oc.options.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1u, 4096u));
   optimize->add_option("--fix", oc.fixes, "fix a free (or uncertain) variable: NAME=VALUE; once per NAME");
+  optimize->add_option("--start", oc.starts,
+                       "the law's first row: NAME=DECIMAL for every free variable (e.g. where an earlier law ends)");
 
   try {
     app.parse(argc, argv);

@@ -263,7 +263,7 @@ bool plan_path(const Problem& p, const ObjectiveModel& om, const std::vector<std
 // between them. Point refinement only; the law is certified afterwards.
 void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<std::size_t>& free_vars,
                  const std::vector<StepResult>& steps, const std::vector<std::vector<Box>>& boxes, double max_rate,
-                 unsigned threads, std::vector<std::vector<double>>& rows) {
+                 bool first_pinned, unsigned threads, std::vector<std::vector<double>>& rows) {
   if (!p.objective || steps.empty()) return;
   constexpr int kSamples = 8;
   // The largest and the mean sampled value along segment k.
@@ -328,6 +328,7 @@ void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<s
               p.dag, count, threads, std::chrono::milliseconds(0),
               [&](std::size_t i, Workspace& ws) {
                 const std::size_t r = parity + 2 * i;
+                if (r == 0 && first_pinned) return;
                 const double keep = rows[r][j];
                 std::pair<double, double> best = around(r, ws);
                 double arg = keep;
@@ -751,6 +752,18 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     pending = std::move(next_pending);
   }
 
+  // A pinned first row (its decimal texts are the table's first values).
+  std::optional<std::vector<double>> first_row;
+  if (!options.start.empty()) {
+    if (options.start.size() != report.free_vars.size())
+      throw std::invalid_argument("the law's start needs one value per free variable");
+    first_row.emplace();
+    for (const std::string& text : options.start) {
+      if (!decimal::valid(text)) throw std::invalid_argument("the law's start value '" + text + "' is not a decimal");
+      first_row->push_back(std::strtod(text.c_str(), nullptr));
+    }
+  }
+
   // 2. Candidates at each row: in the admissible sets of both steps it joins.
   Plan plan;
   plan.cand.resize(steps.size() + 1);
@@ -761,6 +774,22 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
                                 : r == steps.size() ? boxes[r - 1]
                                                     : intersections(boxes[r - 1], boxes[r]);
     plan.cand[r] = candidates(at, options.candidates, 32);
+    if (r == 0 && first_row) {
+      // A pinned first row: that value only, if admissible.
+      plan.cand[0].clear();
+      for (const Box& b : at)
+        if (inside(*first_row, b)) {
+          plan.cand[0].push_back(*first_row);
+          break;
+        }
+      if (plan.cand[0].empty()) {
+        report.where = steps[0].time;
+        report.reason = "the law's start value is not admissible on the first step";
+        report.steps = steps;
+        return finish(OptimizeReport::Outcome::Undecided);
+      }
+      continue;
+    }
     // And in each box, the value best for the objective at the row's
     // instant (estimated on a grid): the law can follow the pointwise best.
     if (problem.objective) {
@@ -828,7 +857,8 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     }
     std::vector<std::vector<double>> rows(steps.size() + 1);
     for (std::size_t r = 0; r <= steps.size(); ++r) rows[r] = plan.cand[r][plan.chosen[r]];
-    refine_rows(problem, om, report.free_vars, steps, boxes, options.max_rate, threads, rows);
+    refine_rows(problem, om, report.free_vars, steps, boxes, options.max_rate, first_row.has_value(), threads,
+                rows);
     // The table's texts, read back as a law exactly as `verify --law` reads it.
     std::string csv = problem.vars[problem.time_var].name;
     for (std::size_t v : report.free_vars) csv += "," + problem.vars[v].name;
@@ -837,7 +867,8 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     for (std::size_t r = 0; r <= steps.size(); ++r) {
       csv += times[r];
       for (std::size_t j = 0; j < rows[r].size(); ++j) {
-        values[r].push_back(value_text(rows[r][j], problem.vars[report.free_vars[j]].outer));
+        values[r].push_back(r == 0 && first_row ? options.start[j]
+                                            : value_text(rows[r][j], problem.vars[report.free_vars[j]].outer));
         csv += "," + values[r].back();
       }
       csv += "\n";

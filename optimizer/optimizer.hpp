@@ -34,6 +34,11 @@ struct OptimizeOptions {
   double max_rate = 0;  // largest |d free / d T| of the law; 0: none
   unsigned threads = 0;  // 0: all cores
   int candidates = 8;    // values per admissible interval and row
+  // The law's first row, one value per free variable, as a decimal text
+  // (e.g. where the law of a previous piece ends); empty: chosen freely.
+  // A value outside the admissible set of the first step leaves the run
+  // undecided there.
+  std::vector<std::string> start;
   AdmissibleOptions admissible;
   const std::atomic<bool>* interrupt = nullptr;
   // Called from the worker threads with the phase ("admissible sets",

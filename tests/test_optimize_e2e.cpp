@@ -186,6 +186,36 @@ TEST(OptimizeE2E, MaxRateIsHonoured) {
   EXPECT_EQ(v.exit_code, 0);
 }
 
+// --start pins the law's first row (a law that continues an earlier one):
+// the table starts at that decimal, the law is certified from there, and a
+// start outside the admissible values leaves no table.
+TEST(OptimizeE2E, StartPinsTheFirstRow) {
+  const std::string spec = write_temp("track_start.ivm", kTrack);
+  const std::string table = temp_dir() + "/track_start.csv";
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.05 --start p=0.3");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  std::istringstream in(read_file(table));
+  std::string header, first;
+  std::getline(in, header);
+  std::getline(in, first);
+  EXPECT_EQ(first.rfind("0,0.3,", 0), 0u) << first;
+  const std::vector<Row> rows = read_law(table, 1);
+  // The objective wants p = T: the law leaves 0.3 towards it.
+  EXPECT_LT(std::fabs(rows[2].v[0] - rows[2].t), 0.05);
+  EXPECT_EQ(run_ivmotion("verify '" + spec + "' --law '" + table + "'").exit_code, 0);
+  // sin(0) + 0.59 < 1.5: not admissible at T = 0.
+  const std::string none = temp_dir() + "/track_start_none.csv";
+  const auto bad = run_ivmotion("optimize '" + spec + "' --table '" + none + "' --dt 0.05 --start p=1.5");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out << bad.err;
+  EXPECT_NE(bad.out.find("start value is not admissible"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::ifstream(none).good());
+  for (const char* opt : {"--start q=1", "--start p=abc", "--start p=3", "--start p=0.1 --start p=0.2", "--start p"}) {
+    const auto e = run_ivmotion("optimize '" + spec + "' --table '" + none + "' " + opt);
+    EXPECT_EQ(e.exit_code, 3) << opt << "\n" << e.err;
+    EXPECT_EQ(e.err.rfind("ivmotion: error: ", 0), 0u) << e.err;
+  }
+}
+
 TEST(OptimizeE2E, TwoFreeVariables) {
   const std::string spec = write_temp(
       "two.ivm",
