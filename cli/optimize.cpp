@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <unistd.h>
 
 namespace ivm::cli {
@@ -24,6 +25,42 @@ nlohmann::json bound_json(double x) {
 }
 
 std::string time_range(const Interval& t) { return "[" + num(t.lo()) + ", " + num(t.hi()) + "]"; }
+
+// The seed's decision to alpha, in words: what no law can beat, and whether
+// the law is proven within alpha of it.
+std::string optimality_text(const opt::OptimizeReport& r) {
+  if (!std::isfinite(r.best_peak_lower))
+    return fmt::format("optimality: no lower bound of the best law's peak could be proven (alpha {})\n", num(r.alpha));
+  const double gap = (Interval(r.peak_law) - Interval(r.best_peak_lower)).hi();
+  return fmt::format("optimality: no admissible law peaks below {} (proven); the law is within {} of it, {} alpha {}\n",
+                     format_lower(r.best_peak_lower, 10), format_upper(gap, 10),
+                     r.decided ? "within" : "NOT proven within", num(r.alpha));
+}
+
+// --start NAME=DECIMAL, once for each free variable: the values in the order
+// of the free variables (empty without --start).
+std::vector<std::string> start_values(const Problem& p, const std::vector<std::size_t>& free_vars,
+                                      const std::vector<std::string>& starts) {
+  if (starts.empty()) return {};
+  std::vector<std::string> values(free_vars.size());
+  for (const std::string& s : starts) {
+    const std::size_t eq = s.find('=');
+    if (eq == std::string::npos) throw BadOption("--start '" + s + "' is not NAME=DECIMAL");
+    const std::string name = s.substr(0, eq), value = s.substr(eq + 1);
+    std::size_t j = 0;
+    while (j < free_vars.size() && p.vars[free_vars[j]].name != name) ++j;
+    if (j == free_vars.size()) throw BadOption("--start " + name + ": not a free variable of " + p.file);
+    if (!values[j].empty()) throw BadOption("--start " + name + " is given twice");
+    if (!decimal::valid(value)) throw BadOption("--start " + name + "=" + value + ": not a decimal number");
+    const double x = std::strtod(value.c_str(), nullptr);
+    const Interval& domain = p.vars[free_vars[j]].inner;
+    if (!(domain.lo() <= x && x <= domain.hi())) throw BadOption("--start " + name + "=" + value + " lies outside its domain");
+    values[j] = value;
+  }
+  for (std::size_t j = 0; j < free_vars.size(); ++j)
+    if (values[j].empty()) throw BadOption("--start needs a value for " + p.vars[free_vars[j]].name + " too");
+  return values;
+}
 
 }  // namespace
 
@@ -47,6 +84,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
 
   opt::OptimizeOptions options = command.options;
+  options.start = start_values(problem, free_vars, command.starts);
   options.interrupt = WatchInterrupts::flag();
   const bool tty = isatty(fileno(stderr));
   const auto start = std::chrono::steady_clock::now();
@@ -106,13 +144,13 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
       if (!command.table_path.empty()) text += " (" + command.table_path + ")";
       text += "\n";
       if (problem.objective) {
-        text += fmt::format("peak of the objective {}: law <= {}", problem.objective->text, num(r.peak_law));
+        text += fmt::format("peak of the objective {}: law <= {}", problem.objective->text, format_upper(r.peak_law, 10));
         if (r.best_fixed) {
           std::string at;
           for (std::size_t i = 0; i < free_vars.size(); ++i)
             at += (at.empty() ? "" : ", ") + problem.vars[free_vars[i]].name + " = " + num((*r.best_fixed)[i]);
           const double gain = 100.0 * (r.peak_fixed - r.peak_law) / std::fabs(r.peak_fixed);
-          text += fmt::format("; best fixed {}: <= {}; gain {:.1f}%", at, num(r.peak_fixed), gain);
+          text += fmt::format("; best fixed {}: <= {}; gain {:.1f}%", at, format_upper(r.peak_fixed, 10), gain);
           j["best_fixed"] = nlohmann::json::object();
           for (std::size_t i = 0; i < free_vars.size(); ++i)
             j["best_fixed"][problem.vars[free_vars[i]].name] = (*r.best_fixed)[i];
@@ -121,6 +159,10 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
           text += "; no fixed value is admissible over the whole range";
         }
         text += "\n";
+        text += optimality_text(r);
+        j["best_peak_lower"] = bound_json(r.best_peak_lower);
+        j["alpha"] = r.alpha;
+        j["decided_to_alpha"] = r.decided;
       }
       break;
     }
