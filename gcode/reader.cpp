@@ -50,6 +50,7 @@ struct RawWord {
 };
 
 struct Lexed {
+  bool block_delete = false;
   std::optional<long> n;
   std::vector<RawWord> words;
 };
@@ -92,7 +93,10 @@ class Lexer {
     squeeze();
     Lexed out;
     pos_ = 0;
-    if (peek() == '/') ++pos_;  // block delete: the block is read (docs/gcode.md)
+    if (peek() == '/') {  // block delete: the block is read (docs/gcode.md)
+      ++pos_;
+      out.block_delete = true;
+    }
     if (peek() == 'N') out.n = line_number();
     while (pos_ < squeezed_.size()) out.words.push_back(word());
     return out;
@@ -795,6 +799,11 @@ std::optional<Piece> Reader::State::execute(const std::string& text, const Lexed
     (*p)->source = text;
     (*p)->n = lexed.n;
     (*p)->words = b.passed;
+    const Axes o = origin();
+    (*p)->frame_offset = point_of(o);
+    (*p)->frame_rotary_offset = rotary_of(o);
+    (*p)->inches = inches;
+    (*p)->centre_absolute = arc_centre_absolute;
   }
   if (dwell && piece) {
     pending = std::move(piece);
@@ -836,6 +845,15 @@ std::vector<Piece> read_file(const std::string& path, const Options& options) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw GcodeError(path, 0, "cannot open file");
   return read_all(in, path, options);
+}
+
+WrittenBlock lex_block(const std::string& text, const std::string& file, std::size_t line) {
+  const Lexed lexed = Lexer(text, file, line).lex();
+  WrittenBlock out;
+  out.block_delete = lexed.block_delete;
+  out.n = lexed.n;
+  for (const RawWord& w : lexed.words) out.words.push_back({w.letter, w.value, std::string(w.text)});
+  return out;
 }
 
 Rotary rotary_at(const Piece& p, double s) {

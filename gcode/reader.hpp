@@ -88,6 +88,15 @@ struct Piece {
   double dwell = 0;     // seconds (Kind::dwell)
 
   std::vector<Word> words;  // passed through, in the block's order
+
+  // The program frame the block was written in, for tools that write a block
+  // back in the program's own coordinates (gcode/emit.hpp): program value =
+  // (machine value - frame_offset) / (25.4 if inches else 1) on X Y Z,
+  // machine value - frame_rotary_offset on A B C.
+  Point3 frame_offset;         // mm: work offset, plus the G43 tool length on Z
+  Rotary frame_rotary_offset;  // degrees: the work offset's rotary part
+  bool inches = false;         // G20
+  bool centre_absolute = false;  // G90.1 (I J K absolute) rather than G91.1
 };
 
 // A work offset (G54 .. G59.3) as the caller's machine has it.
@@ -137,6 +146,21 @@ class Reader {
   struct State;
   std::unique_ptr<State> state_;
 };
+
+// The words of one block as written, lexed by the reader's rules (blanks
+// and comments dropped, letters upper case): for tools that rewrite a block
+// (gcode/emit.hpp). Throws GcodeError as the reader would.
+struct WrittenWord {
+  char letter = 0;
+  double value = 0;
+  std::string number;  // the number as written, blanks removed
+};
+struct WrittenBlock {
+  bool block_delete = false;  // '/'
+  std::optional<long> n;
+  std::vector<WrittenWord> words;
+};
+WrittenBlock lex_block(const std::string& text, const std::string& file, std::size_t line);
 
 // Every piece of a program.
 std::vector<Piece> read_all(std::istream& in, const std::string& file, const Options& options = {});
