@@ -5,6 +5,7 @@
 // arc tolerances at their thresholds (the verdicts again checked against
 // rs274), durations, errors and the evaluation helper.
 #include "gcode/reader.hpp"
+#include "support/rs274.hpp"
 
 #include <gtest/gtest.h>
 
@@ -84,41 +85,10 @@ std::string var_file_text(bool with_offsets) {
   return t;
 }
 
-// ---- running rs274 -------------------------------------------------------------------
+// ---- running rs274 (tests/support/rs274.hpp) -------------------------------------
 
-std::optional<std::string> find_rs274() {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(dirs, dir, ':'))
-    if (!dir.empty() && ::access((dir + "/rs274").c_str(), X_OK) == 0) return dir + "/rs274";
-  return std::nullopt;
-}
-
-#define REQUIRE_RS274()                                                                             \
-  do {                                                                                              \
-    if (!find_rs274())                                                                              \
-      FAIL() << "rs274 (LinuxCNC's G-code interpreter, package linuxcnc-uspace) is not installed: " \
-                "run scripts/test.sh, which installs it";                                           \
-  } while (0)
-
-struct TempDir {
-  std::string path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "ivm_gcode_XXXXXX").string();
-    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    path = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string write(const std::string& name, const std::string& text) const {
-    const std::string p = path + "/" + name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
-};
+using ivm::test::find_rs274;
+using ivm::test::TempDir;
 
 // A motion rs274 printed, in the machine frame in mm (as the reader's pieces).
 struct OracleMotion {
@@ -212,34 +182,14 @@ void interpret_canon(OracleRun& run) {
   }
 }
 
-// rs274's complaint about a program that ends without M2, M30 or %: LinuxCNC
-// itself runs such programs, and so does the reader (docs/gcode.md).
-const std::string kNoProgramEnd = "File ended with no percent sign or program end";
-
 OracleRun run_rs274(const std::string& program, bool with_offsets) {
-  TempDir dir;
-  const std::string tbl = dir.write("tool.tbl", tool_table_text());
-  const std::string var = dir.write("params.var", var_file_text(with_offsets));
-  const std::string cmd = "cd '" + dir.path + "' && '" + *find_rs274() + "' -g -t '" + tbl + "' -v '" + var +
-                          "' '" + program + "' </dev/null 2>'" + dir.path + "/stderr'";
+  const ivm::test::Rs274Output out =
+      ivm::test::run_rs274_program(program, tool_table_text(), var_file_text(with_offsets));
   OracleRun run;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) throw std::runtime_error("popen failed");
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) run.output.append(buf, n);
-  const int status = ::pclose(pipe);
-  run.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  run.output = out.output;
+  run.ok = out.ok;
+  run.error = out.error;
   interpret_canon(run);
-  // rs274's error is on stderr: "executing", the message, the block.
-  std::ifstream err(dir.path + "/stderr");
-  std::string line;
-  while (std::getline(err, line))
-    if (line != "executing" && !line.empty()) {
-      run.error = line;
-      break;
-    }
-  if (!run.ok && run.error == kNoProgramEnd) run.ok = true;
   return run;
 }
 
