@@ -71,6 +71,7 @@ add_library(ivmotion_lib
   optimizer/optimizer.cpp
   gcode/reader.cpp
   gcode/block_spec.cpp
+  gcode/emit.cpp
 )
 set_target_properties(ivmotion_lib PROPERTIES OUTPUT_NAME ivmotion EXPORT_NAME ivmotion
                       POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,274 @@
+// The emitter (gcode/emit.hpp): a program written back with a spin law,
+// read back with the reader, gives the same tool-tip path and durations,
+// carries R(A, B, C) * Rz(phi(t)) at the law's rows, keeps its angles
+// continuous, recomputes inverse-time feeds, and LinuxCNC's rs274 accepts it.
+#include "gcode/emit.hpp"
+
+#include "gcode/reader.hpp"
+#include "support/rs274.hpp"
+#include "support/test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace ivm::gcode;
+
+namespace {
+
+// Every kind of block the emitter rewrites: a CAM header, G55 and G43 (the
+// frame undone and redone), lines, I J K and R arcs in G17, G18 and G19 both
+// ways, a long R arc, a helix, full circles (one with P2), G93 lines and arcs,
+// a rotary-only feed and traverse, a dwell, an incremental move, words passed
+// through on motion lines, a B tilt throughout so that the spin moves A and C.
+const char* kProgram = R"(%
+(a CAM header)
+G21 G90 G94 G17 G40 G49 G80 G91.1
+G55
+T1 M6
+G43 H1
+S12000 M3
+N5 G0 X0 Y0 Z20 A0 B15 C0
+N10 G1 Z5 F600
+G1 X30 Y10 A5 B20 C10 (tilting)
+G2 X50 Y10 I10 J0
+G3 X30 Y10 R10
+G3 X30 Y10 Z2 I0 J10 ; a helix, one full turn
+G2 X30 Y10 I-10 J0 P2
+G18 G2 X40 Z2 I5 K0
+G18 G3 X30 Z2 R5
+G19 G2 Y20 Z2 J5 K0
+G19 G3 Y10 Z2 R-5
+G17
+G93 G1 X20 Y0 F30
+G2 X10 Y10 I0 J10 F20
+G94 F500
+G1 A30
+G4 P0.5
+G1 X20 M8
+G0 Z30
+G0 C90
+G91 G0 X5
+G90
+G1 X0 Y0 B-10 F800
+M5 M9
+M30
+%
+)";
+
+Options machine() {
+  Options o;
+  o.rapid_feed = 3000;
+  o.rapid_rotary_feed = 1800;
+  o.tool_lengths[1] = 38.1;
+  o.work_offsets[1] = {{10, -5, 2}, {0, 0, 5}};
+  return o;
+}
+
+// rs274's tool table and parameters for the same tool and G55 (inches,
+// rs274's standalone machine; only acceptance is asked of rs274 here).
+const char* kRs274Tools = "T1 P1 Z1.5 ;\n";
+const char* kRs274Parameters = "5220 1.000000\n5241 0.3937\n5242 -0.19685\n5243 0.07874\n5246 5\n";
+
+std::vector<Piece> read_back(const std::string& text) {
+  std::istringstream in(text);
+  return read_all(in, "out.ngc", machine());
+}
+
+// The program as a function of time: the piece at t and its fraction.
+struct Timeline {
+  std::vector<Piece> pieces;
+  std::vector<double> start;  // program time of each piece
+  double total = 0;
+  explicit Timeline(std::vector<Piece> p) : pieces(std::move(p)) {
+    for (const Piece& q : pieces) {
+      start.push_back(total);
+      total += q.duration;
+    }
+  }
+  // The position at time t (pieces that last no time are skipped).
+  Point3 position(double t) const {
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      const double d = pieces[i].duration;
+      if (d > 0 && t <= start[i] + d) return position_at(pieces[i], std::clamp((t - start[i]) / d, 0.0, 1.0));
+    }
+    return pieces.back().end;
+  }
+  Rotary rotary(double t) const {
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      const double d = pieces[i].duration;
+      if (d > 0 && t <= start[i] + d) return rotary_at(pieces[i], std::clamp((t - start[i]) / d, 0.0, 1.0));
+    }
+    return pieces.back().rotary_end;
+  }
+};
+
+std::string emit(const std::string& program, const SpinLaw& law) {
+  const std::string path = ivm::test::write_temp("emit_in.ngc", program);
+  std::ostringstream out;
+  emit_with_spin(path, machine(), law, out);
+  return out.str();
+}
+
+double distance(const Point3& a, const Point3& b) { return std::hypot(a.x - b.x, a.y - b.y, a.z - b.z); }
+
+double matrix_gap(const Matrix3& a, const Matrix3& b) {
+  double g = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) g = std::max(g, std::fabs(a[i][j] - b[i][j]));
+  return g;
+}
+
+// An independent R = Rz(C) Ry(B) Rx(A), written out element by element.
+Matrix3 rotation(const Rotary& r) {
+  const double d = std::numbers::pi / 180;
+  const double ca = std::cos(r.a * d), sa = std::sin(r.a * d), cb = std::cos(r.b * d), sb = std::sin(r.b * d),
+               cc = std::cos(r.c * d), sc = std::sin(r.c * d);
+  return {{{cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa},
+           {sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa},
+           {-sb, cb * sa, cb * ca}}};
+}
+
+Matrix3 spin(double phi) {
+  return {{{std::cos(phi), -std::sin(phi), 0}, {std::sin(phi), std::cos(phi), 0}, {0, 0, 1}}};
+}
+
+Matrix3 product(const Matrix3& a, const Matrix3& b) {
+  Matrix3 r{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) r[i][j] += a[i][k] * b[k][j];
+  return r;
+}
+
+// A law with rows every 0.37 s (so that most blocks are split, some several
+// times), spinning back and forth by up to about 1.6 rad.
+SpinLaw wavy_law(double until) {
+  SpinLaw law;
+  for (double t = 0; t < until + 1; t += 0.37) {
+    law.t.push_back(t);
+    law.phi.push_back(0.9 * std::sin(0.8 * t) + 0.05 * t);
+  }
+  return law;
+}
+
+void expect_same_path(const Timeline& in, const Timeline& out) {
+  EXPECT_NEAR(out.total, in.total, 1e-9 * in.total);
+  for (int k = 0; k <= 20000; ++k) {
+    const double t = in.total * k / 20000;
+    const double gap = distance(in.position(t), out.position(t));
+    ASSERT_LE(gap, 1e-5) << "at t = " << t;
+  }
+  // Every block of the input ends where a block of the output ends.
+  for (std::size_t i = 0; i < in.pieces.size(); ++i) {
+    const double end = in.start[i] + in.pieces[i].duration;
+    double best = 1e300;
+    for (std::size_t j = 0; j < out.pieces.size(); ++j)
+      best = std::min(best, std::fabs(out.start[j] + out.pieces[j].duration - end));
+    EXPECT_LE(best, 1e-9 * in.total) << "line " << in.pieces[i].line;
+  }
+}
+
+TEST(GcodeEmit, ZeroLawGivesTheSamePieces) {
+  const std::string path = ivm::test::write_temp("emit_zero.ngc", kProgram);
+  const std::vector<Piece> in = read_file(path, machine());
+  const SpinLaw zero{{0, 1000}, {0, 0}};
+  const std::vector<Piece> out = read_back(emit(kProgram, zero));
+  // Without a split every block is one block again (the dwell too).
+  ASSERT_EQ(out.size(), in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    SCOPED_TRACE("line " + std::to_string(in[i].line) + ": " + in[i].source);
+    EXPECT_NEAR(out[i].duration, in[i].duration, 1e-9 * std::max(1.0, in[i].duration));
+    for (double s : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+      EXPECT_LE(distance(position_at(out[i], s), position_at(in[i], s)), 1e-5);
+      const Rotary a = rotary_at(out[i], s), b = rotary_at(in[i], s);
+      EXPECT_NEAR(a.a, b.a, 1e-8);
+      EXPECT_NEAR(a.b, b.b, 1e-8);
+      EXPECT_NEAR(a.c, b.c, 1e-8);
+    }
+    EXPECT_EQ(out[i].n, in[i].n);
+    EXPECT_EQ(out[i].words.size(), in[i].words.size());
+  }
+  expect_same_path(Timeline(in), Timeline(out));
+}
+
+TEST(GcodeEmit, SpinLawKeepsThePathAndSpinsThePlatform) {
+  const std::string path = ivm::test::write_temp("emit_law.ngc", kProgram);
+  const Timeline in(read_file(path, machine()));
+  const SpinLaw law = wavy_law(in.total);
+  const std::string text = emit(kProgram, law);
+  const Timeline out(read_back(text));
+  EXPECT_GT(out.pieces.size(), in.pieces.size() + 20) << text;
+  expect_same_path(in, out);
+
+  // At every end of an output block (the law's rows among them, and the
+  // input's block ends) the platform is R(A, B, C) Rz(phi(t)) of the input.
+  std::size_t rows_hit = 0;
+  for (std::size_t j = 0; j < out.pieces.size(); ++j) {
+    const Piece& p = out.pieces[j];
+    const double t = out.start[j] + p.duration;
+    if (p.duration == 0) continue;
+    const Matrix3 want = product(rotation(in.rotary(t)), spin(law.at(t)));
+    EXPECT_LE(matrix_gap(rotation(p.rotary_end), want), 1e-8) << "line " << p.line << " at t = " << t;
+    for (double row : law.t)
+      if (std::fabs(row - t) < 1e-9) ++rows_hit;
+  }
+  EXPECT_GT(rows_hit, 30u);
+  // Continuous angles: no jump of half a turn between consecutive blocks.
+  for (std::size_t j = 1; j < out.pieces.size(); ++j) {
+    const Rotary& a = out.pieces[j - 1].rotary_end;
+    const Rotary& b = out.pieces[j].rotary_end;
+    EXPECT_LT(std::fabs(a.a - b.a), 180);
+    EXPECT_LT(std::fabs(a.b - b.b), 180);
+    EXPECT_LT(std::fabs(a.c - b.c), 180) << "line " << out.pieces[j].line;
+  }
+  // Inverse time: the split G93 blocks got their share of the duration.
+  std::size_t inverse = 0;
+  for (const Piece& p : out.pieces)
+    if (p.feed_mode == FeedMode::inverse_time && p.duration > 0) {
+      EXPECT_NEAR(p.duration, 60 / p.f_word, 1e-12 * p.duration);
+      ++inverse;
+    }
+  EXPECT_GT(inverse, 6u);
+  // Passed through: the header, the tool change, the N numbers, M8.
+  EXPECT_NE(text.find("(a CAM header)"), std::string::npos);
+  EXPECT_NE(text.find("T1 M6"), std::string::npos);
+  EXPECT_NE(text.find("G43 H1"), std::string::npos);
+  EXPECT_NE(text.find("N10 "), std::string::npos);
+  EXPECT_NE(text.find("M8"), std::string::npos);
+  EXPECT_NE(text.find("(tilting)"), std::string::npos);
+}
+
+TEST(GcodeEmit, Rs274AcceptsTheEmittedProgram) {
+  REQUIRE_RS274();
+  const std::string path = ivm::test::write_temp("emit_rs.ngc", kProgram);
+  const Timeline in(read_file(path, machine()));
+  for (const SpinLaw& law : {SpinLaw{{0, 1000}, {0, 0}}, wavy_law(in.total)}) {
+    const std::string out = ivm::test::write_temp("emit_rs_out.ngc", emit(kProgram, law));
+    const ivm::test::Rs274Output run = ivm::test::run_rs274_program(out, kRs274Tools, kRs274Parameters);
+    EXPECT_TRUE(run.ok) << run.error << "\n" << ivm::test::read_file(out);
+    EXPECT_NE(run.output.find("ARC_FEED"), std::string::npos);
+  }
+}
+
+TEST(GcodeEmit, AnglesNearGimbalLockAndOnTheOtherBranch) {
+  // B = 90: only C - A is determined; A is kept, C follows.
+  const Rotary prev{12, 89.9, 40};
+  const Rotary got = genhex_angles(rotation({12, 90, 40}), prev);
+  EXPECT_LE(matrix_gap(rotation(got), rotation({12, 90, 40})), 1e-12);
+  EXPECT_DOUBLE_EQ(got.a, 12);
+  // B = 100 is the branch (A + 180, 80, C + 180): the nearer one is kept.
+  const Rotary far = genhex_angles(rotation({10, 100, 20}), {9, 99, 21});
+  EXPECT_NEAR(far.a, 10, 1e-9);
+  EXPECT_NEAR(far.b, 100, 1e-9);
+  EXPECT_NEAR(far.c, 20, 1e-9);
+  // Unwrapped: C near 719 stays near 719.
+  const Rotary wound = genhex_angles(rotation({0, 0, 718}), {0, 0, 719});
+  EXPECT_NEAR(wound.c, 718, 1e-9);
+}
+
+}  // namespace
