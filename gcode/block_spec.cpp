@@ -38,8 +38,10 @@ std::string literal(double x) {
 // The lets of a shape and T's declaration, each number written by `v` (a
 // literal or a parameter name). `time_decl` declares T.
 std::string formulas(Shape shape, const std::function<std::string(const std::string&)>& v,
-                     const std::string& time_decl) {
-  std::string s = time_decl + "\nlet\n";
+                     const std::string& time_decl, Spin spin) {
+  std::string s = spin == Spin::zero ? "constants\n  gspin = 0 unit \"rad\";\n\n"
+                                     : "free\n  gspin in [-pi, pi] unit \"rad\";\n\n";
+  s += time_decl + "\nlet\n";
   auto lerp = [&](const std::string& a, const std::string& b) {
     return v(a) + " + (" + v(b) + " - " + v(a) + ")*gcode_s";
   };
@@ -115,7 +117,7 @@ std::vector<double> block_parameters(const Piece& p, double t0) {
           start[iw],    end[iw],  ra.a,       ra.b,       ra.c,     rb.a,         rb.b,   rb.c};
 }
 
-std::string block_spec(const Piece& piece, double t0, const std::string& machine_path) {
+std::string block_spec(const Piece& piece, double t0, const std::string& machine_path, Spin spin) {
   const Shape shape = shape_of(piece);
   const std::vector<double> values = block_parameters(piece, t0);
   const std::vector<std::string>& names = parameter_names(shape);
@@ -127,15 +129,15 @@ std::string block_spec(const Piece& piece, double t0, const std::string& machine
   std::string s = fmt::format("# G-code block, line {}: {}\n# written by ivmotion gcode; rerun with ivmotion verify\n",
                               piece.line, comment_text(piece.source));
   if (!(piece.duration > 0)) s += "# The block moves nothing: its pose holds at one instant; T's range is a placeholder.\n";
-  s += "\n" + formulas(shape, v, "time T in [" + v("t0") + ", " + v("t1") + "] unit \"s\";");
+  s += "\n" + formulas(shape, v, "time T in [" + v("t0") + ", " + v("t1") + "] unit \"s\";", spin);
   return s + include_line(machine_path);
 }
 
-std::string block_template(Shape shape, const std::string& machine_path) {
+std::string block_template(Shape shape, const std::string& machine_path, Spin spin) {
   const std::vector<std::string>& names = parameter_names(shape);
   std::string s = "# template of a G-code block's spec (ivmotion gcode): parameters filled per block\n\nuncertain\n";
   for (const std::string& n : names) s += "  gcode_" + n + (n == "t1" ? " in [1, 1];\n" : " in [0, 0];\n");
-  s += "\n" + formulas(shape, [](const std::string& n) { return "gcode_" + n; }, "time T in [0, 1] unit \"s\";");
+  s += "\n" + formulas(shape, [](const std::string& n) { return "gcode_" + n; }, "time T in [0, 1] unit \"s\";", spin);
   return s + include_line(machine_path);
 }
 

@@ -39,15 +39,22 @@ const std::vector<std::string>& parameter_names(Shape shape);
 // The end of the block's time range (see block_parameters).
 double block_end(const Piece& piece, double t0);
 
+// The spin about the tool axis, `gspin` (rad), that the machine files compose
+// after A B C (R = Rz(C) Ry(B) Rx(A) Rz(gspin)): a constant 0 for `ivmotion
+// gcode` (it folds away), a free variable in [-pi, pi] for `ivmotion gcode
+// --optimize`, which chooses its law.
+enum class Spin { zero, free };
+inline constexpr const char* kSpinName = "gspin";
+
 // The block's spec with its numbers as literals: comments naming the program
 // line, `time T in [t0, t1] unit "s";`, the lets gx .. gc, the include of
 // `machine_path` (written as given: make it absolute or relative to where the
 // spec will be), `end`.
-std::string block_spec(const Piece& piece, double t0, const std::string& machine_path);
+std::string block_spec(const Piece& piece, double t0, const std::string& machine_path, Spin spin = Spin::zero);
 
 // The template of a shape: every parameter an uncertain variable (with a
 // placeholder domain, to be replaced by the block's value), T in [0, 1].
-std::string block_template(Shape shape, const std::string& machine_path);
+std::string block_template(Shape shape, const std::string& machine_path, Spin spin = Spin::zero);
 
 // The name of the time variable and of the program axes in block specs.
 inline constexpr const char* kTimeName = "T";

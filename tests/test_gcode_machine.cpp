@@ -29,7 +29,7 @@ std::vector<MachineModel> machines() {
 // The machine at one pose: gx .. gc constants, T a dummy time.
 ivm::Problem machine_at(const MachineModel& m, const Vec3& g, const Vec3& abc) {
   const std::string text = fmt::format(
-      "constants\n  gx = {:.17g};  gy = {:.17g};  gz = {:.17g};\n  ga = {:.17g};  gb = {:.17g};  gc = {:.17g};\n"
+      "constants\n  gx = {:.17g};  gy = {:.17g};  gz = {:.17g};\n  ga = {:.17g};  gb = {:.17g};  gc = {:.17g};\n  gspin = 0;\n"
       "time T in [0, 1];\ninclude \"{}\";\nend\n",
       g[0], g[1], g[2], abc[0], abc[1], abc[2], ivm::test::source_path(m.file));
   return ivm::compile_spec(text, ivm::test::source_path("tests/machine_at.ivm"));
