@@ -848,7 +848,8 @@ std::vector<Piece> read_file(const std::string& path, const Options& options) {
 }
 
 WrittenBlock lex_block(const std::string& text, const std::string& file, std::size_t line) {
-  const Lexed lexed = Lexer(text, file, line).lex();
+  Lexer lexer(text, file, line);  // the words' texts point into it
+  const Lexed lexed = lexer.lex();
   WrittenBlock out;
   out.block_delete = lexed.block_delete;
   out.n = lexed.n;

@@ -241,6 +241,8 @@ TEST(GcodeEmit, SpinLawKeepsThePathAndSpinsThePlatform) {
   EXPECT_NE(text.find("N10 "), std::string::npos);
   EXPECT_NE(text.find("M8"), std::string::npos);
   EXPECT_NE(text.find("(tilting)"), std::string::npos);
+  // A mode the sub-blocks may set too goes on a line of its own.
+  EXPECT_NE(text.find("\nG91\n"), std::string::npos) << text;
 }
 
 TEST(GcodeEmit, Rs274AcceptsTheEmittedProgram) {
