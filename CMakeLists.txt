@@ -95,6 +95,7 @@ add_executable(ivmotion_cli
   cli/output.cpp
   cli/plot.cpp
   cli/gcode.cpp
+  cli/gcode_optimize.cpp
 )
 set_target_properties(ivmotion_cli PROPERTIES OUTPUT_NAME ivmotion)
 target_compile_options(ivmotion_cli PRIVATE ${IVM_WARNINGS})

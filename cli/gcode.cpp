@@ -368,7 +368,17 @@ void prepare_emit_dir(const std::string& dir) {
 
 }  // namespace
 
+std::size_t check_program(const std::string& path, const gcode::Options& options) {
+  return count_blocks(path, options);
+}
+
+MachineFile load_machine_file(const std::string& path) {
+  Machine m = load_machine(path, {});
+  return {m.path, m.reader_options};
+}
+
 int run_gcode(const GcodeCommand& command) {
+  if (command.optimize) return run_gcode_optimize(command);
   check_output_path(command.json_path);  // before the run, not after
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
   const Machine machine = load_machine(command.machine_path, command.only);

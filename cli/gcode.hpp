@@ -2,6 +2,8 @@
 // program verified on a machine (docs/gcode.md, docs/cli.md).
 #pragma once
 
+#include "gcode/reader.hpp"
+
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -19,6 +21,15 @@ struct GcodeCommand {
   double resolution = 0;
   std::size_t max_boxes = 0;
   std::vector<std::string> only;  // --only NAME,...
+
+  // --optimize: the law of the spin gspin along the program, block after
+  // block, written as a table and as a new program (cli/gcode_optimize.cpp).
+  bool optimize = false;
+  std::string table_path;  // --table FILE.csv
+  std::string emit_path;   // --emit OUT.ngc
+  double dt = 0;           // --dt: seconds per step (0: the default)
+  double alpha = 0;        // --alpha, --max-rate: as ivmotion optimize
+  double max_rate = 0;
 };
 
 // Reads the program (whole, before anything is verified or written: bad
@@ -26,5 +37,22 @@ struct GcodeCommand {
 // parallel and reports them in program order. Returns the exit code. Throws
 // SpecError for a bad machine file, BadOption for a bad option or output.
 int run_gcode(const GcodeCommand& command);
+
+// The machine's numbers for the reader (rapid rates, tool table, work
+// offsets) and its absolute path, as run_gcode reads them.
+struct MachineFile {
+  std::string path;  // absolute
+  gcode::Options reader_options;
+};
+MachineFile load_machine_file(const std::string& path);
+// The program read whole, as run_gcode does before anything else: throws
+// GcodeError for bad G-code (or a block whose numbers overflow). Returns its
+// number of blocks.
+std::size_t check_program(const std::string& path, const gcode::Options& options);
+
+// `ivmotion gcode --optimize` (docs/gcode.md, "The spin law back into the
+// program"): exit 0 with the table and the program written, 1 infeasible,
+// 2 undecided (naming the program line), 3 bad input.
+int run_gcode_optimize(const GcodeCommand& command);
 
 }  // namespace ivm::cli

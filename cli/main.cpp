@@ -139,6 +139,14 @@ int main(int argc, char** argv) {
   gcode->add_option("--max-boxes", gc.max_boxes, "per block: boxes one constraint may process (as verify)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 50));
   gcode->add_option("--only", gc.only, "verify only these constraints of the machine (NAME,...)")->delimiter(',');
+  gcode->add_flag("--optimize", gc.optimize,
+                  "optimise the spin gspin about the tool axis block after block (needs --table and --emit)");
+  gcode->add_option("--table", gc.table_path, "--optimize: write the law of gspin over program time to FILE.csv");
+  gcode->add_option("--emit", gc.emit_path, "--optimize: write the program with the law in its A B C words to OUT.ngc");
+  gcode->add_option("--dt", gc.dt, "--optimize: seconds per step of the law (default 1; at least one step per block)")
+      ->check(kFinitePositive);
+  gcode->add_option("--alpha", gc.alpha, "--optimize: tolerance on the objective (as optimize)")->check(kFinitePositive);
+  gcode->add_option("--max-rate", gc.max_rate, "--optimize: largest |d gspin / dt| (rad/s)")->check(kFinitePositive);
 
   try {
     app.parse(argc, argv);

@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -271,6 +273,78 @@ TEST(GcodeEmit, AnglesNearGimbalLockAndOnTheOtherBranch) {
   // Unwrapped: C near 719 stays near 719.
   const Rotary wound = genhex_angles(rotation({0, 0, 718}), {0, 0, 719});
   EXPECT_NEAR(wound.c, 718, 1e-9);
+}
+
+// ---- ivmotion gcode --optimize --------------------------------------------------------
+
+// On the seed machine, tilted by B 25 at Z 127: with the spin 0 the legs
+// overrun their upper stroke along Y40 and the arc; a law of the spin keeps
+// them in (docs/gcode.md, "The spin law back into the program").
+const char* kTilted = "G21 G90 G94\nG0 X40 Y0 Z127 A0 B25 C0\nG1 Y40 F3000 (along Y)\nG2 X0 Y40 I-20 J0\nM30\n";
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+TEST(GcodeOptimizeE2E, TheLawMakesAViolatedProgramSafe) {
+  const std::string program = ivm::test::write_temp("tilted.ngc", kTilted);
+  const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
+  const std::string dir = ivm::test::temp_dir();
+  auto r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine));
+  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("line 3 (G1 Y40 F3000 (along Y)): leg"), std::string::npos) << r.out;
+
+  const std::string table = dir + "/tilted_law.csv", out = dir + "/tilted_out.ngc";
+  r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) +
+                              " --optimize --table " + quoted(table) + " --emit " + quoted(out) +
+                              " --dt 0.5 --threads 2 --json " + quoted(dir + "/tilted.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("every block's law certified"), std::string::npos) << r.out;
+  // The table: the law over the whole program time, rows increasing.
+  std::istringstream csv(ivm::test::read_file(table));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("T,gspin,objective_bound,best_lower_bound", 0), 0u) << line;
+  std::vector<double> t;
+  while (std::getline(csv, line)) t.push_back(std::strtod(line.c_str(), nullptr));
+  const Timeline in(read_file(program, ivm::gcode::Options{3000, 1800}));
+  ASSERT_GE(t.size(), 6u);
+  EXPECT_EQ(t.front(), 0);
+  EXPECT_NEAR(t.back(), in.total, 1e-9 * in.total);
+  for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
+  // The emitted program: the same path, and proven safe by plain gcode.
+  const Timeline emitted(read_file(out, ivm::gcode::Options{3000, 1800}));
+  expect_same_path(in, emitted);
+  EXPECT_NE(ivm::test::read_file(out).find("(along Y)"), std::string::npos);
+  r = ivm::test::run_ivmotion("gcode " + quoted(out) + " --machine " + quoted(machine));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("verdict: safe"), std::string::npos) << r.out;
+}
+
+TEST(GcodeOptimizeE2E, UndecidedAndBadInputWriteNothing) {
+  const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
+  const std::string dir = ivm::test::temp_dir();
+  const std::string table = dir + "/none_law.csv", out = dir + "/none_out.ngc";
+  const std::string outputs = " --table " + quoted(table) + " --emit " + quoted(out);
+  // Higher still: no spin keeps the legs in along the rapid (undecided at line 2).
+  std::string text = kTilted;
+  text.replace(text.find("Z127"), 4, "Z133");
+  auto r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("higher.ngc", text)) + " --machine " +
+                                   quoted(machine) + " --optimize --dt 0.5" + outputs);
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.out.find("line 2 (G0 X40 Y0 Z133 A0 B25 C0): undecided"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(table));
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // Bad G-code: its line, exit 3.
+  r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("bad.ngc", "G21\nG1 X1 E5 F100\n")) +
+                              " --machine " + quoted(machine) + " --optimize" + outputs);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("bad.ngc:2: error:"), std::string::npos) << r.err;
+  // --optimize without --emit.
+  r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("ok.ngc", kTilted)) + " --machine " +
+                              quoted(machine) + " --optimize --table " + quoted(table));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("--emit"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(table));
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace
