@@ -247,16 +247,45 @@ TEST(GcodeEmit, SpinLawKeepsThePathAndSpinsThePlatform) {
   EXPECT_NE(text.find("\nG91\n"), std::string::npos) << text;
 }
 
+// Inches, absolute arc centres (G90.1), G54's rotary offset none, G53.
+const char* kInchProgram = R"(G20 G90 G90.1 G17 G94
+G0 X0 Y0 Z1 A0 B10 C0
+G1 X1 Y0.5 Z0.2 F20
+G2 X2 Y0.5 I1.5 J0.5
+G3 X1 Y0.5 Z0.1 I1.5 J0.5 P2
+G53 G0 Z1
+G18 G2 X1.5 Z1 I1.25 K1
+M2
+)";
+
+TEST(GcodeEmit, InchesAndAbsoluteCentres) {
+  const std::string path = ivm::test::write_temp("emit_inch.ngc", kInchProgram);
+  const Timeline in(read_file(path, machine()));
+  const SpinLaw law = wavy_law(in.total);
+  const std::string text = emit(kInchProgram, law);
+  const Timeline out(read_back(text));
+  EXPECT_GT(out.pieces.size(), in.pieces.size() + 5) << text;
+  expect_same_path(in, out);
+  for (const Piece& p : out.pieces) {
+    EXPECT_TRUE(p.inches);
+    if (p.kind == Kind::arc) {
+      EXPECT_TRUE(p.centre_absolute);
+    }
+  }
+  EXPECT_EQ(text.find("G53"), std::string::npos) << text;
+}
+
 TEST(GcodeEmit, Rs274AcceptsTheEmittedProgram) {
   REQUIRE_RS274();
   const std::string path = ivm::test::write_temp("emit_rs.ngc", kProgram);
   const Timeline in(read_file(path, machine()));
-  for (const SpinLaw& law : {SpinLaw{{0, 1000}, {0, 0}}, wavy_law(in.total)}) {
-    const std::string out = ivm::test::write_temp("emit_rs_out.ngc", emit(kProgram, law));
-    const ivm::test::Rs274Output run = ivm::test::run_rs274_program(out, kRs274Tools, kRs274Parameters);
-    EXPECT_TRUE(run.ok) << run.error << "\n" << ivm::test::read_file(out);
-    EXPECT_NE(run.output.find("ARC_FEED"), std::string::npos);
-  }
+  for (const char* program : {kProgram, kInchProgram})
+    for (const SpinLaw& law : {SpinLaw{{0, 1000}, {0, 0}}, wavy_law(in.total)}) {
+      const std::string out = ivm::test::write_temp("emit_rs_out.ngc", emit(program, law));
+      const ivm::test::Rs274Output run = ivm::test::run_rs274_program(out, kRs274Tools, kRs274Parameters);
+      EXPECT_TRUE(run.ok) << run.error << "\n" << ivm::test::read_file(out);
+      EXPECT_NE(run.output.find("ARC_FEED"), std::string::npos);
+    }
 }
 
 TEST(GcodeEmit, AnglesNearGimbalLockAndOnTheOtherBranch) {
