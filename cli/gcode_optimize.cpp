@@ -27,6 +27,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 namespace ivm::cli {
@@ -54,11 +56,13 @@ std::vector<std::string> table_lines(const std::string& csv) {
   return lines;
 }
 
-struct BlockLaw {
-  std::size_t line = 0;
+// A block with its spec (gspin free) and its law.
+struct Solved {
+  const gcode::Piece* piece = nullptr;
   double t0 = 0, t1 = 0;
-  std::size_t rows = 0;
-  double peak = 0;
+  std::shared_ptr<Problem> problem;
+  std::optional<std::string> start;  // the pinned first value (the previous law's end)
+  opt::OptimizeReport report;
 };
 
 }  // namespace
@@ -93,26 +97,48 @@ int run_gcode_optimize(const GcodeCommand& command) {
   const WatchInterrupts watch;
 
   const auto started = std::chrono::steady_clock::now();
-  std::vector<std::string> table;     // the concatenated law, header first
-  std::string last_row;               // the last block's closing row
-  std::optional<std::string> spin;    // the law's value where it stands (decimal text)
-  std::vector<BlockLaw> laws;
+  // One optimisation of a block's spec, its law's ends pinned or free.
+  auto run = [&](const Solved& b, const std::optional<std::string>& start, const std::optional<std::string>& end) {
+    opt::OptimizeOptions o = base;
+    const Interval time = b.problem->vars[b.problem->time_var].outer;
+    o.dt = (time.hi() - time.lo()) / std::max(1.0, std::ceil((time.hi() - time.lo()) / dt));
+    if (start) o.start = {*start};
+    if (end) o.end = {*end};
+    return opt::optimize(*b.problem, o);
+  };
+  std::vector<Solved> solved;  // the blocks with a certified law, in order
   nlohmann::json blocks = nlohmann::json::array();
-  double clock = 0, peak = -INFINITY;
+  double clock = 0;
   int code = kSafe;
   std::string failure;
   for (const gcode::Piece& p : pieces) {
     const double t0 = clock;
     clock += p.duration;
     if (!(p.duration > 0)) continue;  // no time: the spin it is reached with
-    Problem problem = compile_spec(gcode::block_spec(p, t0, machine.path, gcode::Spin::free),
-                                   fmt::format("{}:{} (block spec)", command.program_path, p.line));
-    opt::OptimizeOptions o = base;
-    const double width = problem.vars[problem.time_var].outer.hi() - problem.vars[problem.time_var].outer.lo();
-    o.dt = width / std::max(1.0, std::ceil(width / dt));
-    if (spin) o.start = {*spin};
-    const opt::OptimizeReport r = opt::optimize(problem, o);
-    nlohmann::json jb = {{"line", p.line}, {"source", p.source}, {"time", {t0, clock}}};
+    Solved b{&p, t0, clock, std::make_shared<Problem>(compile_spec(
+                                 gcode::block_spec(p, t0, machine.path, gcode::Spin::free),
+                                 fmt::format("{}:{} (block spec)", command.program_path, p.line))),
+             std::nullopt, {}};
+    if (!solved.empty()) b.start = solved.back().report.values.back()[0];
+    b.report = run(b, b.start, std::nullopt);
+    if (b.report.outcome != opt::OptimizeReport::Outcome::Law && b.start) {
+      // The previous law ends where this block cannot start. One step back:
+      // this block's law with a free start, then the previous block's law
+      // again, its end pinned to that start.
+      opt::OptimizeReport free = run(b, std::nullopt, std::nullopt);
+      if (free.outcome == opt::OptimizeReport::Outcome::Law) {
+        Solved& prev = solved.back();
+        opt::OptimizeReport back = run(prev, prev.start, free.values.front()[0]);
+        if (back.outcome == opt::OptimizeReport::Outcome::Law) {
+          prev.report = std::move(back);
+          b.start = free.values.front()[0];
+          b.report = std::move(free);
+        }
+      } else {
+        b.report = std::move(free);  // no law at all, whatever the start
+      }
+    }
+    const opt::OptimizeReport& r = b.report;
     if (r.outcome != opt::OptimizeReport::Outcome::Law) {
       const bool infeasible = r.outcome == opt::OptimizeReport::Outcome::Infeasible;
       code = infeasible ? kViolated : kUnknown;
@@ -124,24 +150,27 @@ int run_gcode_optimize(const GcodeCommand& command) {
       const std::string where =
           r.where.is_empty() ? std::string() : fmt::format(" for T in [{}, {}] s", num(r.where.lo()), num(r.where.hi()));
       failure = fmt::format("{}: {}{}: {}", label(p), infeasible ? "infeasible" : "undecided", where, why);
-      jb["outcome"] = infeasible ? "infeasible" : "undecided";
-      jb["reason"] = why;
-      blocks.push_back(jb);
+      blocks.push_back({{"line", p.line}, {"source", p.source}, {"time", {t0, clock}},
+                        {"outcome", infeasible ? "infeasible" : "undecided"}, {"reason", why}});
       break;
     }
-    // The block's rows: its first row replaces the previous block's closing
-    // one (same time and value, and it carries the step's bounds).
-    const std::vector<std::string> lines = table_lines(opt::law_table(problem, r));
+    solved.push_back(std::move(b));
+  }
+  // The table: each block's rows but its closing one, which is the next
+  // block's first row (same time and value; that one carries the step's
+  // bounds); the last block's closing row ends it.
+  std::vector<std::string> table;
+  double peak = -INFINITY;
+  std::size_t solved_blocks = 0;
+  for (const Solved& b : solved) {
+    const std::vector<std::string> lines = table_lines(opt::law_table(*b.problem, b.report));
     if (table.empty()) table.push_back(lines[0]);
-    table.insert(table.end(), lines.begin() + 1, lines.end() - 1);
-    last_row = lines.back();
-    spin = r.values.back()[0];
-    peak = std::max(peak, r.peak_law);
-    laws.push_back({p.line, t0, clock, r.times.size(), r.peak_law});
-    jb["outcome"] = "law";
-    jb["rows"] = r.times.size();
-    jb["peak_objective"] = std::isfinite(r.peak_law) ? nlohmann::json(r.peak_law) : nlohmann::json(nullptr);
-    blocks.push_back(jb);
+    table.insert(table.end(), lines.begin() + 1, lines.end() - (++solved_blocks < solved.size() ? 1 : 0));
+    peak = std::max(peak, b.report.peak_law);
+    nlohmann::json jb = {{"line", b.piece->line}, {"source", b.piece->source}, {"time", {b.t0, b.t1}},
+                         {"outcome", "law"}, {"rows", b.report.times.size()}};
+    jb["peak_objective"] = std::isfinite(b.report.peak_law) ? nlohmann::json(b.report.peak_law) : nlohmann::json(nullptr);
+    blocks.insert(blocks.end() - (code == kSafe ? 0 : 1), jb);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
@@ -150,7 +179,6 @@ int run_gcode_optimize(const GcodeCommand& command) {
   nlohmann::json j = {{"program", command.program_path}, {"machine", command.machine_path}, {"blocks", blocks}};
   OutputFailures failed;
   if (code == kSafe && !table.empty()) {
-    table.push_back(last_row);
     gcode::SpinLaw law;
     for (std::size_t k = 1; k < table.size(); ++k) {
       const std::string& row = table[k];
@@ -170,7 +198,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
     }
     failed.attempt([&] { write_output(command.table_path, csv); });
     failed.attempt([&] { write_output(command.emit_path, program.str()); });
-    text += fmt::format("law: {} rows over {} blocks, every block's law certified ({})\n", law.t.size(), laws.size(),
+    text += fmt::format("law: {} rows over {} blocks, every block's law certified ({})\n", law.t.size(), solved.size(),
                         command.table_path);
     if (std::isfinite(peak)) text += fmt::format("peak of the machine's objective: <= {}\n", format_upper(peak, 10));
     text += fmt::format("emitted: {} ({} motion blocks written for {}); verify it with: ivmotion gcode {} --machine {}\n",

@@ -124,6 +124,8 @@ int main(int argc, char** argv) {
   optimize->add_option("--fix", oc.fixes, "fix a free (or uncertain) variable: NAME=VALUE; once per NAME");
   optimize->add_option("--start", oc.starts,
                        "the law's first row: NAME=DECIMAL for every free variable (e.g. where an earlier law ends)");
+  optimize->add_option("--end", oc.ends,
+                       "the law's last row: NAME=DECIMAL for every free variable (e.g. where a later law starts)");
 
   GcodeCommand gc;
   auto* gcode = app.add_subcommand("gcode", "verify every block of a G-code program on a machine, by program line");

@@ -37,28 +37,28 @@ std::string optimality_text(const opt::OptimizeReport& r) {
                      r.decided ? "within" : "NOT proven within", num(r.alpha));
 }
 
-// --start NAME=DECIMAL, once for each free variable: the values in the order
-// of the free variables (empty without --start).
-std::vector<std::string> start_values(const Problem& p, const std::vector<std::size_t>& free_vars,
-                                      const std::vector<std::string>& starts) {
-  if (starts.empty()) return {};
+// --start (or --end) NAME=DECIMAL, once for each free variable: the values in
+// the order of the free variables (empty without the option).
+std::vector<std::string> pinned_values(const Problem& p, const std::vector<std::size_t>& free_vars,
+                                       const std::vector<std::string>& pins, const std::string& flag) {
+  if (pins.empty()) return {};
   std::vector<std::string> values(free_vars.size());
-  for (const std::string& s : starts) {
+  for (const std::string& s : pins) {
     const std::size_t eq = s.find('=');
-    if (eq == std::string::npos) throw BadOption("--start '" + s + "' is not NAME=DECIMAL");
+    if (eq == std::string::npos) throw BadOption(flag + " '" + s + "' is not NAME=DECIMAL");
     const std::string name = s.substr(0, eq), value = s.substr(eq + 1);
     std::size_t j = 0;
     while (j < free_vars.size() && p.vars[free_vars[j]].name != name) ++j;
-    if (j == free_vars.size()) throw BadOption("--start " + name + ": not a free variable of " + p.file);
-    if (!values[j].empty()) throw BadOption("--start " + name + " is given twice");
-    if (!decimal::valid(value)) throw BadOption("--start " + name + "=" + value + ": not a decimal number");
+    if (j == free_vars.size()) throw BadOption(flag + " " + name + ": not a free variable of " + p.file);
+    if (!values[j].empty()) throw BadOption(flag + " " + name + " is given twice");
+    if (!decimal::valid(value)) throw BadOption(flag + " " + name + "=" + value + ": not a decimal number");
     const double x = std::strtod(value.c_str(), nullptr);
     const Interval& domain = p.vars[free_vars[j]].inner;
-    if (!(domain.lo() <= x && x <= domain.hi())) throw BadOption("--start " + name + "=" + value + " lies outside its domain");
+    if (!(domain.lo() <= x && x <= domain.hi())) throw BadOption(flag + " " + name + "=" + value + " lies outside its domain");
     values[j] = value;
   }
   for (std::size_t j = 0; j < free_vars.size(); ++j)
-    if (values[j].empty()) throw BadOption("--start needs a value for " + p.vars[free_vars[j]].name + " too");
+    if (values[j].empty()) throw BadOption(flag + " needs a value for " + p.vars[free_vars[j]].name + " too");
   return values;
 }
 
@@ -84,7 +84,8 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
 
   opt::OptimizeOptions options = command.options;
-  options.start = start_values(problem, free_vars, command.starts);
+  options.start = pinned_values(problem, free_vars, command.starts, "--start");
+  options.end = pinned_values(problem, free_vars, command.ends, "--end");
   options.interrupt = WatchInterrupts::flag();
   const bool tty = isatty(fileno(stderr));
   const auto start = std::chrono::steady_clock::now();

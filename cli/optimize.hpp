@@ -15,6 +15,7 @@ struct OptimizeCommand {
   std::string plot_path;  // --plot FILE.svg|FILE.png (drawn only when a law is certified)
   std::vector<std::string> fixes;  // NAME=VALUE
   std::vector<std::string> starts;  // --start NAME=DECIMAL: the law's first row
+  std::vector<std::string> ends;    // --end NAME=DECIMAL: the law's last row
 };
 
 // `ivmotion optimize`: computes and certifies the law, writes the table

@@ -263,7 +263,7 @@ bool plan_path(const Problem& p, const ObjectiveModel& om, const std::vector<std
 // between them. Point refinement only; the law is certified afterwards.
 void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<std::size_t>& free_vars,
                  const std::vector<StepResult>& steps, const std::vector<std::vector<Box>>& boxes, double max_rate,
-                 bool first_pinned, unsigned threads, std::vector<std::vector<double>>& rows) {
+                 bool first_pinned, bool last_pinned, unsigned threads, std::vector<std::vector<double>>& rows) {
   if (!p.objective || steps.empty()) return;
   constexpr int kSamples = 8;
   // The largest and the mean sampled value along segment k.
@@ -328,7 +328,7 @@ void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<s
               p.dag, count, threads, std::chrono::milliseconds(0),
               [&](std::size_t i, Workspace& ws) {
                 const std::size_t r = parity + 2 * i;
-                if (r == 0 && first_pinned) return;
+                if ((r == 0 && first_pinned) || (r == steps.size() && last_pinned)) return;
                 const double keep = rows[r][j];
                 std::pair<double, double> best = around(r, ws);
                 double arg = keep;
@@ -752,17 +752,22 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     pending = std::move(next_pending);
   }
 
-  // A pinned first row (its decimal texts are the table's first values).
-  std::optional<std::vector<double>> first_row;
-  if (!options.start.empty()) {
-    if (options.start.size() != report.free_vars.size())
-      throw std::invalid_argument("the law's start needs one value per free variable");
-    first_row.emplace();
-    for (const std::string& text : options.start) {
-      if (!decimal::valid(text)) throw std::invalid_argument("the law's start value '" + text + "' is not a decimal");
-      first_row->push_back(std::strtod(text.c_str(), nullptr));
+  // A pinned first or last row (its decimal texts are the table's values there).
+  auto pinned_row = [&](const std::vector<std::string>& texts, const char* which) {
+    std::optional<std::vector<double>> row;
+    if (texts.empty()) return row;
+    if (texts.size() != report.free_vars.size())
+      throw std::invalid_argument(std::string("the law's ") + which + " needs one value per free variable");
+    row.emplace();
+    for (const std::string& text : texts) {
+      if (!decimal::valid(text))
+        throw std::invalid_argument(std::string("the law's ") + which + " value '" + text + "' is not a decimal");
+      row->push_back(std::strtod(text.c_str(), nullptr));
     }
-  }
+    return row;
+  };
+  const std::optional<std::vector<double>> first_row = pinned_row(options.start, "start");
+  const std::optional<std::vector<double>> last_row = pinned_row(options.end, "end");
 
   // 2. Candidates at each row: in the admissible sets of both steps it joins.
   Plan plan;
@@ -774,17 +779,19 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
                                 : r == steps.size() ? boxes[r - 1]
                                                     : intersections(boxes[r - 1], boxes[r]);
     plan.cand[r] = candidates(at, options.candidates, 32);
-    if (r == 0 && first_row) {
-      // A pinned first row: that value only, if admissible.
-      plan.cand[0].clear();
+    const std::optional<std::vector<double>>& pin = r == 0 ? first_row : r == steps.size() ? last_row : std::nullopt;
+    if (pin) {
+      // A pinned row: that value only, if admissible.
+      plan.cand[r].clear();
       for (const Box& b : at)
-        if (inside(*first_row, b)) {
-          plan.cand[0].push_back(*first_row);
+        if (inside(*pin, b)) {
+          plan.cand[r].push_back(*pin);
           break;
         }
-      if (plan.cand[0].empty()) {
-        report.where = steps[0].time;
-        report.reason = "the law's start value is not admissible on the first step";
+      if (plan.cand[r].empty()) {
+        report.where = steps[r == 0 ? 0 : r - 1].time;
+        report.reason = r == 0 ? "the law's start value is not admissible on the first step"
+                               : "the law's end value is not admissible on the last step";
         report.steps = steps;
         return finish(OptimizeReport::Outcome::Undecided);
       }
@@ -817,6 +824,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   // largest rate allows either way) where they stay admissible, so that a
   // slow or constant law exists whenever the sets allow one.
   for (std::size_t r = 1; r <= steps.size(); ++r) {
+    if (r == steps.size() && last_row) break;  // pinned: that value only
     const std::vector<Box> at = r == steps.size() ? boxes[r - 1] : intersections(boxes[r - 1], boxes[r]);
     const double dt_r = steps[r - 1].time.hi() - steps[r - 1].time.lo();
     std::vector<std::vector<double>> carried;
@@ -857,8 +865,8 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     }
     std::vector<std::vector<double>> rows(steps.size() + 1);
     for (std::size_t r = 0; r <= steps.size(); ++r) rows[r] = plan.cand[r][plan.chosen[r]];
-    refine_rows(problem, om, report.free_vars, steps, boxes, options.max_rate, first_row.has_value(), threads,
-                rows);
+    refine_rows(problem, om, report.free_vars, steps, boxes, options.max_rate, first_row.has_value(),
+                last_row.has_value(), threads, rows);
     // The table's texts, read back as a law exactly as `verify --law` reads it.
     std::string csv = problem.vars[problem.time_var].name;
     for (std::size_t v : report.free_vars) csv += "," + problem.vars[v].name;
@@ -867,8 +875,9 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     for (std::size_t r = 0; r <= steps.size(); ++r) {
       csv += times[r];
       for (std::size_t j = 0; j < rows[r].size(); ++j) {
-        values[r].push_back(r == 0 && first_row ? options.start[j]
-                                            : value_text(rows[r][j], problem.vars[report.free_vars[j]].outer));
+        values[r].push_back(r == 0 && first_row               ? options.start[j]
+                            : r == steps.size() && last_row ? options.end[j]
+                                                            : value_text(rows[r][j], problem.vars[report.free_vars[j]].outer));
         csv += "," + values[r].back();
       }
       csv += "\n";

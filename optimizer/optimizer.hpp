@@ -39,6 +39,10 @@ struct OptimizeOptions {
   // A value outside the admissible set of the first step leaves the run
   // undecided there.
   std::vector<std::string> start;
+  // The law's last row, likewise (a law that must end where the next
+  // piece's law can start); empty: chosen freely. A value outside the
+  // admissible set of the last step leaves the run undecided there.
+  std::vector<std::string> end;
   AdmissibleOptions admissible;
   const std::atomic<bool>* interrupt = nullptr;
   // Called from the worker threads with the phase ("admissible sets",

@@ -348,6 +348,34 @@ TEST(GcodeOptimizeE2E, TheLawMakesAViolatedProgramSafe) {
   EXPECT_NE(r.out.find("verdict: safe"), std::string::npos) << r.out;
 }
 
+// At Z 125 the rapid's own optimum ends at a spin that the feed along Y
+// cannot start from: chained greedily the run was undecided at line 3. One
+// step back (the feed's law with a free start, then the rapid's law again
+// with its end pinned there) finds the law through both blocks.
+TEST(GcodeOptimizeE2E, OneStepBackWhenABlockCannotStartWhereTheLastEnded) {
+  const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
+  const std::string dir = ivm::test::temp_dir();
+  std::string text = kTilted;
+  text.replace(text.find("Z127"), 4, "Z125");
+  const std::string program = ivm::test::write_temp("lower.ngc", text);
+  const std::string table = dir + "/lower_law.csv", out = dir + "/lower_out.ngc";
+  auto r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) +
+                                   " --optimize --dt 0.5 --table " + quoted(table) + " --emit " + quoted(out));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  // The table is one law: the spin continuous across the blocks, rows increasing.
+  std::istringstream csv(ivm::test::read_file(table));
+  std::string line;
+  std::getline(csv, line);
+  std::vector<double> t;
+  while (std::getline(csv, line)) t.push_back(std::strtod(line.c_str(), nullptr));
+  for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
+  const Timeline in(read_file(program, ivm::gcode::Options{3000, 1800}));
+  const Timeline emitted(read_file(out, ivm::gcode::Options{3000, 1800}));
+  expect_same_path(in, emitted);
+  r = ivm::test::run_ivmotion("gcode " + quoted(out) + " --machine " + quoted(machine));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+}
+
 TEST(GcodeOptimizeE2E, UndecidedAndBadInputWriteNothing) {
   const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
   const std::string dir = ivm::test::temp_dir();

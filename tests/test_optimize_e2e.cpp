@@ -216,6 +216,35 @@ TEST(OptimizeE2E, StartPinsTheFirstRow) {
   }
 }
 
+// --end pins the law's last row (a law that must end where a later one can
+// start): the table ends at that decimal, the law is certified up to it, and
+// an end outside the last step's admissible values leaves no table.
+TEST(OptimizeE2E, EndPinsTheLastRow) {
+  const std::string spec = write_temp("track_end.ivm", kTrack);
+  const std::string table = temp_dir() + "/track_end.csv";
+  // At T = 1 the band admits p in sin(3) -+ 0.59, about [-0.449, 0.731]; the
+  // objective wants p = 1 there, so -0.3 is a real pin, far from the optimum.
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.05 --end p=-0.3 --start p=0.1");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::string text = read_file(table);
+  const std::size_t last = text.find_last_of('\n', text.size() - 2);
+  EXPECT_EQ(text.compare(last + 1, 7, "1,-0.3,"), 0) << text.substr(last + 1);
+  const std::vector<Row> rows = read_law(table, 1);
+  EXPECT_EQ(rows.front().v[0], 0.1);
+  EXPECT_EQ(rows.back().v[0], -0.3);
+  EXPECT_EQ(run_ivmotion("verify '" + spec + "' --law '" + table + "'").exit_code, 0);
+  const std::string none = temp_dir() + "/track_end_none.csv";
+  const auto bad = run_ivmotion("optimize '" + spec + "' --table '" + none + "' --dt 0.05 --end p=1.5");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out << bad.err;
+  EXPECT_NE(bad.out.find("end value is not admissible"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::ifstream(none).good());
+  for (const char* opt : {"--end q=1", "--end p=abc", "--end p=3", "--end p=0.1 --end p=0.2", "--end p"}) {
+    const auto e = run_ivmotion("optimize '" + spec + "' --table '" + none + "' " + opt);
+    EXPECT_EQ(e.exit_code, 3) << opt << "\n" << e.err;
+    EXPECT_EQ(e.err.rfind("ivmotion: error: ", 0), 0u) << e.err;
+  }
+}
+
 TEST(OptimizeE2E, TwoFreeVariables) {
   const std::string spec = write_temp(
       "two.ivm",
