@@ -133,8 +133,10 @@ std::string block_spec(const Piece& piece, double t0, const std::string& machine
 
 std::string block_template(Shape shape, const std::string& machine_path) {
   const std::vector<std::string>& names = parameter_names(shape);
+  // Placeholder domains of positive width, so that nothing in the compiler
+  // could take a parameter for a constant; t1 - t0 > 0 on them.
   std::string s = "# template of a G-code block's spec (ivmotion gcode): parameters filled per block\n\nuncertain\n";
-  for (const std::string& n : names) s += "  gcode_" + n + (n == "t1" ? " in [1, 1];\n" : " in [0, 0];\n");
+  for (const std::string& n : names) s += "  gcode_" + n + (n == "t1" ? " in [2, 3];\n" : " in [0, 1];\n");
   s += "\n" + formulas(shape, [](const std::string& n) { return "gcode_" + n; }, "time T in [0, 1] unit \"s\";");
   return s + include_line(machine_path);
 }
