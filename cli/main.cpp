@@ -4,6 +4,7 @@
 #include "cli/optimize.hpp"
 #include "cli/output.hpp"
 #include "cli/verify.hpp"
+#include "gcode/reader.hpp"
 #include "parser/spec.hpp"
 
 #include <CLI/CLI.hpp>
@@ -168,6 +169,9 @@ int main(int argc, char** argv) {
     return run_verify(problem, vc);
   } catch (const ivm::SpecError& e) {
     std::fputs(e.format().c_str(), stderr);
+    return kBadInput;
+  } catch (const ivm::gcode::GcodeError& e) {  // a program that changed while gcode read it again
+    std::fprintf(stderr, "%s\n", e.format().c_str());
     return kBadInput;
   } catch (const BadOption& e) {
     return bad_input(e.what());
