@@ -295,6 +295,23 @@ TEST(GcodeE2E, BadMachineFilesAndOutputsExit3) {
   EXPECT_EQ(r.exit_code, 3);
 }
 
+// --json FILE (spooled during the run, written whole at its end) holds the
+// report --json - prints, and the text still goes to stdout.
+TEST(GcodeE2E, JsonFileIsTheReportOfJsonStdout) {
+  const MachineModel m = ivm::test::seed_machine();
+  const std::string pocket = source_path("trajectories/gcode/pocket.ngc");
+  const std::string path = ivm::test::temp_dir() + "/pocket.json";
+  const auto r = run_ivmotion("gcode '" + pocket + "' --machine '" + source_path(m.file) + "' --json '" + path + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("verdict: violated"), std::string::npos);
+  json from_file = json::parse(ivm::test::read_file(path), nullptr, false);
+  ASSERT_FALSE(from_file.is_discarded());
+  json from_stdout = gcode_json(pocket, m);
+  from_file["summary"].erase("seconds");
+  from_stdout["summary"].erase("seconds");
+  EXPECT_EQ(from_file, from_stdout);
+}
+
 TEST(GcodeE2E, OneThreadAndTwoThreadsGiveTheSameReport) {
   const MachineModel m = ivm::test::seed_machine();
   const std::string pocket = source_path("trajectories/gcode/pocket.ngc");
