@@ -6,7 +6,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <fmt/core.h>
+
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -79,12 +83,11 @@ void check_output_path(const std::string& path) {
     cannot_write(path, "directory '" + dir.string() + "' is not writable (" + std::strerror(errno) + ")");
 }
 
-void write_output(const std::string& path, const std::string& content) {
-  if (path == "-") {
-    std::fwrite(content.data(), 1, content.size(), stdout);
-    std::fflush(stdout);
-    return;
-  }
+namespace {
+
+// write_output for a content that `write_to` writes to a file descriptor
+// (false on failure, errno set).
+void write_file_with(const std::string& path, const std::function<bool(int)>& write_to) {
   const fs::path target = resolved(path);
   struct stat st {};
   const bool exists = ::stat(target.c_str(), &st) == 0;
@@ -93,7 +96,7 @@ void write_output(const std::string& path, const std::string& content) {
   if (exists && !S_ISREG(st.st_mode)) {  // a device or a FIFO: no rename over it
     const int fd = ::open(target.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
     if (fd < 0) cannot_write(path, std::strerror(errno));
-    const bool ok = write_all(fd, content);
+    const bool ok = write_to(fd);
     const int err = errno;
     ::close(fd);
     if (!ok) cannot_write(path, std::strerror(err));
@@ -111,7 +114,7 @@ void write_output(const std::string& path, const std::string& content) {
     ::umask(mask);
     mode = 0666 & ~mask;
   }
-  bool ok = ::fchmod(fd, mode) == 0 && write_all(fd, content) && ::fsync(fd) == 0;
+  bool ok = ::fchmod(fd, mode) == 0 && write_to(fd) && ::fsync(fd) == 0;
   int err = errno;
   if (::close(fd) != 0 && ok) ok = false, err = errno;
   if (ok && ::rename(tmp.c_str(), target.c_str()) != 0) ok = false, err = errno;
@@ -127,6 +130,52 @@ void write_output(const std::string& path, const std::string& content) {
   }
 }
 
+}  // namespace
+
+void write_output(const std::string& path, const std::string& content) {
+  if (path == "-") {
+    std::fwrite(content.data(), 1, content.size(), stdout);
+    std::fflush(stdout);
+    return;
+  }
+  write_file_with(path, [&](int fd) { return write_all(fd, content); });
+}
+
+SpooledOutput::SpooledOutput(std::string path) : path_(std::move(path)) {
+  if (path_.empty()) return;
+  spool_ = std::tmpfile();
+  if (!spool_) failed_ = errno;
+}
+
+SpooledOutput::~SpooledOutput() {
+  if (spool_) std::fclose(spool_);
+}
+
+void SpooledOutput::append(const std::string& text) {
+  if (!spool_ || failed_) return;
+  if (std::fwrite(text.data(), 1, text.size(), spool_) != text.size()) failed_ = errno ? errno : EIO;
+}
+
+void SpooledOutput::publish() {
+  if (path_.empty()) return;
+  if (failed_ || !spool_ || std::fflush(spool_) != 0)
+    cannot_write(path_, std::string("cannot spool the output: ") + std::strerror(failed_ ? failed_ : errno));
+  // Copies the spool to `put` in chunks; false when a chunk cannot be written.
+  auto copy = [&](const std::function<bool(const std::string&)>& put) {
+    std::rewind(spool_);
+    std::string chunk(1 << 16, '\0');
+    for (std::size_t n; (n = std::fread(chunk.data(), 1, chunk.size(), spool_)) > 0;)
+      if (!put(chunk.substr(0, n))) return false;
+    return !std::ferror(spool_);
+  };
+  if (path_ == "-") {
+    copy([](const std::string& c) { return std::fwrite(c.data(), 1, c.size(), stdout) == c.size(); });
+    std::fflush(stdout);
+    return;
+  }
+  write_file_with(path_, [&](int fd) { return copy([fd](const std::string& c) { return write_all(fd, c); }); });
+}
+
 HoldSignals::HoldSignals() {
   sigset_t held;
   sigemptyset(&held);
@@ -135,6 +184,25 @@ HoldSignals::HoldSignals() {
 }
 
 HoldSignals::~HoldSignals() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+
+ProgressLine::ProgressLine(std::string command) : command_(std::move(command)), tty_(isatty(fileno(stderr))) {}
+
+ProgressLine::~ProgressLine() {
+  if (printed_ && tty_) std::fputs("\n", stderr);
+}
+
+void ProgressLine::show(double fraction_done, double seconds, const std::string& detail) {
+  if (seconds < 1.0) return;
+  if (!tty_ && printed_ && seconds - last_ < 5.0) return;
+  last_ = seconds;
+  const double f = std::min(1.0, fraction_done);
+  std::string left = "time left unknown";
+  if (f > 0.001) left = fmt::format("about {:.0f} s left", std::ceil(seconds * (1 - f) / f));
+  std::fprintf(stderr, "%s%s: %.1f%% decided, %s, %.1f s, %s%s", tty_ ? "\r" : "", command_.c_str(), 100.0 * f,
+               detail.c_str(), seconds, left.c_str(), tty_ ? "   " : "\n");
+  std::fflush(stderr);
+  printed_ = true;
+}
 
 void OutputFailures::attempt(const std::function<void()>& write) noexcept {
   try {

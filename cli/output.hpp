@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <utility>
@@ -26,6 +27,26 @@ void check_output_path(const std::string& path);
 // file as it was and no temporary file behind. An existing target that is not
 // a regular file (/dev/null, a FIFO) is written in place.
 void write_output(const std::string& path, const std::string& content);
+
+// An output too large to hold in memory (the JSON report of a long G-code
+// program): appended to a private temporary file during the run, then
+// written to `path` whole by publish() (as write_output, "-" for stdout).
+// "" is no output: nothing is kept. An append that fails (disk full) makes
+// publish throw BadOption; the target is then left as it was.
+class SpooledOutput {
+ public:
+  explicit SpooledOutput(std::string path);
+  ~SpooledOutput();
+  SpooledOutput(const SpooledOutput&) = delete;
+  SpooledOutput& operator=(const SpooledOutput&) = delete;
+  void append(const std::string& text);
+  void publish();
+
+ private:
+  std::string path_;
+  std::FILE* spool_ = nullptr;
+  int failed_ = 0;
+};
 
 // SIGINT, SIGTERM, SIGHUP and SIGQUIT are held while an object lives (and
 // delivered when it dies), so that no temporary file outlives an interrupt.
@@ -56,6 +77,25 @@ class WatchInterrupts {
   WatchInterrupts(const WatchInterrupts&) = delete;
   WatchInterrupts& operator=(const WatchInterrupts&) = delete;
   static const std::atomic<bool>* flag();
+};
+
+// The progress line of a long run on stderr: nothing in the first second,
+// then, on a terminal, one line rewritten in place (on a pipe, one line every
+// 5 s), with an estimate of the time left from the share done so far:
+// "COMMAND: 12.5% decided, DETAIL, 3.2 s, about 22 s left".
+class ProgressLine {
+ public:
+  explicit ProgressLine(std::string command);
+  ~ProgressLine();  // ends the line on a terminal
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+  void show(double fraction_done, double seconds, const std::string& detail);
+
+ private:
+  std::string command_;
+  bool tty_ = false;
+  bool printed_ = false;
+  double last_ = 0;
 };
 
 class OutputFailures {
