@@ -193,12 +193,15 @@ std::string violation_phrase(const Problem& p, const Constraint& c, const Constr
     const Interval bound = ws.values[upper ? c.hi : c.lo];
     s += fmt::format(" {} its {} bound {}{} by at least {}{}", upper ? "over" : "under", upper ? "upper" : "lower",
                      num(upper ? bound.hi() : bound.lo()), cu, format_lower(r.excess, 4), cu);
+    // Where that excess is (the witness): the margin holds there, not over
+    // the whole range below.
+    if (b.t1 > b.t0) s += " at " + share_of_block(b, {TimeRange{r.witness->point[p.time_var].mid(), r.witness->point[p.time_var].mid()}});
   } else {
     s += " violated";
   }
   if (!(b.t1 > b.t0)) return s + " at the block's instant";
-  if (!r.proven_violated.empty()) return s + " at every instant of " + share_of_block(b, r.proven_violated);
-  return s + " somewhere in " + share_of_block(b, r.violated);
+  if (!r.proven_violated.empty()) return s + "; violated at every instant of " + share_of_block(b, r.proven_violated);
+  return s + "; violated somewhere in " + share_of_block(b, r.violated);
 }
 
 // Time ranges of a block in the JSON; a block that lasts no time is

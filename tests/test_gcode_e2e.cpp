@@ -198,6 +198,9 @@ TEST(GcodeE2E, TextReportNamesTheLineTheLegTheBoundAndTheShareOfTheBlock) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("of the block\n"), std::string::npos);
+  // The margin is the witness's (the retract overruns most at its end), the
+  // share the range proven violated.
+  EXPECT_NE(r.out.find("m at 100% of the block; violated at every instant of "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("verdict: violated (344 blocks: 341 safe, 3 violated, 0 unknown)"), std::string::npos) << r.out;
 }
 
