@@ -348,7 +348,7 @@ TEST(GcodeOptimizeE2E, TheLawMakesAViolatedProgramSafe) {
   EXPECT_NE(r.out.find("verdict: safe"), std::string::npos) << r.out;
 }
 
-// At Z 125 the rapid's own optimum ends at a spin that the feed along Y
+// At Z 128 the rapid's own optimum ends at a spin that the feed along Y
 // cannot start from: chained greedily the run was undecided at line 3. One
 // step back (the feed's law with a free start, then the rapid's law again
 // with its end pinned there) finds the law through both blocks.
@@ -356,9 +356,9 @@ TEST(GcodeOptimizeE2E, OneStepBackWhenABlockCannotStartWhereTheLastEnded) {
   const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
   const std::string dir = ivm::test::temp_dir();
   std::string text = kTilted;
-  text.replace(text.find("Z127"), 4, "Z125");
-  const std::string program = ivm::test::write_temp("lower.ngc", text);
-  const std::string table = dir + "/lower_law.csv", out = dir + "/lower_out.ngc";
+  text.replace(text.find("Z127"), 4, "Z128");
+  const std::string program = ivm::test::write_temp("higher128.ngc", text);
+  const std::string table = dir + "/higher128_law.csv", out = dir + "/higher128_out.ngc";
   auto r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) +
                                    " --optimize --dt 0.5 --table " + quoted(table) + " --emit " + quoted(out));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
