@@ -222,16 +222,17 @@ TEST(OptimizeE2E, StartPinsTheFirstRow) {
 TEST(OptimizeE2E, EndPinsTheLastRow) {
   const std::string spec = write_temp("track_end.ivm", kTrack);
   const std::string table = temp_dir() + "/track_end.csv";
-  // At T = 1 the band admits p in sin(3) -+ 0.59, about [-0.449, 0.731]; the
-  // objective wants p = 1 there, so -0.3 is a real pin, far from the optimum.
-  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.05 --end p=-0.3 --start p=0.1");
+  // Over the last step T in [0.95, 1] the band admits p in about
+  // [sin(2.85) - 0.59, sin(3) + 0.59] = [-0.303, 0.731]; the objective wants
+  // p = 1 there, so -0.2 is a real pin, far from the optimum.
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.05 --end p=-0.2 --start p=0.1");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const std::string text = read_file(table);
   const std::size_t last = text.find_last_of('\n', text.size() - 2);
-  EXPECT_EQ(text.compare(last + 1, 7, "1,-0.3,"), 0) << text.substr(last + 1);
+  EXPECT_EQ(text.compare(last + 1, 7, "1,-0.2,"), 0) << text.substr(last + 1);
   const std::vector<Row> rows = read_law(table, 1);
   EXPECT_EQ(rows.front().v[0], 0.1);
-  EXPECT_EQ(rows.back().v[0], -0.3);
+  EXPECT_EQ(rows.back().v[0], -0.2);
   EXPECT_EQ(run_ivmotion("verify '" + spec + "' --law '" + table + "'").exit_code, 0);
   const std::string none = temp_dir() + "/track_end_none.csv";
   const auto bad = run_ivmotion("optimize '" + spec + "' --table '" + none + "' --dt 0.05 --end p=1.5");
