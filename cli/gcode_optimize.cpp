@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -76,6 +77,17 @@ int run_gcode_optimize(const GcodeCommand& command) {
   check_output_path(command.table_path);
   check_output_path(command.emit_path);
   check_output_path(command.json_path);
+  // Two outputs onto one file would leave only the last; the program written
+  // onto itself would lose the original.
+  const auto same = [](const std::string& a, const std::string& b) {
+    std::error_code ec1, ec2;
+    return std::filesystem::weakly_canonical(a, ec1) == std::filesystem::weakly_canonical(b, ec2) && !ec1 && !ec2;
+  };
+  if (same(command.table_path, command.emit_path)) throw BadOption("--table and --emit name the same file");
+  if (command.json_path != "-" && !command.json_path.empty() &&
+      (same(command.json_path, command.table_path) || same(command.json_path, command.emit_path)))
+    throw BadOption("--json names the same file as --table or --emit");
+  if (same(command.emit_path, command.program_path)) throw BadOption("--emit names the program itself");
   const MachineFile machine = load_machine_file(command.machine_path);
   std::vector<gcode::Piece> pieces;
   try {
@@ -86,8 +98,17 @@ int run_gcode_optimize(const GcodeCommand& command) {
     return kBadInput;
   }
   const double dt = command.dt > 0 ? command.dt : kDefaultDt;
-  double program_time = 0;
-  for (const gcode::Piece& p : pieces) program_time += p.duration;
+  double program_time = 0, steps = 0;
+  for (const gcode::Piece& p : pieces) {
+    program_time += p.duration;
+    if (p.duration > 0) steps += std::max(1.0, std::ceil(p.duration / dt));
+  }
+  // Every step is a search and a row of the table: a bound on the work, as
+  // in `optimize` (a tiny --dt would otherwise exhaust the memory).
+  constexpr double kMaxSteps = 100000;
+  if (steps > kMaxSteps)
+    throw BadOption(fmt::format("--dt {} makes {} steps over the program's {} s (at most 100000)", num(dt),
+                                num(steps), num(program_time)));
 
   opt::OptimizeOptions base;
   base.alpha = command.alpha;

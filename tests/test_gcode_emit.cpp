@@ -313,6 +313,14 @@ const char* kTilted = "G21 G90 G94\nG0 X40 Y0 Z127 A0 B25 C0\nG1 Y40 F3000 (alon
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
+// The seed machine's rapid feeds (robots/seed_gough_machine.ivm).
+ivm::gcode::Options seed_reader_options() {
+  ivm::gcode::Options o;
+  o.rapid_feed = 3000;
+  o.rapid_rotary_feed = 1800;
+  return o;
+}
+
 TEST(GcodeOptimizeE2E, TheLawMakesAViolatedProgramSafe) {
   const std::string program = ivm::test::write_temp("tilted.ngc", kTilted);
   const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
@@ -334,13 +342,13 @@ TEST(GcodeOptimizeE2E, TheLawMakesAViolatedProgramSafe) {
   EXPECT_EQ(line.rfind("T,gspin,objective_bound,best_lower_bound", 0), 0u) << line;
   std::vector<double> t;
   while (std::getline(csv, line)) t.push_back(std::strtod(line.c_str(), nullptr));
-  const Timeline in(read_file(program, ivm::gcode::Options{3000, 1800}));
+  const Timeline in(read_file(program, seed_reader_options()));
   ASSERT_GE(t.size(), 6u);
   EXPECT_EQ(t.front(), 0);
   EXPECT_NEAR(t.back(), in.total, 1e-9 * in.total);
   for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
   // The emitted program: the same path, and proven safe by plain gcode.
-  const Timeline emitted(read_file(out, ivm::gcode::Options{3000, 1800}));
+  const Timeline emitted(read_file(out, seed_reader_options()));
   expect_same_path(in, emitted);
   EXPECT_NE(ivm::test::read_file(out).find("(along Y)"), std::string::npos);
   r = ivm::test::run_ivmotion("gcode " + quoted(out) + " --machine " + quoted(machine));
@@ -369,8 +377,8 @@ TEST(GcodeOptimizeE2E, OneStepBackWhenABlockCannotStartWhereTheLastEnded) {
   std::vector<double> t;
   while (std::getline(csv, line)) t.push_back(std::strtod(line.c_str(), nullptr));
   for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
-  const Timeline in(read_file(program, ivm::gcode::Options{3000, 1800}));
-  const Timeline emitted(read_file(out, ivm::gcode::Options{3000, 1800}));
+  const Timeline in(read_file(program, seed_reader_options()));
+  const Timeline emitted(read_file(out, seed_reader_options()));
   expect_same_path(in, emitted);
   r = ivm::test::run_ivmotion("gcode " + quoted(out) + " --machine " + quoted(machine));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -395,6 +403,21 @@ TEST(GcodeOptimizeE2E, UndecidedAndBadInputWriteNothing) {
                               " --machine " + quoted(machine) + " --optimize" + outputs);
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("bad.ngc:2: error:"), std::string::npos) << r.err;
+  // A --dt that makes too many steps is refused before the run (it would
+  // exhaust the memory), and nothing is written.
+  r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("ok.ngc", kTilted)) + " --machine " +
+                              quoted(machine) + " --optimize --dt 1e-9" + outputs);
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_EQ(r.err.rfind("ivmotion: error: --dt 1e-09 makes", 0), 0u) << r.err;
+  // Two outputs onto one file, or the program written onto itself.
+  const std::string ok = ivm::test::write_temp("ok.ngc", kTilted);
+  for (const std::string& o : {" --table " + quoted(table) + " --emit " + quoted(table),
+                               outputs + " --json " + quoted(out), " --table " + quoted(table) + " --emit " + quoted(ok)}) {
+    r = ivm::test::run_ivmotion("gcode " + quoted(ok) + " --machine " + quoted(machine) + " --optimize" + o);
+    EXPECT_EQ(r.exit_code, 3) << o << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find("ivmotion: error: --"), std::string::npos) << r.err;
+    EXPECT_EQ(ivm::test::read_file(ok), kTilted);
+  }
   // --optimize without --emit.
   r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("ok.ngc", kTilted)) + " --machine " +
                               quoted(machine) + " --optimize --table " + quoted(table));
