@@ -384,6 +384,8 @@ int run_gcode(const GcodeCommand& command) {
   if (command.optimize) return run_gcode_optimize(command);
   check_output_path(command.json_path);  // before the run, not after
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
+  check_distinct_outputs({{"--json", command.json_path}, {"--plot", command.plot_path}},
+                         {{"the program", command.program_path}, {"the machine file", command.machine_path}});
   const Machine machine = load_machine(command.machine_path, command.only);
   std::size_t total = 0;
   try {

@@ -77,17 +77,8 @@ int run_gcode_optimize(const GcodeCommand& command) {
   check_output_path(command.table_path);
   check_output_path(command.emit_path);
   check_output_path(command.json_path);
-  // Two outputs onto one file would leave only the last; the program written
-  // onto itself would lose the original.
-  const auto same = [](const std::string& a, const std::string& b) {
-    std::error_code ec1, ec2;
-    return std::filesystem::weakly_canonical(a, ec1) == std::filesystem::weakly_canonical(b, ec2) && !ec1 && !ec2;
-  };
-  if (same(command.table_path, command.emit_path)) throw BadOption("--table and --emit name the same file");
-  if (command.json_path != "-" && !command.json_path.empty() &&
-      (same(command.json_path, command.table_path) || same(command.json_path, command.emit_path)))
-    throw BadOption("--json names the same file as --table or --emit");
-  if (same(command.emit_path, command.program_path)) throw BadOption("--emit names the program itself");
+  check_distinct_outputs({{"--table", command.table_path}, {"--emit", command.emit_path}, {"--json", command.json_path}},
+                         {{"the program", command.program_path}, {"the machine file", command.machine_path}});
   const MachineFile machine = load_machine_file(command.machine_path);
   std::vector<gcode::Piece> pieces;
   try {

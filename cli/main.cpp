@@ -172,7 +172,11 @@ int main(int argc, char** argv) {
   try {
     if (*gcode) return run_gcode(gc);
     ivm::Problem problem = ivm::compile_spec_file(spec_path);
-    if (*check) return run_check(problem, json_path);
+    if (*check) {
+      check_output_path(json_path);
+      check_distinct_outputs({{"--json", json_path}}, {{"the spec", spec_path}});
+      return run_check(problem, json_path);
+    }
     if (*optimize) {
       oc.json_path = json_path;
       return run_optimize(problem, oc);

@@ -85,6 +85,35 @@ void check_output_path(const std::string& path) {
 
 namespace {
 
+// A path's file as the file system sees it, for comparing two paths (the
+// link's target, "a/../b" and "./b" folded; a file that does not exist yet
+// compared by its lexical path).
+fs::path identity(const std::string& path) {
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(resolved(path), ec).lexically_normal();
+  const fs::path p = fs::weakly_canonical(absolute, ec);
+  return ec ? absolute : p;
+}
+
+}  // namespace
+
+void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                            const std::vector<std::pair<std::string, std::string>>& inputs) {
+  const auto used = [](const std::string& path) { return !path.empty() && path != "-"; };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    if (!used(outputs[i].second)) continue;
+    const fs::path a = identity(outputs[i].second);
+    for (std::size_t j = i + 1; j < outputs.size(); ++j)
+      if (used(outputs[j].second) && identity(outputs[j].second) == a)
+        throw BadOption(outputs[i].first + " and " + outputs[j].first + " name the same file '" + outputs[i].second + "'");
+    for (const auto& [what, path] : inputs)
+      if (used(path) && identity(path) == a)
+        throw BadOption(outputs[i].first + " '" + outputs[i].second + "' is " + what + " itself");
+  }
+}
+
+namespace {
+
 // write_output for a content that `write_to` writes to a file descriptor
 // (false on failure, errno set).
 void write_file_with(const std::string& path, const std::function<bool(int)>& write_to) {

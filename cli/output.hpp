@@ -22,6 +22,13 @@ enum ExitCode : int { kSafe = 0, kViolated = 1, kUnknown = 2, kBadInput = 3, kIn
 // "" (no output) and "-" (stdout) always pass.
 void check_output_path(const std::string& path);
 
+// Throws BadOption("OPTION1 and OPTION2 name the same file") when two of the
+// outputs (option, path) are one file: only the last written would be left.
+// Empty paths and "-" are skipped. `inputs` are files that are read (the
+// program, the spec): an output onto one of them is refused likewise.
+void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                            const std::vector<std::pair<std::string, std::string>>& inputs = {});
+
 // Writes `content` to `path` atomically; "-" means stdout. Throws BadOption
 // ("cannot write 'PATH': REASON") on failure, and then leaves the previous
 // file as it was and no temporary file behind. An existing target that is not

@@ -121,6 +121,41 @@ TEST(OutputsE2E, UnwritablePathsAreBadInputBeforeTheRun) {
   }
 }
 
+// Two outputs onto one file would keep only the last written; an output onto
+// the spec (or the law it reads) would destroy it. Refused before the run,
+// whatever the spelling of the path, for each command.
+TEST(OutputsE2E, OutputsOntoOneFileOrOntoTheInputAreBadInput) {
+  const fs::path dir = fresh_dir("same_file");
+  const fs::path tmp = fresh_dir("same_file_tmp");
+  const std::string d = dir.string();
+  write_text(dir / "q.ivm", kEndless);
+  write_text(dir / "law.csv", "T,p\n0,0\n1,0\n");
+  write_text(dir / "opt.ivm", "time T in [0, 1];\nfree p in [-1, 1];\nconstraints\n  c: p <= 0.5;\nobjective\n  minimize abs(p);\nend\n");
+  write_text(dir / "law.ivm", "time T in [0, 1];\nfree p in [-1, 1];\nconstraints\n  c: p <= 0.5;\n");
+  const std::vector<std::string> before = listing(dir);
+  const std::string q = "'" + d + "/q.ivm'";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"verify " + q + " --json '" + d + "/r.svg' --plot '" + d + "/./r.svg'" + kEndlessOptions,
+       "--json and --plot name the same file"},
+      {"verify " + q + " --json '" + d + "/../" + dir.filename().string() + "/q.ivm'" + kEndlessOptions,
+       "is the spec itself"},
+      {"verify '" + d + "/law.ivm' --law '" + d + "/law.csv' --json '" + d + "/law.csv'", "is the law table itself"},
+      {"check " + q + " --json " + q, "is the spec itself"},
+      {"optimize '" + d + "/opt.ivm' --table '" + d + "/t.csv' --json '" + d + "/t.csv'",
+       "--table and --json name the same file"},
+      {"optimize '" + d + "/opt.ivm' --table '" + d + "/opt.ivm'", "is the spec itself"},
+  };
+  for (const auto& [command, message] : cases) {
+    const ShRun r = run_sh(ivm_binary() + " " + command, tmp);
+    EXPECT_EQ(r.exit_code, 3) << command << "\n" << r.out << r.err;
+    EXPECT_EQ(r.err.rfind("ivmotion: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << command << "\n" << r.err;
+    EXPECT_EQ(r.out, "") << "no summary: nothing was solved";
+    EXPECT_EQ(listing(dir), before) << command << ": nothing written";
+    EXPECT_EQ(ivm::test::read_file((dir / "q.ivm").string()), kEndless);
+  }
+}
+
 // The old behaviour: the temporary picture was renamed onto the directory,
 // which failed silently and left PATH.tmp.PID beside it.
 TEST(OutputsE2E, PlotOntoAnExistingDirectoryLeavesNothing) {
