@@ -229,12 +229,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
   }
   text += fmt::format("{:.3g} s\n", seconds);
   j["seconds"] = seconds;
-  if (command.json_path == "-") {
-    write_output("-", j.dump(2) + "\n");
-  } else {
-    if (!command.json_path.empty()) failed.attempt([&] { write_output(command.json_path, j.dump(2) + "\n"); });
-    std::fputs(text.c_str(), stdout);
-  }
+  write_report(command.json_path, j.dump(2) + "\n", text, failed);
   if (const int f = failed.report()) return f;
   return code;
 }

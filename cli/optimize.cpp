@@ -197,12 +197,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
     failed.attempt([&] { write_output(command.table_path, opt::law_table(problem, r)); });
   if (r.outcome == opt::OptimizeReport::Outcome::Law && !command.plot_path.empty())
     failed.attempt([&] { write_optimize_plot(problem, r, command.plot_path); });
-  if (command.json_path == "-") {
-    write_output("-", j.dump(2) + "\n");
-  } else {
-    if (!command.json_path.empty()) failed.attempt([&] { write_output(command.json_path, j.dump(2) + "\n"); });
-    std::fputs(text.c_str(), stdout);
-  }
+  write_report(command.json_path, j.dump(2) + "\n", text, failed);
   if (const int f = failed.report()) return f;
   return code;
 }

@@ -255,4 +255,14 @@ int OutputFailures::report() const {
   return code;
 }
 
+void write_report(const std::string& json_path, const std::string& json, const std::string& text,
+                  OutputFailures& failed) {
+  if (json_path == "-") {
+    write_output("-", json);
+    return;
+  }
+  if (!json_path.empty()) failed.attempt([&] { write_output(json_path, json); });
+  std::fputs(text.c_str(), stdout);
+}
+
 }  // namespace ivm::cli

@@ -114,4 +114,10 @@ class OutputFailures {
   std::vector<std::pair<int, std::string>> failures_;
 };
 
+// A command's report: with `--json -` the JSON on stdout instead of the text;
+// otherwise the JSON written to its file (if any; a failure goes to `failed`)
+// and the text on stdout.
+void write_report(const std::string& json_path, const std::string& json, const std::string& text,
+                  OutputFailures& failed);
+
 }  // namespace ivm::cli

@@ -314,12 +314,7 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
                       report.stopped ? " (stopped: " + report.stop_reason + ")" : "");
 
   OutputFailures failed;  // a failed output never stops the others: exit 3 (docs/verifier.md)
-  if (command.json_path == "-") {
-    write_output("-", j.dump(2) + "\n");
-  } else {
-    if (!command.json_path.empty()) failed.attempt([&] { write_output(command.json_path, j.dump(2) + "\n"); });
-    std::fputs(text.c_str(), stdout);
-  }
+  write_report(command.json_path, j.dump(2) + "\n", text, failed);
   if (!command.plot_path.empty())
     failed.attempt([&] { write_plot(laws.empty() ? problem : law_problem(problem, laws), report, command.plot_path); });
   if (const int code = failed.report()) return code;
