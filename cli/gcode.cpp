@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <array>
+#include <memory>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -266,11 +267,19 @@ BlockOutcome verify_block(ShapeModel& m, const Block& b, const VerifyOptions& op
 // ---- the run ------------------------------------------------------------------------
 
 // The tool path of the blocks by verdict, as gnuplot data (x y z rows, a
-// blank line between blocks).
+// blank line between blocks), spooled to temporary files: a long program's
+// path does not fit in memory (100 000 blocks held 120 MB as text).
 struct PathData {
-  std::array<std::string, 3> by_verdict;  // safe, violated, unknown
+  std::array<std::unique_ptr<SpooledOutput>, 3> by_verdict;  // safe, violated, unknown; made by start()
+  void start(const std::string& plot_path) {
+    for (auto& d : by_verdict) d = std::make_unique<SpooledOutput>(plot_path);
+  }
+  std::array<SpooledOutput*, 3> spools() const {
+    return {by_verdict[0].get(), by_verdict[1].get(), by_verdict[2].get()};
+  }
   void add(const Piece& p, Verdict v) {
-    std::string& d = by_verdict[static_cast<std::size_t>(v)];
+    SpooledOutput& spool = *by_verdict[static_cast<std::size_t>(v)];
+    std::string d;
     const int n = p.kind == gcode::Kind::arc
                       ? std::clamp(static_cast<int>(std::ceil(p.sweep / (2 * std::numbers::pi) * kArcPlotPointsPerTurn)), 4, 100000)
                       : 1;
@@ -279,6 +288,7 @@ struct PathData {
       d += fmt::format("{} {} {}\n", q.x, q.y, q.z);
     }
     d += "\n";
+    spool.append(d);
   }
 };
 
@@ -410,6 +420,7 @@ int run_gcode(const GcodeCommand& command) {
   std::ifstream in(command.program_path, std::ios::binary);
   gcode::Reader reader(in, command.program_path, machine.reader_options);
   Tally tally;
+  if (!command.plot_path.empty()) tally.path.start(command.plot_path);
   // The JSON report: the blocks as they are reported, the summary last.
   SpooledOutput json(command.json_path);
   json.append("{\"blocks\": [\n");
@@ -464,7 +475,7 @@ int run_gcode(const GcodeCommand& command) {
   if (command.json_path != "-") std::fputs(text.c_str(), stdout);
   if (!command.plot_path.empty())
     failed.attempt([&] {
-      write_toolpath_plot(command.program_path + " on " + command.machine_path, tally.path.by_verdict,
+      write_toolpath_plot(command.program_path + " on " + command.machine_path, tally.path.spools(),
                           command.plot_path);
     });
   if (const int code = failed.report()) return code;

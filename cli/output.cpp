@@ -183,12 +183,15 @@ SpooledOutput::~SpooledOutput() {
 void SpooledOutput::append(const std::string& text) {
   if (!spool_ || failed_) return;
   if (std::fwrite(text.data(), 1, text.size(), spool_) != text.size()) failed_ = errno ? errno : EIO;
+  bytes_ += text.size();
 }
 
-void SpooledOutput::publish() {
-  if (path_.empty()) return;
+void SpooledOutput::publish() { publish_to(path_); }
+
+void SpooledOutput::publish_to(const std::string& target) {
+  if (target.empty()) return;
   if (failed_ || !spool_ || std::fflush(spool_) != 0)
-    cannot_write(path_, std::string("cannot spool the output: ") + std::strerror(failed_ ? failed_ : errno));
+    cannot_write(target, std::string("cannot spool the output: ") + std::strerror(failed_ ? failed_ : errno));
   // Copies the spool to `put` in chunks; false when a chunk cannot be written.
   auto copy = [&](const std::function<bool(const std::string&)>& put) {
     std::rewind(spool_);
@@ -197,12 +200,12 @@ void SpooledOutput::publish() {
       if (!put(chunk.substr(0, n))) return false;
     return !std::ferror(spool_);
   };
-  if (path_ == "-") {
+  if (target == "-") {
     copy([](const std::string& c) { return std::fwrite(c.data(), 1, c.size(), stdout) == c.size(); });
     std::fflush(stdout);
     return;
   }
-  write_file_with(path_, [&](int fd) { return copy([fd](const std::string& c) { return write_all(fd, c); }); });
+  write_file_with(target, [&](int fd) { return copy([fd](const std::string& c) { return write_all(fd, c); }); });
 }
 
 HoldSignals::HoldSignals() {

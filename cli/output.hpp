@@ -48,11 +48,16 @@ class SpooledOutput {
   SpooledOutput& operator=(const SpooledOutput&) = delete;
   void append(const std::string& text);
   void publish();
+  // The same, to another file than the one it was made for (a plot's data
+  // file in its private directory).
+  void publish_to(const std::string& path);
+  bool empty() const { return bytes_ == 0; }
 
  private:
   std::string path_;
   std::FILE* spool_ = nullptr;
   int failed_ = 0;
+  std::size_t bytes_ = 0;
 };
 
 // SIGINT, SIGTERM, SIGHUP and SIGQUIT are held while an object lives (and

@@ -654,7 +654,7 @@ void write_optimize_plot(const Problem& p, const opt::OptimizeReport& r, const s
 
 namespace ivm::cli {
 
-void write_toolpath_plot(const std::string& title, const std::array<std::string, 3>& paths, const std::string& path) {
+void write_toolpath_plot(const std::string& title, const std::array<SpooledOutput*, 3>& paths, const std::string& path) {
   const bool svg = ends_with(path, ".svg");
   const HoldSignals hold;
   const PrivateDir dir(path);
@@ -662,9 +662,13 @@ void write_toolpath_plot(const std::string& title, const std::array<std::string,
   const char* colours[3] = {"#2ca02c", "#d62728", "#7f7f7f"};
   std::vector<std::string> xy, xz;
   for (std::size_t v = 0; v < 3; ++v) {
-    if (paths[v].empty()) continue;
+    if (!paths[v] || paths[v]->empty()) continue;
     const std::string file = (dir.path() / (std::string(names[v]) + ".dat")).string();
-    write_private(file, paths[v], path);
+    try {
+      paths[v]->publish_to(file);
+    } catch (const BadOption& e) {
+      throw BadOption("cannot write '" + path + "': the plot's data: " + e.what());
+    }
     const std::string style = fmt::format("with lines lw 1.5 lc rgb '{}' title '{} blocks'", colours[v], names[v]);
     xy.push_back(quoted(file) + " using 1:2 " + style);
     xz.push_back(quoted(file) + " using 1:3 " + style);

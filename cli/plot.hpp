@@ -6,6 +6,7 @@
 
 #include "core/problem.hpp"
 #include "optimizer/optimizer.hpp"
+#include "cli/output.hpp"
 #include "verifier/verifier.hpp"
 
 #include <array>
@@ -31,8 +32,8 @@ void write_optimize_plot(const Problem& problem, const opt::OptimizeReport& repo
 
 // `gcode --plot`: the tool path in two views (XY, XZ), each block coloured
 // by its verdict. `paths` holds gnuplot data ("x y z" rows, a blank line
-// between blocks) of the safe, violated and unknown blocks. Same rules for
-// files and failures as write_plot.
-void write_toolpath_plot(const std::string& title, const std::array<std::string, 3>& paths, const std::string& path);
+// between blocks) of the safe, violated and unknown blocks, spooled (null or
+// empty: none). Same rules for files and failures as write_plot.
+void write_toolpath_plot(const std::string& title, const std::array<SpooledOutput*, 3>& paths, const std::string& path);
 
 }  // namespace ivm::cli
