@@ -44,7 +44,7 @@ std::string time_ranges(const std::vector<TimeRange>& r, std::size_t max_shown =
 std::string describe_point(const Problem& p, const Box& w, const std::vector<std::uint32_t>& vars) {
   std::vector<std::string> at_end, inside;
   for (std::uint32_t v : vars) {
-    if (v == p.time_var) continue;
+    if (v == p.time_var || p.vars[v].hidden()) continue;
     const Variable& var = p.vars[v];
     const double x = w[v].mid();
     std::string where;
@@ -69,7 +69,8 @@ std::string describe_point(const Problem& p, const Box& w, const std::vector<std
 
 nlohmann::json point_json(const Problem& p, const Box& w) {
   nlohmann::json j = nlohmann::json::object();
-  for (std::size_t i = 0; i < p.vars.size(); ++i) j[p.vars[i].name] = w[i].mid();
+  for (std::size_t i = 0; i < p.vars.size(); ++i)
+    if (!p.vars[i].hidden()) j[p.vars[i].name] = w[i].mid();
   return j;
 }
 

@@ -131,6 +131,13 @@ bool Differentiator::reaches(NodeId from, NodeId target) const {
   return false;
 }
 
+bool Differentiator::varies(NodeId id) const {
+  if (b_.depends_on(id, var_)) return true;
+  for (std::size_t v : varying_)
+    if (b_.depends_on(id, v)) return true;
+  return false;
+}
+
 NodeId Differentiator::operator()(NodeId e) {
   const NodeId d = raw(e);
   if (may_be_undefined(e) && !reaches(d, e)) return guard(d, e);
@@ -147,7 +154,7 @@ NodeId Differentiator::raw(NodeId e) {
       stack.pop_back();
       continue;
     }
-    if (!b_.depends_on(id, var_)) {
+    if (!varies(id)) {
       memo_.emplace(id, cst(0.0));
       stack.pop_back();
       continue;
@@ -183,7 +190,12 @@ NodeId Differentiator::rule(NodeId id) {
     if constexpr (O::kind == OpKind::Const) {
       return cst(0.0);
     } else if constexpr (O::kind == OpKind::Var) {
-      return cst(static_cast<std::size_t>(n.k) == var_ ? 1.0 : 0.0);
+      const auto v = static_cast<std::size_t>(n.k);
+      if (v == var_) return cst(1.0);
+      const std::size_t r = v < rates_.size() ? rates_[v] : kNoRate;
+      if (r == kNoRate) return cst(0.0);
+      if (r == kUnknownRate) return b_.constant(Interval::entire());
+      return b_.variable(r);
     } else if constexpr (O::kind == OpKind::Unary) {
       return O::derive(*this, id, n.a, memo_.at(n.a));
     } else if constexpr (O::kind == OpKind::UnaryInt) {

@@ -51,6 +51,16 @@ class DerivativeError : public std::runtime_error {
 class Differentiator {
  public:
   Differentiator(DagBuilder& b, std::size_t var) : b_(b), var_(var) {}
+  // With time derivatives of other variables: rates[v] is the variable that
+  // is d v / d var (kNoRate: v is constant in `var`, derivative 0;
+  // kUnknownRate: v varies in a way not modelled, derivative [-inf, +inf]).
+  static constexpr std::size_t kNoRate = static_cast<std::size_t>(-1);
+  static constexpr std::size_t kUnknownRate = static_cast<std::size_t>(-2);
+  Differentiator(DagBuilder& b, std::size_t var, std::vector<std::size_t> rates)
+      : b_(b), var_(var), rates_(std::move(rates)) {
+    for (std::size_t v = 0; v < rates_.size(); ++v)
+      if (rates_[v] != kNoRate) varying_.push_back(v);
+  }
   // The derivative of node e, guarded by e's domain (see above).
   NodeId operator()(NodeId e);
   std::size_t var() const noexcept { return var_; }
@@ -76,10 +86,13 @@ class Differentiator {
   void solve_rule(NodeId sid);   // the derivatives of a Solve node's components
   bool may_be_undefined(NodeId e);
   bool reaches(NodeId from, NodeId target) const;
+  bool varies(NodeId id) const;  // depends on var_ or on a variable with a rate
   void kids(NodeId id, std::vector<NodeId>& out) const;
 
   DagBuilder& b_;
   std::size_t var_;
+  std::vector<std::size_t> rates_;  // by variable; empty: none has a rate
+  std::vector<std::size_t> varying_;  // the variables with a rate
   std::unordered_map<NodeId, NodeId> memo_;
   std::unordered_map<NodeId, std::vector<NodeId>> solved_;  // Solve node -> component derivatives
   std::unordered_map<NodeId, bool> partial_;                // may_be_undefined, per node

@@ -1,5 +1,7 @@
 #include "core/law.hpp"
 
+#include "core/derivative.hpp"
+
 #include <algorithm>
 
 namespace ivm {
@@ -106,6 +108,20 @@ Problem rebuilt(const Problem& problem, Build build) {
   return p;
 }
 
+// Each law variable's hidden derivatives (Variable::rate) replaced by the
+// derivatives of its law's expression: the chain rule of diff() through a
+// free variable that follows a law. The law is piecewise linear: its first
+// derivative is the slopes (their hull around a row, through min / max),
+// its second is 0 inside a segment and undefined at a row (the speed jumps).
+void replace_rates(const Problem& problem, DagBuilder& b, std::vector<NodeId>& replace) {
+  Differentiator d(b, problem.time_var);
+  for (std::size_t v = 0; v < problem.vars.size(); ++v) {
+    if (problem.vars[v].hidden() || replace[v] == kNoNode) continue;
+    for (std::size_t u = v, r = problem.vars[v].rate; r != Variable::kNoVariable; u = r, r = problem.vars[r].rate)
+      replace[r] = d(replace[u]);
+  }
+}
+
 }  // namespace
 
 std::size_t law_segments(const std::vector<VariableLaw>& laws) {
@@ -117,6 +133,7 @@ LawSegment law_segment(const Problem& problem, const std::vector<VariableLaw>& l
   out.problem = rebuilt(problem, [&](DagBuilder& b, NodeId T) {
     std::vector<NodeId> replace(problem.dag.num_vars(), kNoNode);
     for (const VariableLaw& law : laws) replace[law.var] = segment_expression(b, law, k, T);
+    replace_rates(problem, b, replace);
     return replace;
   });
   // The segment's time range.
@@ -138,6 +155,7 @@ Problem law_problem(const Problem& problem, const std::vector<VariableLaw>& laws
   return rebuilt(problem, [&](DagBuilder& b, NodeId T) {
     std::vector<NodeId> replace(problem.dag.num_vars(), kNoNode);
     for (const VariableLaw& law : laws) replace[law.var] = whole_expression(b, law, T);
+    replace_rates(problem, b, replace);
     return replace;
   });
 }

@@ -202,7 +202,8 @@ std::optional<std::string> of_double(double x) {
 void fix_variable(Problem& problem, const std::string& name, const std::string& value) {
   const std::string what = "--fix " + name + "=" + value + ": ";
   const int i = problem.find_var(name);
-  if (i < 0) throw std::invalid_argument(what + "no variable named '" + name + "'");
+  if (i < 0 || problem.vars[static_cast<std::size_t>(i)].hidden())
+    throw std::invalid_argument(what + "no variable named '" + name + "'");
   Variable& v = problem.vars[static_cast<std::size_t>(i)];
   if (v.kind == VarKind::Time) throw std::invalid_argument(what + "'" + name + "' is the time parameter");
   // A decimal is known exactly; an expression only by its enclosure.

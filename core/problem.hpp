@@ -40,6 +40,17 @@ struct Variable {
   SourceLoc where;
   // Informative unit from `unit "..."` (docs/language.md), "" when none.
   std::string unit;
+  // Time derivatives of free variables (docs/language.md, "Derivatives"): a
+  // free variable v may follow a law of the time (verify --law, the
+  // optimiser), so diff() gives it a derivative, the hidden variable
+  // vars[v.rate] (and that one's, vars[vars[v.rate].rate], the second
+  // derivative). They are [0, 0] (a constant value) until a law replaces
+  // them by the law's derivatives (core/law.hpp). `derivative_of` is the
+  // variable a hidden one differentiates; such variables are never shown.
+  std::size_t rate = kNoVariable;
+  std::size_t derivative_of = kNoVariable;
+  bool hidden() const noexcept { return derivative_of != kNoVariable; }
+  static constexpr std::size_t kNoVariable = static_cast<std::size_t>(-1);
 };
 
 struct Constraint {

@@ -21,6 +21,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -136,6 +137,7 @@ class Compiler {
 
  private:
   std::size_t count_vars();
+  void fill_rate_variables();
   [[noreturn]] void error(const Expr& x, const std::string& what) const { fail(ast_, x.file, x.begin, what); }
   [[noreturn]] void error_at(std::uint32_t file, std::uint32_t off, const std::string& what) const {
     fail(ast_, file, off, what);
@@ -240,6 +242,8 @@ class Compiler {
   std::unordered_map<std::string, std::pair<std::uint32_t, std::uint32_t>> later_;  // every definition
   std::unordered_map<std::string, std::pair<std::uint32_t, std::uint32_t>> constraint_names_;
   std::vector<std::size_t> var_index_;  // per statement: Box index of the variable it declares
+  std::size_t declared_vars_ = 0;       // the time and the declared variables; then the hidden ones
+  std::vector<std::size_t> rates_;      // by variable: its time derivative's (Differentiator's rates)
   bool has_time_line_ = false;
   const ConstantScope* scope_ = nullptr;             // scope mode: the spec's names
   std::shared_ptr<ConstantScope> scope_out_;         // made by run()
@@ -269,7 +273,41 @@ std::size_t Compiler::count_vars() {
     }
   }
   has_time_line_ = time_stmt != nullptr;
+  // Each free variable's first and second time derivatives, hidden
+  // variables after the declared ones (core/problem.hpp, Variable::rate).
+  std::vector<std::size_t> free_vars;
+  for (std::size_t i = 0; i < stmts_.size(); ++i)
+    if (stmts_[i].kind == StmtKind::Free) free_vars.push_back(var_index_[i]);
+  declared_vars_ = n;
+  rates_.assign(n + 2 * free_vars.size(), Differentiator::kNoRate);
+  for (std::size_t f : free_vars) {
+    const std::size_t r = n++, a = n++;
+    rates_[f] = r;
+    rates_[r] = a;
+    rates_[a] = Differentiator::kUnknownRate;  // a third derivative: not modelled
+  }
   return n;
+}
+
+// The hidden derivative variables of the free ones, [0, 0]: a free value is
+// constant in time until a law replaces them.
+void Compiler::fill_rate_variables() {
+  for (std::size_t v = 0; v < declared_vars_; ++v) {
+    if (rates_[v] == Differentiator::kNoRate) continue;
+    const std::size_t r = rates_[v], a = rates_[r];
+    const std::string name = problem_.vars[v].name;
+    for (const auto& [k, of, text] : {std::tuple{r, v, name + "'"}, std::tuple{a, r, name + "''"}}) {
+      Variable& d = problem_.vars[k];
+      d.name = text;
+      d.kind = VarKind::Uncertain;
+      d.outer = d.inner = d.lo_bound = d.hi_bound = Interval(0.0);
+      d.lo_exact = d.hi_exact = "0";
+      d.derivative_of = of;
+      d.where = problem_.vars[v].where;
+    }
+    problem_.vars[v].rate = r;
+    problem_.vars[r].rate = a;
+  }
 }
 
 std::string node_limit_message(std::size_t limit) {
@@ -591,7 +629,7 @@ Value Compiler::eval_call(const Expr& x) {
         static_cast<std::size_t>(b_.node(tv.v[0]).k) != problem_.time_var)
       error(t, want + ", got '" + given + "'");
     const Value e = eval(ast_.kids[x.first]);
-    if (!diff_) diff_ = std::make_unique<Differentiator>(b_, problem_.time_var);
+    if (!diff_) diff_ = std::make_unique<Differentiator>(b_, problem_.time_var, rates_);
     try {
       return map1(e, [&](NodeId n) { return (*diff_)(n); });
     } catch (const DerivativeError& err) {
@@ -919,10 +957,7 @@ void Compiler::add_constraint(const Stmt& s) {
 
 Problem Compiler::run() {
   // Box indices were fixed by count_vars(); fill the variables by index.
-  std::size_t count = 1;
-  for (const Stmt& s : stmts_)
-    if (s.kind == StmtKind::Uncertain || s.kind == StmtKind::Free) ++count;
-  problem_.vars.resize(count);
+  problem_.vars.resize(rates_.size());
   problem_.time_var = 0;
   define_builtins();
   if (!has_time_line_) {
@@ -1026,6 +1061,7 @@ Problem Compiler::run() {
     error_at(0, 0, "no constraints (a spec needs a 'constraints' section)");
   }
   problem_.file = ast_.files[0].name;
+  fill_rate_variables();
   make_constant_scope();
   problem_.dag = b_.finish();
   return std::move(problem_);

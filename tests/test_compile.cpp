@@ -348,7 +348,14 @@ constraints
 objective minimize max(abs([phi, s]));
 )",
                                  "t.ivm");
-  ASSERT_EQ(p.vars.size(), 4u);
+  // The time, phi and two uncertain, then phi's two hidden time derivatives.
+  ASSERT_EQ(p.vars.size(), 6u);
+  EXPECT_EQ(p.vars[4].name, "phi'");
+  EXPECT_EQ(p.vars[4].derivative_of, 1u);
+  EXPECT_EQ(p.vars[1].rate, 4u);
+  EXPECT_EQ(p.vars[5].derivative_of, 4u);
+  EXPECT_TRUE(p.vars[5].hidden());
+  EXPECT_EQ(p.vars[5].outer, Interval(0.0));
   EXPECT_EQ(p.vars[0].name, "s");
   EXPECT_EQ(p.vars[0].kind, VarKind::Time);
   EXPECT_EQ(p.vars[0].outer, Interval(0.0, 1.0));
@@ -528,7 +535,7 @@ constraints
 end
 )",
                                  "t.ivm");
-  ASSERT_EQ(p.vars.size(), 8u);
+  ASSERT_EQ(p.vars.size(), 8u + 2u);  // with the free variable's two hidden derivatives
   EXPECT_EQ(p.vars[p.find_var("w")].unit, "m");
   EXPECT_EQ(p.vars[p.find_var("w2")].unit, "m");
   EXPECT_EQ(p.vars[p.find_var("w3")].unit, "");

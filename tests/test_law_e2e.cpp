@@ -178,3 +178,43 @@ TEST(LawE2E, ThePlotFollowsTheLaw) {
   const std::string svg = ivm::test::read_file(out);
   EXPECT_NE(svg.find("<svg"), std::string::npos);
 }
+
+// diff() through a free variable that follows a law: the chain rule takes
+// the law's slope (d(p^2)/dT = 2 p p'). With p = k T the speed is 2 k^2 T,
+// largest at T = 1: 8 for k = 2 (over the limit 1 from T = 1/8 on), 0.02
+// for k = 0.1. Before, a free variable's derivative was 0 and the fast law
+// was called safe. The second derivative, 2 p'^2 = 2 k^2 inside a segment,
+// and a law with a row at T = 0.5 where the slope changes from 0 to 2.
+TEST(LawE2E, DerivativesFollowTheLawsSlope) {
+  const std::string spec = write_temp(
+      "law_speed.ivm",
+      "time T in [0, 1];\nfree p in [-3, 3];\nconstraints\n  speed: abs(diff(p^2, T)) <= 1;\n"
+      "  accel: diff(diff(p^2, T), T) <= 1;\n");
+  const std::string fast = write_temp("law_speed_fast.csv", "T,p\n0,0\n1,2\n");
+  auto r = run_ivmotion("verify '" + spec + "' --law '" + fast + "' --json -");
+  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
+  json j = json::parse(r.out);
+  EXPECT_EQ(j["constraints"][0]["verdict"], "violated");
+  EXPECT_EQ(j["constraints"][1]["verdict"], "violated");  // 2 k^2 = 8
+  // The speed is over 1 exactly for T > 1/8: the proven ranges lie there.
+  ASSERT_FALSE(j["constraints"][0]["proven_violated"].empty());
+  for (const auto& range : j["constraints"][0]["proven_violated"]) EXPECT_GE(range[0].get<double>(), 0.125 - 1e-9);
+  const std::string slow = write_temp("law_speed_slow.csv", "T,p\n0,0\n1,0.1\n");
+  r = run_ivmotion("verify '" + spec + "' --law '" + slow + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  // Constant until 0.5, then p = 2 (T - 0.5): speed 2 p p' = 8 (T - 0.5),
+  // over 1 from T = 0.625; fixed at a constant, the derivative is 0.
+  const std::string bent = write_temp("law_speed_bent.csv", "T,p\n0,0\n0.5,0\n1,1\n");
+  r = run_ivmotion("verify '" + spec + "' --law '" + bent + "' --only speed --json -");
+  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
+  j = json::parse(r.out);
+  ASSERT_FALSE(j["constraints"][0]["proven_violated"].empty());
+  for (const auto& range : j["constraints"][0]["proven_violated"]) EXPECT_GE(range[0].get<double>(), 0.625 - 1e-9);
+  r = run_ivmotion("verify '" + spec + "' --fix p=2.5");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  // The hidden derivatives are not variables a user sees or fixes.
+  r = run_ivmotion("check '" + spec + "'");
+  EXPECT_EQ(r.out.find("p'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 variables"), std::string::npos) << r.out;
+  EXPECT_EQ(run_ivmotion("verify '" + spec + "' --fix \"p'=1\"").exit_code, 3);
+}

@@ -347,7 +347,7 @@ TEST(OptimizeE2E, TheMillingLawIsWithinHalfAPercentOfTheBestContinuousLaw) {
   std::vector<double> point(p.vars.size(), 0.0);
   std::size_t phi = p.vars.size();
   for (std::size_t v = 0; v < p.vars.size(); ++v) {
-    if (p.vars[v].kind == ivm::VarKind::Uncertain) fixes += " --fix " + p.vars[v].name + "=0";
+    if (p.vars[v].kind == ivm::VarKind::Uncertain && !p.vars[v].hidden()) fixes += " --fix " + p.vars[v].name + "=0";
     if (p.vars[v].kind == ivm::VarKind::Free) phi = v;
   }
   ASSERT_LT(phi, p.vars.size());

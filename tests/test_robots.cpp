@@ -293,8 +293,9 @@ TEST(Trajectories, EveryTrajectoryFileCompiles) {
       continue;
     }
     EXPECT_GE(p.constraints.size(), 6u);
-    // 3 control errors + 36 joint tolerances (+ a free phi) + T
-    const std::size_t free = p.find_var("phi") >= 0 ? 1 : 0;
+    // 3 control errors + 36 joint tolerances (+ a free phi and its two
+    // hidden time derivatives) + T
+    const std::size_t free = p.find_var("phi") >= 0 ? 3 : 0;
     EXPECT_EQ(p.vars.size(), 40u + free);
     auto v = evaluate(p, p.domain());
     for (int i = 1; i <= 6; ++i) EXPECT_FALSE(v["leg" + std::to_string(i)].is_empty());
