@@ -145,6 +145,13 @@ Machine load_machine(const std::string& path, const std::vector<std::string>& on
   return m;
 }
 
+// The files a machine's block specs read besides their template: the
+// machine file and what it includes.
+std::vector<std::string> machine_includes(const Machine& m) {
+  const std::vector<std::string>& s = m.shapes[0].problem.sources;
+  return std::vector<std::string>(s.begin() + (s.empty() ? 0 : 1), s.end());
+}
+
 // ---- one block ----------------------------------------------------------------
 
 struct Block {
@@ -381,22 +388,32 @@ void prepare_emit_dir(const std::string& dir) {
 
 }  // namespace
 
+// The program and the machine's files, for check_distinct_outputs.
+std::vector<std::pair<std::string, std::string>> gcode_inputs(const std::string& program,
+                                                              const std::vector<std::string>& machine_files) {
+  std::vector<std::pair<std::string, std::string>> inputs{{"the program", program}};
+  for (std::size_t k = 0; k < machine_files.size(); ++k)
+    inputs.emplace_back(k == 0 ? "the machine file" : "a file that the machine file includes", machine_files[k]);
+  return inputs;
+}
+
+
 std::size_t check_program(const std::string& path, const gcode::Options& options) {
   return count_blocks(path, options);
 }
 
 MachineFile load_machine_file(const std::string& path) {
   Machine m = load_machine(path, {});
-  return {m.path, m.reader_options};
+  return {m.path, m.reader_options, machine_includes(m)};
 }
 
 int run_gcode(const GcodeCommand& command) {
   if (command.optimize) return run_gcode_optimize(command);
   check_output_path(command.json_path);  // before the run, not after
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
-  check_distinct_outputs({{"--json", command.json_path}, {"--plot", command.plot_path}},
-                         {{"the program", command.program_path}, {"the machine file", command.machine_path}});
   const Machine machine = load_machine(command.machine_path, command.only);
+  check_distinct_outputs({{"--json", command.json_path}, {"--plot", command.plot_path}},
+                         gcode_inputs(command.program_path, machine_includes(machine)));
   std::size_t total = 0;
   try {
     total = count_blocks(command.program_path, machine.reader_options);

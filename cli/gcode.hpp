@@ -43,8 +43,12 @@ int run_gcode(const GcodeCommand& command);
 struct MachineFile {
   std::string path;  // absolute
   gcode::Options reader_options;
+  std::vector<std::string> sources;  // the files the machine includes (no output onto them)
 };
 MachineFile load_machine_file(const std::string& path);
+// The program and the machine's files as inputs of check_distinct_outputs.
+std::vector<std::pair<std::string, std::string>> gcode_inputs(const std::string& program,
+                                                              const std::vector<std::string>& machine_files);
 // The program read whole, as run_gcode does before anything else: throws
 // GcodeError for bad G-code (or a block whose numbers overflow). Returns its
 // number of blocks.

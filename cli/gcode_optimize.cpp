@@ -77,9 +77,9 @@ int run_gcode_optimize(const GcodeCommand& command) {
   check_output_path(command.table_path);
   check_output_path(command.emit_path);
   check_output_path(command.json_path);
-  check_distinct_outputs({{"--table", command.table_path}, {"--emit", command.emit_path}, {"--json", command.json_path}},
-                         {{"the program", command.program_path}, {"the machine file", command.machine_path}});
   const MachineFile machine = load_machine_file(command.machine_path);
+  check_distinct_outputs({{"--table", command.table_path}, {"--emit", command.emit_path}, {"--json", command.json_path}},
+                         gcode_inputs(command.program_path, machine.sources));
   std::vector<gcode::Piece> pieces;
   try {
     check_program(command.program_path, machine.reader_options);
@@ -131,9 +131,12 @@ int run_gcode_optimize(const GcodeCommand& command) {
                                  gcode::block_spec(p, t0, machine.path, gcode::Spin::free),
                                  fmt::format("{}:{} (block spec)", command.program_path, p.line))),
              std::nullopt, {}};
-    if (!solved.empty()) b.start = solved.back().report.values.back()[0];
+    // The first block starts where the machine is: at the program's own
+    // orientation, spin 0 (the emitted program's first move starts from
+    // there); the others where the previous law ended.
+    b.start = solved.empty() ? std::string("0") : solved.back().report.values.back()[0];
     b.report = run(b, b.start, std::nullopt);
-    if (b.report.outcome != opt::OptimizeReport::Outcome::Law && b.start) {
+    if (b.report.outcome != opt::OptimizeReport::Outcome::Law && !solved.empty()) {
       // The previous law ends where this block cannot start. One step back:
       // this block's law with a free start, then the previous block's law
       // again, its end pinned to that start.

@@ -142,14 +142,22 @@ int main(int argc, char** argv) {
   gcode->add_option("--max-boxes", gc.max_boxes, "per block: boxes one constraint may process (as verify)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 50));
   gcode->add_option("--only", gc.only, "verify only these constraints of the machine (NAME,...)")->delimiter(',');
-  gcode->add_flag("--optimize", gc.optimize,
+  auto* optimize_flag = gcode->add_flag("--optimize", gc.optimize,
                   "optimise the spin gspin about the tool axis block after block (needs --table and --emit)");
-  gcode->add_option("--table", gc.table_path, "--optimize: write the law of gspin over program time to FILE.csv");
-  gcode->add_option("--emit", gc.emit_path, "--optimize: write the program with the law in its A B C words to OUT.ngc");
+  // Options of --optimize only: without it they would be silently ignored.
+  gcode->add_option("--table", gc.table_path, "--optimize: write the law of gspin over program time to FILE.csv")
+      ->needs(optimize_flag);
+  gcode->add_option("--emit", gc.emit_path, "--optimize: write the program with the law in its A B C words to OUT.ngc")
+      ->needs(optimize_flag);
   gcode->add_option("--dt", gc.dt, "--optimize: seconds per step of the law (default 1; at least one step per block)")
-      ->check(kFinitePositive);
-  gcode->add_option("--alpha", gc.alpha, "--optimize: tolerance on the objective (as optimize)")->check(kFinitePositive);
-  gcode->add_option("--max-rate", gc.max_rate, "--optimize: largest |d gspin / dt| (rad/s)")->check(kFinitePositive);
+      ->check(kFinitePositive)
+      ->needs(optimize_flag);
+  gcode->add_option("--alpha", gc.alpha, "--optimize: tolerance on the objective (as optimize)")
+      ->check(kFinitePositive)
+      ->needs(optimize_flag);
+  gcode->add_option("--max-rate", gc.max_rate, "--optimize: largest |d gspin / dt| (rad/s)")
+      ->check(kFinitePositive)
+      ->needs(optimize_flag);
 
   try {
     app.parse(argc, argv);
@@ -174,7 +182,7 @@ int main(int argc, char** argv) {
     ivm::Problem problem = ivm::compile_spec_file(spec_path);
     if (*check) {
       check_output_path(json_path);
-      check_distinct_outputs({{"--json", json_path}}, {{"the spec", spec_path}});
+      check_distinct_outputs({{"--json", json_path}}, source_inputs(problem.sources, "the spec"));
       return run_check(problem, json_path);
     }
     if (*optimize) {

@@ -83,7 +83,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
   check_output_path(command.json_path);
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
   check_distinct_outputs({{"--table", command.table_path}, {"--json", command.json_path}, {"--plot", command.plot_path}},
-                         {{"the spec", problem.file}});
+                         source_inputs(problem.sources, "the spec"));
 
   opt::OptimizeOptions options = command.options;
   options.start = pinned_values(problem, free_vars, command.starts, "--start");

@@ -108,8 +108,17 @@ void check_distinct_outputs(const std::vector<std::pair<std::string, std::string
         throw BadOption(outputs[i].first + " and " + outputs[j].first + " name the same file '" + outputs[i].second + "'");
     for (const auto& [what, path] : inputs)
       if (used(path) && identity(path) == a)
-        throw BadOption(outputs[i].first + " '" + outputs[i].second + "' is " + what + " itself");
+        throw BadOption(outputs[i].first + " '" + outputs[i].second + "' is " + what +
+                        (what.rfind("a file", 0) == 0 ? "" : " itself"));
   }
+}
+
+std::vector<std::pair<std::string, std::string>> source_inputs(const std::vector<std::string>& sources,
+                                                               const std::string& what) {
+  std::vector<std::pair<std::string, std::string>> inputs;
+  for (std::size_t k = 0; k < sources.size(); ++k)
+    inputs.emplace_back(k == 0 ? what : "a file that " + what + " includes", sources[k]);
+  return inputs;
 }
 
 namespace {

@@ -29,6 +29,11 @@ void check_output_path(const std::string& path);
 void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
                             const std::vector<std::pair<std::string, std::string>>& inputs = {});
 
+// The inputs of a compiled spec for check_distinct_outputs: `what` for its
+// file, "a file that WHAT includes" for the others.
+std::vector<std::pair<std::string, std::string>> source_inputs(const std::vector<std::string>& sources,
+                                                               const std::string& what);
+
 // Writes `content` to `path` atomically; "-" means stdout. Throws BadOption
 // ("cannot write 'PATH': REASON") on failure, and then leaves the previous
 // file as it was and no temporary file behind. An existing target that is not

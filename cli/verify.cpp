@@ -229,8 +229,9 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
   }
   check_output_path(command.json_path);  // before the run, not after
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
-  check_distinct_outputs({{"--json", command.json_path}, {"--plot", command.plot_path}},
-                         {{"the spec", problem.file}, {"the law table", command.law_path}});
+  auto inputs = source_inputs(problem.sources, "the spec");
+  inputs.emplace_back("the law table", command.law_path);
+  check_distinct_outputs({{"--json", command.json_path}, {"--plot", command.plot_path}}, inputs);
 
   VerifyOptions options = command.options;
   options.interrupt = WatchInterrupts::flag();

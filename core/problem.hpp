@@ -119,6 +119,9 @@ struct Objective {
 
 struct Problem {
   std::string file;                 // as given on the command line
+  // The files it was read from: `file` and every file it includes (no output
+  // may be written onto one of them).
+  std::vector<std::string> sources;
   Dag dag;
   std::vector<Variable> vars;       // index = Box index = Dag variable index
   std::size_t time_var = 0;         // index of the time parameter in vars

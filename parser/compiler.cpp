@@ -1209,6 +1209,7 @@ Problem compile_spec(std::string_view text, const std::string& file_name) {
   spec::expand(ast, root, 0, chain, stmts);
   spec::Compiler c(ast, std::move(stmts));
   Problem p = c.run();
+  for (const spec::SourceFile& f : ast.files) p.sources.push_back(f.path);
   p.enclose_constant = [scope = c.constant_scope()](const std::string& text) {
     return spec::enclose_constant_expression(*scope, text);
   };

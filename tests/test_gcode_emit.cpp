@@ -341,7 +341,13 @@ TEST(GcodeOptimizeE2E, TheLawMakesAViolatedProgramSafe) {
   std::getline(csv, line);
   EXPECT_EQ(line.rfind("T,gspin,objective_bound,best_lower_bound", 0), 0u) << line;
   std::vector<double> t;
-  while (std::getline(csv, line)) t.push_back(std::strtod(line.c_str(), nullptr));
+  std::string first_row;
+  while (std::getline(csv, line)) {
+    if (first_row.empty()) first_row = line;
+    t.push_back(std::strtod(line.c_str(), nullptr));
+  }
+  // The law starts where the machine is: the program's orientation, spin 0.
+  EXPECT_EQ(first_row.rfind("0,0,", 0), 0u) << first_row;
   const Timeline in(read_file(program, seed_reader_options()));
   ASSERT_GE(t.size(), 6u);
   EXPECT_EQ(t.front(), 0);
@@ -417,6 +423,21 @@ TEST(GcodeOptimizeE2E, UndecidedAndBadInputWriteNothing) {
     EXPECT_EQ(r.exit_code, 3) << o << "\n" << r.out << r.err;
     EXPECT_NE(r.err.find("ivmotion: error: --"), std::string::npos) << r.err;
     EXPECT_EQ(ivm::test::read_file(ok), kTilted);
+  }
+  // The options of --optimize without it, and an output onto a file the
+  // machine includes.
+  for (const std::string& o : {std::string(" --table ") + quoted(table), std::string(" --dt 1"), std::string(" --max-rate 1")}) {
+    r = ivm::test::run_ivmotion("gcode " + quoted(ok) + " --machine " + quoted(machine) + o);
+    EXPECT_EQ(r.exit_code, 3) << o << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find("--optimize"), std::string::npos) << r.err;
+  }
+  const std::string common = ivm::test::source_path("robots/seed_gough_common.ivm");
+  const std::string common_text = ivm::test::read_file(common);
+  for (const std::string& o : {" --json " + quoted(common), " --optimize --table " + quoted(common) + " --emit " + quoted(out)}) {
+    r = ivm::test::run_ivmotion("gcode " + quoted(ok) + " --machine " + quoted(machine) + o);
+    EXPECT_EQ(r.exit_code, 3) << o << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find("a file that the machine file includes"), std::string::npos) << r.err;
+    ASSERT_EQ(ivm::test::read_file(common), common_text) << "the machine's include was overwritten";
   }
   // --optimize without --emit.
   r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("ok.ngc", kTilted)) + " --machine " +

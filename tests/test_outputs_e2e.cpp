@@ -132,6 +132,8 @@ TEST(OutputsE2E, OutputsOntoOneFileOrOntoTheInputAreBadInput) {
   write_text(dir / "law.csv", "T,p\n0,0\n1,0\n");
   write_text(dir / "opt.ivm", "time T in [0, 1];\nfree p in [-1, 1];\nconstraints\n  c: p <= 0.5;\nobjective\n  minimize abs(p);\nend\n");
   write_text(dir / "law.ivm", "time T in [0, 1];\nfree p in [-1, 1];\nconstraints\n  c: p <= 0.5;\n");
+  write_text(dir / "limits.ivm", "constants\n  top = 2;\n");
+  write_text(dir / "main.ivm", "include \"limits.ivm\";\ntime T in [0, 1];\nconstraints\n  c: T <= top;\n");
   const std::vector<std::string> before = listing(dir);
   const std::string q = "'" + d + "/q.ivm'";
   const std::vector<std::pair<std::string, std::string>> cases = {
@@ -144,6 +146,8 @@ TEST(OutputsE2E, OutputsOntoOneFileOrOntoTheInputAreBadInput) {
       {"optimize '" + d + "/opt.ivm' --table '" + d + "/t.csv' --json '" + d + "/t.csv'",
        "--table and --json name the same file"},
       {"optimize '" + d + "/opt.ivm' --table '" + d + "/opt.ivm'", "is the spec itself"},
+      {"verify '" + d + "/main.ivm' --json '" + d + "/limits.ivm'", "is a file that the spec includes"},
+      {"check '" + d + "/main.ivm' --json '" + d + "/limits.ivm'", "is a file that the spec includes"},
   };
   for (const auto& [command, message] : cases) {
     const ShRun r = run_sh(ivm_binary() + " " + command, tmp);
