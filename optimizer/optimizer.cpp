@@ -729,15 +729,20 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
         next_pending.push_back(0);
         continue;
       }
-      if (s.infeasible()) {
+      const Interval st = steps[k].time;
+      const bool smallest =
+          (st.hi() - st.lo()) / 2 < min_dt || !(st.lo() < st.mid() && st.mid() < st.hi()) || steps.size() > 200000;
+      // Every value excluded at some instant of a long step is not yet an
+      // instant without any: each value may be excluded at another instant,
+      // and a law that moves could pass (the halves may each have values).
+      if (s.infeasible() && smallest) {
         report.where = steps[k].time;
         std::set<std::string> names(s.excluded_by.begin(), s.excluded_by.end());
         report.excluded_by.assign(names.begin(), names.end());
         report.reason = "no admissible value: every free value is excluded at some instant of the step";
         return finish(OptimizeReport::Outcome::Infeasible);
       }
-      const Interval st = steps[k].time;
-      if ((st.hi() - st.lo()) / 2 < min_dt || !(st.lo() < st.mid() && st.mid() < st.hi()) || steps.size() > 200000) {
+      if (smallest) {
         report.where = st;
         report.reason = "no admissible value proven, down to the smallest step";
         return finish(OptimizeReport::Outcome::Undecided);

@@ -390,6 +390,27 @@ TEST(GcodeOptimizeE2E, OneStepBackWhenABlockCannotStartWhereTheLastEnded) {
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }
 
+// A step of 2 s in which every spin is excluded at some instant, each at
+// another one: not an instant without any spin (with 0.5 s steps a law is
+// certified). It was reported infeasible (exit 1); the step is halved now,
+// and what the planner cannot join is undecided (exit 2), never infeasible.
+TEST(GcodeOptimizeE2E, ALongStepWhereEachSpinFailsSomewhereIsNotInfeasible) {
+  const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
+  const std::string dir = ivm::test::temp_dir();
+  const std::string program = ivm::test::write_temp(
+      "turning.ngc", "G21 G90 G94\nG0 X30 Y0 Z120 A10 B20 C30\nG1 Y30 A-15 B10 C-40 F1500\nM30\n");
+  const std::string outputs = " --table " + quoted(dir + "/turning.csv") + " --emit " + quoted(dir + "/turning_out.ngc");
+  auto r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) +
+                                   " --optimize --dt 2" + outputs);
+  EXPECT_NE(r.exit_code, 1) << r.out << r.err;
+  EXPECT_EQ(r.out.find("infeasible"), std::string::npos) << r.out;
+  r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) + " --optimize --dt 0.5" +
+                              outputs);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  r = ivm::test::run_ivmotion("gcode " + quoted(dir + "/turning_out.ngc") + " --machine " + quoted(machine));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+}
+
 TEST(GcodeOptimizeE2E, UndecidedAndBadInputWriteNothing) {
   const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
   const std::string dir = ivm::test::temp_dir();

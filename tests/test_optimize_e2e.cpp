@@ -168,7 +168,16 @@ TEST(OptimizeE2E, AnInfeasibleStrokeExitsOneNamingTimeAndConstraint) {
   std::remove(table.c_str());
   const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.1");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.out.find("infeasible: no admissible p for T in [0, 0.1]"), std::string::npos) << r.out;
+  // Named at a smallest step (dt/64 after halvings: a long step where each
+  // value fails somewhere is not yet an instant without any), before 0.5.
+  const std::string said = "infeasible: no admissible p for T in [";
+  const std::size_t at = r.out.find(said);
+  ASSERT_NE(at, std::string::npos) << r.out;
+  double a = -1, b = -1;
+  ASSERT_EQ(std::sscanf(r.out.c_str() + at + said.size(), "%lf, %lf]", &a, &b), 2) << r.out;
+  EXPECT_GE(a, 0);
+  EXPECT_LE(b, 0.5);
+  EXPECT_LE(b - a, 0.1 / 32 + 1e-12);
   EXPECT_NE(r.out.find("stroke"), std::string::npos);
   EXPECT_EQ(r.out.find("other"), std::string::npos);
   EXPECT_FALSE(std::ifstream(table).good()) << "no table is left behind";
