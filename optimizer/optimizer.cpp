@@ -828,29 +828,49 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   // Values carried on from the previous row (unchanged, and as far as the
   // largest rate allows either way) where they stay admissible, so that a
   // slow or constant law exists whenever the sets allow one.
+  // Values carried from a candidate that a law from the first row can reach
+  // (within the rate, inside the sets) come first: with a small --max-rate
+  // the lattices are out of reach of each other, and a cap filled with
+  // their values would lose the slow chain from a pinned start.
+  std::vector<char> reach_prev(plan.cand[0].size(), 1);
   for (std::size_t r = 1; r <= steps.size(); ++r) {
-    if (r == steps.size() && last_row) break;  // pinned: that value only
-    const std::vector<Box> at = r == steps.size() ? boxes[r - 1] : intersections(boxes[r - 1], boxes[r]);
     const double dt_r = steps[r - 1].time.hi() - steps[r - 1].time.lo();
-    std::vector<std::vector<double>> carried;
-    for (const auto& x : plan.cand[r - 1]) {
-      std::vector<std::vector<double>> moves{x};
+    auto reachable_from = [&](const std::vector<double>& x, const std::vector<double>& y) {
       if (options.max_rate > 0)
-        for (double sgn : {-1.0, 1.0}) {
-          std::vector<double> y = x;
-          for (double& c : y) c += sgn * options.max_rate * dt_r * 0.999;
-          moves.push_back(y);
+        for (std::size_t v = 0; v < x.size(); ++v)
+          if (std::fabs(y[v] - x[v]) > options.max_rate * dt_r * 0.999) return false;
+      return segment_inside(x, y, boxes[r - 1]);
+    };
+    if (!(r == steps.size() && last_row)) {  // a pinned last row: that value only
+      const std::vector<Box> at = r == steps.size() ? boxes[r - 1] : intersections(boxes[r - 1], boxes[r]);
+      std::vector<std::vector<double>> first, rest;
+      for (std::size_t i = 0; i < plan.cand[r - 1].size(); ++i) {
+        const auto& x = plan.cand[r - 1][i];
+        std::vector<std::vector<double>> moves{x};
+        if (options.max_rate > 0)
+          for (double sgn : {-1.0, 1.0}) {
+            std::vector<double> y = x;
+            for (double& c : y) c += sgn * options.max_rate * dt_r * 0.999;
+            moves.push_back(y);
+          }
+        for (const auto& y : moves) {
+          bool in_some = false;
+          for (const Box& b : at) in_some |= inside(y, b);
+          if (in_some && segment_inside(x, y, boxes[r - 1])) (reach_prev[i] ? first : rest).push_back(y);
         }
-      for (const auto& y : moves) {
-        bool in_some = false;
-        for (const Box& b : at) in_some |= inside(y, b);
-        if (in_some && segment_inside(x, y, boxes[r - 1])) carried.push_back(y);
       }
+      for (auto* list : {&first, &rest})
+        for (auto& y : *list) {
+          if (plan.cand[r].size() >= 64) break;
+          if (std::find(plan.cand[r].begin(), plan.cand[r].end(), y) == plan.cand[r].end())
+            plan.cand[r].push_back(std::move(y));
+        }
     }
-    for (auto& y : carried) {
-      if (plan.cand[r].size() >= 64) break;
-      if (std::find(plan.cand[r].begin(), plan.cand[r].end(), y) == plan.cand[r].end()) plan.cand[r].push_back(std::move(y));
-    }
+    std::vector<char> reach(plan.cand[r].size(), 0);
+    for (std::size_t j = 0; j < plan.cand[r].size(); ++j)
+      for (std::size_t i = 0; i < plan.cand[r - 1].size() && !reach[j]; ++i)
+        reach[j] = reach_prev[i] && reachable_from(plan.cand[r - 1][i], plan.cand[r][j]);
+    reach_prev = std::move(reach);
   }
 
   // 3. Plan, certify the interpolated law, and plan again without the

@@ -255,6 +255,21 @@ TEST(OptimizeE2E, EndPinsTheLastRow) {
   }
 }
 
+// A tiny --max-rate from a pinned start: the law must stay (nearly)
+// constant, and 0.5 is admissible all along (p in [0.41, 0.59] for every
+// T). The rows' lattices are out of each other's reach at this rate; the
+// chain carried from the start must not be crowded out of the candidates.
+TEST(OptimizeE2E, ATinyMaxRateKeepsTheChainFromThePinnedStart) {
+  const std::string spec = write_temp("track_slow.ivm", kTrack);
+  const std::string table = temp_dir() + "/track_slow.csv";
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.05 --start p=0.5 --max-rate 1e-6");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::vector<Row> rows = read_law(table, 1);
+  ASSERT_EQ(rows.size(), 21u);
+  for (const Row& row : rows) EXPECT_NEAR(row.v[0], 0.5, 1e-6 + 1e-12) << row.t;
+  EXPECT_EQ(run_ivmotion("verify '" + spec + "' --law '" + table + "'").exit_code, 0);
+}
+
 TEST(OptimizeE2E, TwoFreeVariables) {
   const std::string spec = write_temp(
       "two.ivm",
