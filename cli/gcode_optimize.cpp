@@ -28,6 +28,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -224,8 +225,19 @@ int run_gcode_optimize(const GcodeCommand& command) {
     j["table"] = command.table_path;
     j["emitted"] = command.emit_path;
   } else if (code == kSafe) {
-    text += "no block lasts any time: nothing to optimise, nothing written\n";
+    // Nothing to optimise: the spin stays 0 (one row), the program is
+    // written back as it is, so that the next step of a script finds both.
+    std::ifstream in(command.program_path, std::ios::binary);
+    std::ostringstream original;
+    original << in.rdbuf();
+    failed.attempt([&] { write_output(command.table_path, "T,gspin,objective_bound,best_lower_bound,admissible\n0,0,,,\n"); });
+    failed.attempt([&] { write_output(command.emit_path, original.str()); });
+    text += fmt::format("no block lasts any time: nothing to optimise; the spin stays 0 ({}), the program is written "
+                        "back unchanged ({})\n",
+                        command.table_path, command.emit_path);
     j["outcome"] = "empty";
+    j["table"] = command.table_path;
+    j["emitted"] = command.emit_path;
   } else {
     text += failure + "\nno table and no program written\n";
     j["outcome"] = code == kViolated ? "infeasible" : "undecided";

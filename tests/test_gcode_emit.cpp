@@ -460,6 +460,15 @@ TEST(GcodeOptimizeE2E, UndecidedAndBadInputWriteNothing) {
     EXPECT_NE(r.err.find("a file that the machine file includes"), std::string::npos) << r.err;
     ASSERT_EQ(ivm::test::read_file(common), common_text) << "the machine's include was overwritten";
   }
+  // A program in which nothing lasts any time: both outputs, the spin 0 and
+  // the program unchanged.
+  const std::string still = ivm::test::write_temp("still.ngc", "G21\nM30\n");
+  r = ivm::test::run_ivmotion("gcode " + quoted(still) + " --machine " + quoted(machine) + " --optimize" + outputs);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(ivm::test::read_file(table), "T,gspin,objective_bound,best_lower_bound,admissible\n0,0,,,\n");
+  EXPECT_EQ(ivm::test::read_file(out), "G21\nM30\n");
+  std::filesystem::remove(table);
+  std::filesystem::remove(out);
   // --optimize without --emit.
   r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("ok.ngc", kTilted)) + " --machine " +
                               quoted(machine) + " --optimize --table " + quoted(table));
