@@ -141,6 +141,7 @@ class Emitter {
   // A motion line and its pieces (two for a dwell with a motion).
   void motion_line(const std::string& text, const std::vector<Piece>& pieces) {
     const WrittenBlock written = lex_block(text, file_, pieces.front().line);
+    line_ = pieces.front().line;
     const bool has_p = std::any_of(pieces.begin(), pieces.end(),
                                    [](const Piece& p) { return p.kind == Kind::arc || p.kind == Kind::dwell; });
     std::vector<WrittenWord> kept, stops;
@@ -179,8 +180,23 @@ class Emitter {
     for (const Piece& p : pieces) piece(p);
     blocks_.front() += words;
     blocks_.back() += stop_words;
+    // LinuxCNC reads lines of at most kMaxLinuxcncLine characters: the
+    // comments go on a line of their own before when the first sub-block
+    // would be longer with them (its coordinates are longer than the
+    // original's).
+    const auto written_length = [&](const std::string& b) {
+      return prefix_.size() + (n_ ? 1 + std::to_string(*n_).size() + b.size() : b.size() - 1);
+    };
+    if (!comments.empty() && written_length(blocks_.front() + comments) > kMaxLinuxcncLine) {
+      out_ << prefix_ << comments.substr(1) << '\n';
+      comments.clear();
+    }
     blocks_.front() += comments;  // a ';' comment ends its line
     for (const std::string& b : blocks_) {
+      if (written_length(b) > kMaxLinuxcncLine)
+        throw GcodeError(file_, line_,
+                         "the block written back would be longer than the " + std::to_string(kMaxLinuxcncLine) +
+                             " characters LinuxCNC reads");
       out_ << prefix_;
       if (n_) out_ << "N" << *n_ << b;
       else out_ << b.substr(1);
@@ -334,6 +350,7 @@ class Emitter {
   const SpinLaw& law_;
   std::ostream& out_;
   const std::string& file_;
+  std::size_t line_ = 0;  // the program line being written back
   OutModes modes_;
   std::optional<Rotary> angles_;  // machine frame, the last written
   double time_ = 0;

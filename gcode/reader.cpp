@@ -422,6 +422,9 @@ std::optional<Piece> Reader::State::next() {
   while (!finished && read_line(text)) {
     ++line;
     if (!text.empty() && text.back() == '\r') text.pop_back();
+    if (text.size() > kMaxLinuxcncLine)
+      error("a line of " + std::to_string(text.size()) + " characters: LinuxCNC reads at most " +
+            std::to_string(kMaxLinuxcncLine) + " (\"Command too long\")");
     for (std::size_t i = 0; i < text.size(); ++i)
       if (is_binary(static_cast<unsigned char>(text[i])))
         error("not a text file: byte " + byte_hex(text[i]) + " at column " + std::to_string(i + 1));

@@ -116,6 +116,10 @@ struct Options {
   std::array<WorkOffset, 9> work_offsets{};
 };
 
+// The longest line LinuxCNC's interpreter reads (rs274ngc's LINELEN of 255
+// bytes with its line end: a line of 253 characters is "Command too long").
+constexpr std::size_t kMaxLinuxcncLine = 252;
+
 // Bad input: "FILE:LINE: error: WHAT" (program line, 1-based; 0 for the file itself).
 class GcodeError : public std::runtime_error {
  public:

@@ -288,6 +288,26 @@ TEST(GcodeEmit, Rs274AcceptsTheEmittedProgram) {
     }
 }
 
+// A comment that fits on the original line but not beside the split
+// block's longer coordinates goes on a line of its own before it: every
+// emitted line stays within the 252 characters LinuxCNC reads.
+TEST(GcodeEmit, ALongCommentMovesToItsOwnLine) {
+  const std::string comment = "(" + std::string(218, 'x') + ")";
+  const std::string program = "G21 G90 G94\nG0 X10 Y0 Z120\nG1 X20 Y3.333 Z121.1 F1200 " + comment + "\nM30\n";
+  SpinLaw law;
+  law.t = {0, 0.3, 0.6, 0.9};
+  law.phi = {0, 0.1, 0.2, 0.25};
+  const std::string written = emit(program, law);
+  std::istringstream lines(written);
+  std::string line;
+  bool seen = false;
+  while (std::getline(lines, line)) {
+    EXPECT_LE(line.size(), kMaxLinuxcncLine) << line;
+    seen |= line.find(comment) != std::string::npos;
+  }
+  EXPECT_TRUE(seen) << written;
+}
+
 TEST(GcodeEmit, AnglesNearGimbalLockAndOnTheOtherBranch) {
   // B = 90: only C - A is determined; A is kept, C follows.
   const Rotary prev{12, 89.9, 40};

@@ -551,6 +551,25 @@ TEST(GcodeErrors, BinaryGarbageAndLongLines) {
   EXPECT_EQ(reader_error(endless).rfind("prog.ngc:1: error: line longer than", 0), 0u);
 }
 
+// LinuxCNC reads lines of at most 252 characters ("Command too long" from
+// 253 on): the reader draws the line where rs274 does.
+TEST(GcodeErrors, LinesLongerThanLinuxcncReadsAreBadInput) {
+  auto program = [](std::size_t length) {
+    const std::string head = "G1 X1 F100 (";
+    return "G21\n" + head + std::string(length - head.size() - 1, 'x') + ")\nM2\n";
+  };
+  EXPECT_EQ(reader_error(program(252)), "");
+  EXPECT_EQ(reader_error(program(253)).rfind("prog.ngc:2: error: a line of 253 characters: LinuxCNC reads at most 252", 0),
+            0u)
+      << reader_error(program(253));
+  if (!ivm::test::find_rs274()) GTEST_SKIP() << "rs274 not installed";
+  for (std::size_t length : {252u, 253u}) {
+    ivm::test::TempDir dir;
+    const ivm::test::Rs274Output run = ivm::test::run_rs274_program(dir.write("long.ngc", program(length)), "", "");
+    EXPECT_EQ(run.ok, length <= 252) << length << ": " << run.error;
+  }
+}
+
 TEST(GcodeErrors, FileThatCannotBeOpened) {
   try {
     read_file("/nonexistent/dir/prog.ngc");
