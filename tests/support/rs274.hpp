@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -66,10 +68,30 @@ struct Rs274Output {
   std::string error;   // rs274's message when it stopped on an error
 };
 
+// Two rs274 processes at once can crash each other ("Bus error": LinuxCNC's
+// interpreter shares state between processes), as when ctest runs the
+// reader's and the emitter's tests in parallel: one run at a time, across
+// processes, under an advisory lock.
+class Rs274Lock {
+ public:
+  Rs274Lock() : fd_(::open("/tmp/ivmotion_tests_rs274.lock", O_CREAT | O_RDWR | O_CLOEXEC, 0666)) {
+    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  }
+  ~Rs274Lock() {
+    if (fd_ >= 0) ::close(fd_);  // releases the lock
+  }
+  Rs274Lock(const Rs274Lock&) = delete;
+  Rs274Lock& operator=(const Rs274Lock&) = delete;
+
+ private:
+  int fd_;
+};
+
 // `rs274 -g -t TOOLS -v PARAMETERS PROGRAM` in a temporary folder, with the
 // tool table and parameter file texts given.
 inline Rs274Output run_rs274_program(const std::string& program, const std::string& tool_table,
                                      const std::string& parameters) {
+  const Rs274Lock one_at_a_time;
   TempDir dir;
   const std::string tbl = dir.write("tool.tbl", tool_table);
   const std::string var = dir.write("params.var", parameters);
