@@ -27,6 +27,7 @@ constexpr int kDegreeDecimals = 9;
 // there differs from the block end's only by the law's rate times a
 // nanosecond.
 constexpr double kMinSubPath = 1e-5;
+constexpr double kMinSubArc = 1e-5;  // rad: ten times the sweep LinuxCNC runs as a full turn
 constexpr double kMinSubFraction = 1e-9;
 // Within this of |sin B| = 1 the Euler angles are in gimbal lock.
 constexpr double kGimbal = 1e-6;
@@ -215,8 +216,11 @@ class Emitter {
     std::vector<double> s;
     const double d = p.duration;
     const bool measured_in_mm = !p.path_in_degrees && p.kind != Kind::dwell;
-    const double min_s =
-        std::max(kMinSubFraction, measured_in_mm && p.path_length > 0 ? kMinSubPath / p.path_length : 0.0);
+    // A sub-arc of less than 1e-6 rad would run as a full turn on LinuxCNC
+    // (the reader's sweep_angle): none under ten times that.
+    const double min_arc = p.kind == Kind::arc && p.sweep > 0 ? kMinSubArc / p.sweep : 0.0;
+    const double min_s = std::max({kMinSubFraction, measured_in_mm && p.path_length > 0 ? kMinSubPath / p.path_length : 0.0,
+                                   min_arc});
     if (d > 0) {
       const auto first = std::upper_bound(law_.t.begin(), law_.t.end(), t0);
       for (auto it = first; it != law_.t.end() && *it < t0 + d; ++it) {

@@ -40,6 +40,7 @@ constexpr double kSemicircleTiny = 1e-12;
 // LinuxCNC's planner (posemath CART_FUZZ): an arc whose end is this close to
 // its start in the plane is a full turn.
 constexpr double kFullTurnFuzz = 1e-8;
+constexpr double kLinuxcncCircleFuzz = 1e-6;  // rad (posemath.h)
 
 // ---- lexing ------------------------------------------------------------------
 
@@ -384,6 +385,9 @@ double sweep_angle(double su, double sv, double eu, double ev, double cu, double
     if (alpha <= beta) alpha += two_pi;
     theta = alpha - beta;
   }
+  // LinuxCNC's motion planner (posemath's pmCircleInit) runs an arc of less
+  // than CIRCLE_FUZZ = 1e-6 rad as a full turn: the path the machine cuts.
+  if (theta < kLinuxcncCircleFuzz) theta = two_pi;
   return theta + (turns - 1) * two_pi;
 }
 

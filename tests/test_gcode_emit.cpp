@@ -308,6 +308,23 @@ TEST(GcodeEmit, ALongCommentMovesToItsOwnLine) {
   EXPECT_TRUE(seen) << written;
 }
 
+// An arc is never split into sub-arcs LinuxCNC would run as full turns
+// (under 1e-6 rad): none under 1e-5 rad. The slow arc of 2.5e-6 rad lasts
+// 3 s, crossing ten law rows, and is written whole.
+TEST(GcodeEmit, NoSubArcUnderTenTimesLinuxcncsCircleFuzz) {
+  SpinLaw law;
+  for (int k = 0; k <= 40; ++k) {
+    law.t.push_back(0.3 * k);
+    law.phi.push_back(0.01 * k);
+  }
+  const std::string written = emit("G21 G90 G94\nG0 X40 Y0 Z120\nG3 X40 Y0.0001 I-40 J0 F0.002\nM30\n", law);
+  std::istringstream lines(written);
+  std::string line;
+  int arcs = 0;
+  while (std::getline(lines, line)) arcs += line.find("G3") != std::string::npos;
+  EXPECT_EQ(arcs, 1) << written;
+}
+
 TEST(GcodeEmit, AnglesNearGimbalLockAndOnTheOtherBranch) {
   // B = 90: only C - A is determined; A is kept, C follows.
   const Rotary prev{12, 89.9, 40};

@@ -463,6 +463,19 @@ TEST(GcodeArcRules, SemicircleWithinToleranceHasItsCentreOnTheChord) {
   EXPECT_NEAR(pieces[1].sweep, std::numbers::pi, 1e-9);
 }
 
+// LinuxCNC's motion planner runs an arc of less than 1e-6 rad as a full turn
+// (posemath's CIRCLE_FUZZ): so does the reader, since that is the path the
+// machine cuts; 2.5e-6 rad stays a tiny arc.
+TEST(GcodeArcRules, AnArcUnderLinuxcncsCircleFuzzIsAFullTurn) {
+  const double r = 40;
+  auto sweep_of = [&](double dy) {
+    const auto pieces = read_text("G21 G17 F100\nG0 X40 Y0\nG3 X40 Y" + std::to_string(dy) + " I-40 J0\n");
+    return pieces.at(1).sweep;
+  };
+  EXPECT_NEAR(sweep_of(2e-5), 2 * std::numbers::pi, 1e-6);  // 5e-7 rad
+  EXPECT_NEAR(sweep_of(1e-4), 1e-4 / r, 1e-9);               // 2.5e-6 rad
+}
+
 // ---- 4. durations and errors --------------------------------------------------------
 
 TEST(GcodeDurations, InverseTimeFeedAndRapid) {
