@@ -195,6 +195,23 @@ TEST(OptimizeE2E, MaxRateIsHonoured) {
   EXPECT_EQ(v.exit_code, 0);
 }
 
+// `--WHICH p=1.5` (WHICH: start or end) is outside the admissible values of
+// the kTrack spec at its end of the time range: undecided (exit 2), no
+// table; malformed pins are bad input (exit 3).
+static void expect_pin_refused(const std::string& spec, const std::string& which) {
+  const std::string none = temp_dir() + "/track_" + which + "_none.csv";
+  const std::string flag = "--" + which;
+  const auto bad = run_ivmotion("optimize '" + spec + "' --table '" + none + "' --dt 0.05 " + flag + " p=1.5");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out << bad.err;
+  EXPECT_NE(bad.out.find(which + " value is not admissible"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::ifstream(none).good());
+  for (const std::string& opt : {flag + " q=1", flag + " p=abc", flag + " p=3", flag + " p=0.1 " + flag + " p=0.2", flag + " p"}) {
+    const auto e = run_ivmotion("optimize '" + spec + "' --table '" + none + "' " + opt);
+    EXPECT_EQ(e.exit_code, 3) << opt << "\n" << e.err;
+    EXPECT_EQ(e.err.rfind("ivmotion: error: ", 0), 0u) << e.err;
+  }
+}
+
 // --start pins the law's first row (a law that continues an earlier one):
 // the table starts at that decimal, the law is certified from there, and a
 // start outside the admissible values leaves no table.
@@ -213,16 +230,7 @@ TEST(OptimizeE2E, StartPinsTheFirstRow) {
   EXPECT_LT(std::fabs(rows[2].v[0] - rows[2].t), 0.05);
   EXPECT_EQ(run_ivmotion("verify '" + spec + "' --law '" + table + "'").exit_code, 0);
   // sin(0) + 0.59 < 1.5: not admissible at T = 0.
-  const std::string none = temp_dir() + "/track_start_none.csv";
-  const auto bad = run_ivmotion("optimize '" + spec + "' --table '" + none + "' --dt 0.05 --start p=1.5");
-  EXPECT_EQ(bad.exit_code, 2) << bad.out << bad.err;
-  EXPECT_NE(bad.out.find("start value is not admissible"), std::string::npos) << bad.out;
-  EXPECT_FALSE(std::ifstream(none).good());
-  for (const char* opt : {"--start q=1", "--start p=abc", "--start p=3", "--start p=0.1 --start p=0.2", "--start p"}) {
-    const auto e = run_ivmotion("optimize '" + spec + "' --table '" + none + "' " + opt);
-    EXPECT_EQ(e.exit_code, 3) << opt << "\n" << e.err;
-    EXPECT_EQ(e.err.rfind("ivmotion: error: ", 0), 0u) << e.err;
-  }
+  expect_pin_refused(spec, "start");
 }
 
 // --end pins the law's last row (a law that must end where a later one can
@@ -243,16 +251,8 @@ TEST(OptimizeE2E, EndPinsTheLastRow) {
   EXPECT_EQ(rows.front().v[0], 0.1);
   EXPECT_EQ(rows.back().v[0], -0.2);
   EXPECT_EQ(run_ivmotion("verify '" + spec + "' --law '" + table + "'").exit_code, 0);
-  const std::string none = temp_dir() + "/track_end_none.csv";
-  const auto bad = run_ivmotion("optimize '" + spec + "' --table '" + none + "' --dt 0.05 --end p=1.5");
-  EXPECT_EQ(bad.exit_code, 2) << bad.out << bad.err;
-  EXPECT_NE(bad.out.find("end value is not admissible"), std::string::npos) << bad.out;
-  EXPECT_FALSE(std::ifstream(none).good());
-  for (const char* opt : {"--end q=1", "--end p=abc", "--end p=3", "--end p=0.1 --end p=0.2", "--end p"}) {
-    const auto e = run_ivmotion("optimize '" + spec + "' --table '" + none + "' " + opt);
-    EXPECT_EQ(e.exit_code, 3) << opt << "\n" << e.err;
-    EXPECT_EQ(e.err.rfind("ivmotion: error: ", 0), 0u) << e.err;
-  }
+  // sin(3) + 0.59 < 1.5: not admissible at T = 1.
+  expect_pin_refused(spec, "end");
 }
 
 // A tiny --max-rate from a pinned start: the law must stay (nearly)
