@@ -29,17 +29,17 @@ int run_check(const Problem& problem, const std::string& json_path) {
   report["file"] = problem.file;
   report["dag"] = {{"nodes", problem.dag.size()}, {"requested", problem.dag.requested()}};
   nlohmann::json vars = nlohmann::json::array();
-  std::size_t shown = 0;  // the hidden time derivatives of free variables are not shown
+  // The hidden time derivatives of free variables are not shown.
   for (const auto& v : problem.vars)
-    if (!v.hidden() && ++shown)
+    if (!v.hidden())
       vars.push_back({{"name", v.name},
-                    {"kind", kind_name(v.kind)},
-                    {"domain", {v.outer.lo(), v.outer.hi()}},
-                    {"unit", unit_json(v.unit)}});
+                      {"kind", kind_name(v.kind)},
+                      {"domain", {v.outer.lo(), v.outer.hi()}},
+                      {"unit", unit_json(v.unit)}});
   report["variables"] = vars;
 
   std::string text = fmt::format("{}: {} variables, {} constraints, DAG {} nodes ({} before sharing)\n",
-                                 problem.file, shown, problem.constraints.size(),
+                                 problem.file, vars.size(), problem.constraints.size(),
                                  problem.dag.size(), problem.dag.requested());
   for (const auto& v : problem.vars)
     if (!v.hidden()) text += fmt::format("  {:9} {} in {}{}\n", kind_name(v.kind), v.name, show(v.outer), in_unit(v.unit));

@@ -16,7 +16,6 @@
 
 #include <algorithm>
 #include <array>
-#include <memory>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -24,6 +23,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <optional>
@@ -391,12 +391,10 @@ void prepare_emit_dir(const std::string& dir) {
 // The program and the machine's files, for check_distinct_outputs.
 std::vector<std::pair<std::string, std::string>> gcode_inputs(const std::string& program,
                                                               const std::vector<std::string>& machine_files) {
-  std::vector<std::pair<std::string, std::string>> inputs{{"the program", program}};
-  for (std::size_t k = 0; k < machine_files.size(); ++k)
-    inputs.emplace_back(k == 0 ? "the machine file" : "a file that the machine file includes", machine_files[k]);
+  auto inputs = source_inputs(machine_files, "the machine file");
+  inputs.emplace_back("the program", program);
   return inputs;
 }
-
 
 std::size_t check_program(const std::string& path, const gcode::Options& options) {
   return count_blocks(path, options);

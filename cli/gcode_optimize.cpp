@@ -27,8 +27,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -120,7 +118,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
     return opt::optimize(*b.problem, o);
   };
   std::vector<Solved> solved;  // the blocks with a certified law, in order
-  nlohmann::json blocks = nlohmann::json::array();
+  nlohmann::json failed_block;  // the block the run stopped at, if any
   double clock = 0;
   int code = kSafe;
   std::string failure;
@@ -166,8 +164,8 @@ int run_gcode_optimize(const GcodeCommand& command) {
       const std::string where =
           r.where.is_empty() ? std::string() : fmt::format(" for T in [{}, {}] s", num(r.where.lo()), num(r.where.hi()));
       failure = fmt::format("{}: {}{}: {}", label(p), infeasible ? "infeasible" : "undecided", where, why);
-      blocks.push_back({{"line", p.line}, {"source", p.source}, {"time", {t0, clock}},
-                        {"outcome", infeasible ? "infeasible" : "undecided"}, {"reason", why}});
+      failed_block = {{"line", p.line}, {"source", p.source}, {"time", {t0, clock}},
+                      {"outcome", infeasible ? "infeasible" : "undecided"}, {"reason", why}};
       break;
     }
     solved.push_back(std::move(b));
@@ -177,17 +175,20 @@ int run_gcode_optimize(const GcodeCommand& command) {
   // bounds); the last block's closing row ends it.
   std::vector<std::string> table;
   double peak = -INFINITY;
-  std::size_t solved_blocks = 0;
-  for (const Solved& b : solved) {
+  nlohmann::json blocks = nlohmann::json::array();
+  for (std::size_t k = 0; k < solved.size(); ++k) {
+    const Solved& b = solved[k];
+    const bool last = k + 1 == solved.size();
     const std::vector<std::string> lines = table_lines(opt::law_table(*b.problem, b.report));
     if (table.empty()) table.push_back(lines[0]);
-    table.insert(table.end(), lines.begin() + 1, lines.end() - (++solved_blocks < solved.size() ? 1 : 0));
+    table.insert(table.end(), lines.begin() + 1, last ? lines.end() : lines.end() - 1);
     peak = std::max(peak, b.report.peak_law);
     nlohmann::json jb = {{"line", b.piece->line}, {"source", b.piece->source}, {"time", {b.t0, b.t1}},
                          {"outcome", "law"}, {"rows", b.report.times.size()}};
     jb["peak_objective"] = std::isfinite(b.report.peak_law) ? nlohmann::json(b.report.peak_law) : nlohmann::json(nullptr);
-    blocks.insert(blocks.end() - (code == kSafe ? 0 : 1), jb);
+    blocks.push_back(std::move(jb));
   }
+  if (!failed_block.is_null()) blocks.push_back(std::move(failed_block));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   std::string text = fmt::format("{} on {}: {} blocks, program time {} s; optimise gspin block by block\n",
@@ -227,11 +228,9 @@ int run_gcode_optimize(const GcodeCommand& command) {
   } else if (code == kSafe) {
     // Nothing to optimise: the spin stays 0 (one row), the program is
     // written back as it is, so that the next step of a script finds both.
-    std::ifstream in(command.program_path, std::ios::binary);
-    std::ostringstream original;
-    original << in.rdbuf();
+    const std::string original = read_input_file(command.program_path);
     failed.attempt([&] { write_output(command.table_path, "T,gspin,objective_bound,best_lower_bound,admissible\n0,0,,,\n"); });
-    failed.attempt([&] { write_output(command.emit_path, original.str()); });
+    failed.attempt([&] { write_output(command.emit_path, original); });
     text += fmt::format("no block lasts any time: nothing to optimise; the spin stays 0 ({}), the program is written "
                         "back unchanged ({})\n",
                         command.table_path, command.emit_path);

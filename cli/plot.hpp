@@ -4,9 +4,9 @@
 // fixed size; two columns from 6 constraints on).
 #pragma once
 
+#include "cli/output.hpp"
 #include "core/problem.hpp"
 #include "optimizer/optimizer.hpp"
-#include "cli/output.hpp"
 #include "verifier/verifier.hpp"
 
 #include <array>
