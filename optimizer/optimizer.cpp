@@ -827,11 +827,11 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
 
   // Values carried on from the previous row (unchanged, and as far as the
   // largest rate allows either way) where they stay admissible, so that a
-  // slow or constant law exists whenever the sets allow one.
-  // Values carried from a candidate that a law from the first row can reach
-  // (within the rate, inside the sets) come first: with a small --max-rate
-  // the lattices are out of reach of each other, and a cap filled with
-  // their values would lose the slow chain from a pinned start.
+  // slow or constant law exists whenever the sets allow one. Those carried
+  // from a candidate that a law from the first row can reach (within the
+  // rate, inside the sets) come first: with a small --max-rate the lattices
+  // are out of reach of each other, and a cap filled with their values would
+  // lose the slow chain from a pinned start.
   std::vector<char> reach_prev(plan.cand[0].size(), 1);
   for (std::size_t r = 1; r <= steps.size(); ++r) {
     const double dt_r = steps[r - 1].time.hi() - steps[r - 1].time.lo();

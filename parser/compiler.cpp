@@ -256,6 +256,7 @@ std::size_t Compiler::count_vars() {
   std::size_t n = 1;  // the time parameter, always index 0
   var_index_.assign(stmts_.size(), 0);
   const Stmt* time_stmt = nullptr;
+  std::vector<std::size_t> free_vars;
   for (std::size_t i = 0; i < stmts_.size(); ++i) {
     const Stmt& s = stmts_[i];
     if (s.has_name && s.kind != StmtKind::Constraint && s.kind != StmtKind::Include) {
@@ -270,14 +271,12 @@ std::size_t Compiler::count_vars() {
       var_index_[i] = 0;
     } else if (s.kind == StmtKind::Uncertain || s.kind == StmtKind::Free) {
       var_index_[i] = n++;
+      if (s.kind == StmtKind::Free) free_vars.push_back(var_index_[i]);
     }
   }
   has_time_line_ = time_stmt != nullptr;
   // Each free variable's first and second time derivatives, hidden
   // variables after the declared ones (core/problem.hpp, Variable::rate).
-  std::vector<std::size_t> free_vars;
-  for (std::size_t i = 0; i < stmts_.size(); ++i)
-    if (stmts_[i].kind == StmtKind::Free) free_vars.push_back(var_index_[i]);
   declared_vars_ = n;
   rates_.assign(n + 2 * free_vars.size(), Differentiator::kNoRate);
   for (std::size_t f : free_vars) {
