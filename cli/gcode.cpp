@@ -69,6 +69,7 @@ std::string trimmed(const std::string& s) {
 struct ShapeModel {
   Problem problem;
   std::vector<std::size_t> params;  // indices in problem.vars, in parameter_names order
+  std::size_t duration = 0;         // gcode_d
 };
 
 struct Machine {
@@ -78,12 +79,14 @@ struct Machine {
 };
 
 ShapeModel compile_shape(Shape shape, const std::string& machine_path, const std::vector<std::string>& only) {
-  ShapeModel m{compile_spec(gcode::block_template(shape, machine_path), machine_path + " (block template)"), {}};
-  for (const std::string& name : gcode::parameter_names(shape)) {
+  ShapeModel m{compile_spec(gcode::block_template(shape, machine_path), machine_path + " (block template)"), {}, 0};
+  auto index = [&](const std::string& name) {
     const int i = m.problem.find_var("gcode_" + name);
     if (i < 0) throw std::logic_error("block template without parameter gcode_" + name);
-    m.params.push_back(static_cast<std::size_t>(i));
-  }
+    return static_cast<std::size_t>(i);
+  };
+  for (const std::string& name : gcode::parameter_names(shape)) m.params.push_back(index(name));
+  m.duration = index(gcode::kDurationName);
   if (m.problem.vars[m.problem.time_var].name != gcode::kTimeName)
     throw BadOption("machine file " + machine_path + " declares its own time: the block spec gives T");
   if (!only.empty()) select_constraints(m.problem, only);
@@ -154,10 +157,23 @@ std::vector<std::string> machine_includes(const Machine& m) {
 
 // ---- one block ----------------------------------------------------------------
 
+// A block: its piece, where it starts in the program's clock (for reports
+// only: its spec runs on its own time T in [0, d]), and its duration d.
 struct Block {
   Piece piece;
-  double t0 = 0, t1 = 0;  // program time; t1 = t0 for a block that lasts no time
+  double t0 = 0;  // program time at its start, s
+  Interval d;     // gcode::block_duration: its own time range is [0, d]
+  std::string spec;  // --emit-spec: the file its spec is written to
+  bool lasts() const { return piece.duration > 0; }
+  // The program time at its end, for reports.
+  double t1() const { return t0 + piece.duration; }
 };
+
+// Program time of the block's own instants, rounded outward (reports only).
+TimeRange program_time(const Block& b, const TimeRange& local) {
+  RoundingUpward up;
+  return {-(-b.t0 - local.lo), b.t0 + local.hi};
+}
 
 struct BlockOutcome {
   Verdict verdict = Verdict::Safe;
@@ -177,8 +193,8 @@ std::pair<std::string, std::string> percents(double lo, double hi) {
 
 // "30% to 41% of the block" for time ranges of the block.
 std::string share_of_block(const Block& b, const std::vector<TimeRange>& ranges) {
-  if (!(b.t1 > b.t0)) return "at the block's instant";
-  auto share = [&](double t) { return std::clamp(100 * (t - b.t0) / (b.t1 - b.t0), 0.0, 100.0); };
+  if (!b.lasts()) return "at the block's instant";
+  auto share = [&](double t) { return std::clamp(100 * t / b.d.mid(), 0.0, 100.0); };
   std::string s;
   const std::size_t shown = std::min<std::size_t>(ranges.size(), 3);
   for (std::size_t i = 0; i < shown; ++i) {
@@ -203,34 +219,42 @@ std::string violation_phrase(const Problem& p, const Constraint& c, const Constr
                      num(upper ? bound.hi() : bound.lo()), cu, format_lower(r.excess, 4), cu);
     // Where that excess is (the witness): the margin holds there, not over
     // the whole range below.
-    if (b.t1 > b.t0) s += " at " + share_of_block(b, {TimeRange{r.witness->point[p.time_var].mid(), r.witness->point[p.time_var].mid()}});
+    if (b.lasts()) s += " at " + share_of_block(b, {TimeRange{r.witness->point[p.time_var].mid(), r.witness->point[p.time_var].mid()}});
   } else {
     s += " violated";
   }
-  if (!(b.t1 > b.t0)) return s + " at the block's instant";
+  if (!b.lasts()) return s + " at the block's instant";
   if (!r.proven_violated.empty()) return s + "; violated at every instant of " + share_of_block(b, r.proven_violated);
   return s + "; violated somewhere in " + share_of_block(b, r.violated);
 }
 
-// Time ranges of a block in the JSON; a block that lasts no time is
-// verified over a placeholder range (block_parameters): its ranges are its
-// instant.
+// Time ranges of a block in the JSON, in program time; a block that lasts
+// no time is verified over a placeholder range (block_duration): its ranges
+// are its instant.
 nlohmann::json block_ranges_json(const Block& b, const std::vector<TimeRange>& ranges) {
-  if (b.t1 > b.t0 || ranges.empty()) return ranges_json(ranges);
-  return ranges_json({TimeRange{b.t0, b.t0}});
+  if (!b.lasts() && !ranges.empty()) return ranges_json({TimeRange{b.t0, b.t0}});
+  std::vector<TimeRange> program;
+  for (const TimeRange& r : ranges) program.push_back(program_time(b, r));
+  return ranges_json(program);
 }
 
-// The block's values in its shape's template (exact doubles: degenerate
-// domains), T over the block.
+// The block's values in its shape's template: its numbers as exact doubles
+// (degenerate domains), its duration's enclosure, T over [0, d]: a proof
+// covers [0, d.hi], a witness lies in [0, d.lo], where every duration the
+// enclosure allows still runs.
 void set_block(ShapeModel& m, const Block& b) {
-  const std::vector<double> values = gcode::block_parameters(b.piece, b.t0);
-  auto set = [](Variable& v, Interval x) {
-    v.outer = x;
-    v.inner = x;
+  const std::vector<double> values = gcode::block_parameters(b.piece);
+  auto set = [](Variable& v, Interval outer, Interval inner) {
+    v.outer = outer;
+    v.inner = inner;
     v.lo_bound = v.hi_bound = Interval::empty();
   };
-  for (std::size_t i = 0; i < values.size(); ++i) set(m.problem.vars[m.params[i]], values[i]);
-  set(m.problem.vars[m.problem.time_var], Interval(b.t0, gcode::block_end(b.piece, b.t0)));
+  for (std::size_t i = 0; i < values.size(); ++i) set(m.problem.vars[m.params[i]], values[i], values[i]);
+  // A duration that is no double is one real in its enclosure: a witness
+  // keeps the whole enclosure (an empty inner domain), so what it certifies
+  // holds for the true duration.
+  set(m.problem.vars[m.duration], b.d, b.d.is_degenerate() ? b.d : Interval::empty());
+  set(m.problem.vars[m.problem.time_var], Interval(0.0, b.d.hi()), Interval(0.0, b.d.lo()));
 }
 
 BlockOutcome verify_block(ShapeModel& m, const Block& b, const VerifyOptions& options) {
@@ -257,17 +281,18 @@ BlockOutcome verify_block(ShapeModel& m, const Block& b, const VerifyOptions& op
     if (!r.unknown.empty()) jc["unknown"] = block_ranges_json(b, r.unknown);
     if (r.verdict == Verdict::Unknown) {
       std::string where = "at the block's instant";
-      if (b.t1 > b.t0) where = r.unknown.empty() ? "(the run stopped)" : "for " + share_of_block(b, r.unknown);
+      if (b.lasts()) where = r.unknown.empty() ? "(the run stopped)" : "for " + share_of_block(b, r.unknown);
       out.findings.push_back(r.name + " undecided " + where +
                              (r.budget_exhausted ? " (box budget exhausted: raise --max-boxes)" : ""));
     }
     cons.push_back(std::move(jc));
   }
   const Piece& pc = b.piece;
-  out.json = {{"line", pc.line}, {"source", pc.source}, {"kind", kind_name(pc.kind)}, {"time", {b.t0, b.t1}},
+  out.json = {{"line", pc.line}, {"source", pc.source}, {"kind", kind_name(pc.kind)}, {"time", {b.t0, b.t1()}},
               {"verdict", verdict_name(report.verdict)}, {"constraints", std::move(cons)}};
   out.json["n"] = pc.n ? nlohmann::json(*pc.n) : nlohmann::json(nullptr);
-  if (!(b.t1 > b.t0)) out.json["instant"] = true;
+  if (!b.lasts()) out.json["instant"] = true;
+  if (!b.spec.empty()) out.json["spec"] = b.spec;
   return out;
 }
 
@@ -316,8 +341,11 @@ std::string json_text(const nlohmann::json& j) { return j.dump(-1, ' ', false, n
 
 std::string block_label(const Piece& p) { return fmt::format("line {} ({})", p.line, trimmed(p.source)); }
 
-std::string emitted_name(const fs::path& dir, std::size_t line) {
-  return (dir / fmt::format("line_{:05}.ivm", line)).string();
+// The spec file of a line's k-th block (k from 1): line_NNNNN.ivm for its
+// first, line_NNNNN_K.ivm for the others (a dwell and a move on one line,
+// the motions of a canned cycle).
+std::string emitted_name(std::size_t line, std::size_t k) {
+  return k <= 1 ? fmt::format("line_{:05}.ivm", line) : fmt::format("line_{:05}_{}.ivm", line, k);
 }
 
 // The whole program read once before anything is verified: bad G-code is
@@ -333,10 +361,10 @@ std::size_t count_blocks(const std::string& path, const gcode::Options& options)
   while (const std::optional<Piece> piece = reader.next()) {
     // Numbers the reader accepts may still overflow a path length or a time
     // (X1e300): no spec can be written for such a block.
-    const double t0 = clock;
     clock += piece->duration;
-    bool finite = std::isfinite(clock);
-    for (const double x : gcode::block_parameters(*piece, t0)) finite &= std::isfinite(x);
+    const Interval d = gcode::block_duration(*piece);
+    bool finite = std::isfinite(clock) && d.is_bounded() && d.lo() > 0;
+    for (const double x : gcode::block_parameters(*piece)) finite &= std::isfinite(x);
     if (!finite) throw gcode::GcodeError(path, piece->line, "a number too large: the block's path or time overflows");
     ++n;
   }
@@ -376,7 +404,7 @@ void report_block(const Block& b, const BlockOutcome& o, Tally& tally, SpooledOu
   if (!command.json_path.empty()) json.append((tally.json_blocks++ ? ",\n" : "") + json_text(o.json));
   if (!command.plot_path.empty()) tally.path.add(b.piece, o.verdict);
   if (!command.emit_dir.empty())
-    write_output(emitted_name(command.emit_dir, b.piece.line), gcode::block_spec(b.piece, b.t0, machine.path));
+    write_output(b.spec, gcode::block_spec(b.piece, machine.path));
 }
 
 void prepare_emit_dir(const std::string& dir) {
@@ -440,6 +468,7 @@ int run_gcode(const GcodeCommand& command) {
   SpooledOutput json(command.json_path);
   json.append("{\"blocks\": [\n");
   double clock = 0;  // program time at the next block's start
+  std::size_t last_line = 0, on_line = 0;  // the blocks of a line so far, for --emit-spec names
   std::size_t done = 0;
   bool interrupted = false;
   std::vector<Block> batch;
@@ -451,9 +480,13 @@ int run_gcode(const GcodeCommand& command) {
       while (batch.size() < kBlocksPerWorker * n_workers) {
         std::optional<Piece> piece = reader.next();
         if (!piece) break;
-        const double t0 = clock;
-        clock += piece->duration;
-        batch.push_back({std::move(*piece), t0, clock});
+        Block b{std::move(*piece), clock, {}, {}};
+        clock += b.piece.duration;
+        b.d = gcode::block_duration(b.piece);
+        on_line = b.piece.line == last_line ? on_line + 1 : 1;
+        last_line = b.piece.line;
+        if (!command.emit_dir.empty()) b.spec = (fs::path(command.emit_dir) / emitted_name(b.piece.line, on_line)).string();
+        batch.push_back(std::move(b));
       }
       if (batch.empty()) break;
       verify_batch(batch, outcomes, workers, options);

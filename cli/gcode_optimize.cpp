@@ -48,11 +48,18 @@ std::string label(const gcode::Piece& p) {
   return fmt::format("line {} ({})", p.line, s);
 }
 
-// The lines of a law table: the header, then one line per row.
-std::vector<std::string> table_lines(const std::string& csv) {
+// The lines of a block's law table: the header, then one line per row, its
+// time moved from the block's own time to the program's (t0 + T; rounded:
+// the program's clock is for the table, the emitter and reports).
+std::vector<std::string> table_lines(const std::string& csv, double t0) {
   std::vector<std::string> lines;
   std::istringstream in(csv);
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  for (std::string l; std::getline(in, l);) {
+    const std::size_t comma = l.find(',');
+    if (!lines.empty() && comma != std::string::npos)
+      l = fmt::format("{}", t0 + std::strtod(l.substr(0, comma).c_str(), nullptr)) + l.substr(comma);
+    lines.push_back(l);
+  }
   return lines;
 }
 
@@ -127,7 +134,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
     clock += p.duration;
     if (!(p.duration > 0)) continue;  // no time: the spin it is reached with
     Solved b{&p, t0, clock, std::make_shared<Problem>(compile_spec(
-                                 gcode::block_spec(p, t0, machine.path, gcode::Spin::free),
+                                 gcode::block_spec(p, machine.path, gcode::Spin::free),
                                  fmt::format("{}:{} (block spec)", command.program_path, p.line))),
              std::nullopt, {}};
     // The first block starts where the machine is: at the program's own
@@ -161,8 +168,10 @@ int run_gcode_optimize(const GcodeCommand& command) {
         why = "every value of gspin is excluded by";
         for (const std::string& c : r.excluded_by) why += " " + c;
       }
-      const std::string where =
-          r.where.is_empty() ? std::string() : fmt::format(" for T in [{}, {}] s", num(r.where.lo()), num(r.where.hi()));
+      // The block's own time, said in the program's.
+      const std::string where = r.where.is_empty() ? std::string()
+                                                   : fmt::format(" for T in [{}, {}] s", num(t0 + r.where.lo()),
+                                                                 num(t0 + r.where.hi()));
       failure = fmt::format("{}: {}{}: {}", label(p), infeasible ? "infeasible" : "undecided", where, why);
       failed_block = {{"line", p.line}, {"source", p.source}, {"time", {t0, clock}},
                       {"outcome", infeasible ? "infeasible" : "undecided"}, {"reason", why}};
@@ -179,9 +188,16 @@ int run_gcode_optimize(const GcodeCommand& command) {
   for (std::size_t k = 0; k < solved.size(); ++k) {
     const Solved& b = solved[k];
     const bool last = k + 1 == solved.size();
-    const std::vector<std::string> lines = table_lines(opt::law_table(*b.problem, b.report));
+    const std::vector<std::string> lines = table_lines(opt::law_table(*b.problem, b.report), b.t0);
     if (table.empty()) table.push_back(lines[0]);
-    table.insert(table.end(), lines.begin() + 1, last ? lines.end() : lines.end() - 1);
+    // A row that the program's clock cannot tell from the previous one (a
+    // step of nanoseconds after hours of program) replaces it: the table's
+    // times must increase.
+    for (std::size_t r = 1; r < (last ? lines.size() : lines.size() - 1); ++r) {
+      if (table.size() >= 2 && !(std::strtod(lines[r].c_str(), nullptr) > std::strtod(table.back().c_str(), nullptr)))
+        table.pop_back();
+      table.push_back(lines[r]);
+    }
     peak = std::max(peak, b.report.peak_law);
     nlohmann::json jb = {{"line", b.piece->line}, {"source", b.piece->source}, {"time", {b.t0, b.t1}},
                          {"outcome", "law"}, {"rows", b.report.times.size()}};

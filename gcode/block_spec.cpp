@@ -11,12 +11,12 @@ namespace ivm::gcode {
 namespace {
 
 // The parameters of each shape, in the order block_parameters gives them.
-const std::vector<std::string> kLineNames = {"t0", "t1", "x0", "y0", "z0", "x1", "y1", "z1",
+const std::vector<std::string> kLineNames = {"x0", "y0", "z0", "x1", "y1", "z1",
                                              "a0", "b0", "c0", "a1", "b1", "c1"};
 // u, v: the plane's first and second coordinates (its centre), w its normal;
 // the radius goes from r0 to r1 and the angle from angle0 by `turn` (signed
 // sweep, radians) over the block.
-const std::vector<std::string> kArcNames = {"t0", "t1", "cu", "cv", "r0", "r1", "angle0", "turn", "w0", "w1",
+const std::vector<std::string> kArcNames = {"cu", "cv", "r0", "r1", "angle0", "turn", "w0", "w1",
                                             "a0", "b0", "c0", "a1", "b1", "c1"};
 
 // The program axes that play u, v, w in an arc's plane (reader.hpp, Plane).
@@ -35,19 +35,65 @@ std::string literal(double x) {
   return x < 0 ? "(" + s + ")" : s;
 }
 
+// How a block's duration follows from its numbers (the reader's timing,
+// reader.hpp "Durations").
+enum class Timing {
+  instant,       // it moves nothing: the placeholder 1 s
+  dwell,         // P seconds
+  inverse_time,  // G93: 1/F minutes
+  line,          // XYZ length of a line over the rate
+  arc,           // sqrt((r0 turn)^2 + (w1 - w0)^2) over the rate
+  rotary,        // the rotary axes' travel (degrees) over the rate
+};
+
+Timing timing_of(const Piece& p) {
+  if (!(p.duration > 0)) return Timing::instant;
+  if (p.kind == Kind::dwell) return Timing::dwell;
+  if (p.feed_mode == FeedMode::inverse_time) return Timing::inverse_time;
+  if (p.path_in_degrees) return Timing::rotary;
+  return p.kind == Kind::arc ? Timing::arc : Timing::line;
+}
+
+// The components whose Euclidean norm is the timed path, as (end, start)
+// parameter pairs, or for an arc's turn the product r0 * turn.
+std::vector<std::pair<std::string, std::string>> path_terms(Timing t) {
+  switch (t) {
+    case Timing::line: return {{"x1", "x0"}, {"y1", "y0"}, {"z1", "z0"}};
+    case Timing::rotary: return {{"a1", "a0"}, {"b1", "b0"}, {"c1", "c0"}};
+    case Timing::arc: return {{"r0*turn", ""}, {"w1", "w0"}};
+    default: return {};
+  }
+}
+
+// The duration written from the block's numbers, `v` giving each one's text.
+std::string duration_formula(const Piece& p, const std::function<std::string(const std::string&)>& v) {
+  const Timing t = timing_of(p);
+  switch (t) {
+    case Timing::instant: return "1";
+    case Timing::dwell: return literal(p.dwell);
+    case Timing::inverse_time: return "60/" + literal(p.rate);
+    default: break;
+  }
+  std::string sum;
+  for (const auto& [a, b] : path_terms(t)) {
+    const std::string term = b.empty() ? v("r0") + "*" + v("turn") : v(a) + " - " + v(b);
+    sum += (sum.empty() ? "sqr(" : " + sqr(") + term + ")";
+  }
+  const std::string rate = p.rate_inches ? "(" + literal(p.rate) + "*25.4)" : literal(p.rate);
+  return "60*sqrt(" + sum + ")/" + rate;
+}
+
 // The lets of a shape and T's declaration, each number written by `v` (a
 // literal or a parameter name). `time_decl` declares T.
 std::string formulas(Shape shape, const std::function<std::string(const std::string&)>& v,
-                     const std::string& time_decl, Spin spin) {
-  std::string s = spin == Spin::zero ? "constants\n  gspin = 0 unit \"rad\";\n\n"
-                                     : "free\n  gspin in [-pi, pi] unit \"rad\";\n\n";
-  s += time_decl + "\nlet\n";
+                     const std::string& time_decl) {
+  std::string s = time_decl + "\nlet\n";
   auto lerp = [&](const std::string& a, const std::string& b) {
     return v(a) + " + (" + v(b) + " - " + v(a) + ")*gcode_s";
   };
   const char* rotary_names[3][3] = {{"ga", "a0", "a1"}, {"gb", "b0", "b1"}, {"gc", "c0", "c1"}};
   // The fraction of the block done at T.
-  s += "  gcode_s = (T - " + v("t0") + ")/(" + v("t1") + " - " + v("t0") + ");\n";
+  s += "  gcode_s = T/gcode_d;\n";
   if (shape == Shape::line) {
     for (const char* axis : {"x", "y", "z"})
       s += fmt::format("  g{} = {} unit \"mm\";\n", axis, lerp(std::string(axis) + "0", std::string(axis) + "1"));
@@ -64,6 +110,10 @@ std::string formulas(Shape shape, const std::function<std::string(const std::str
   return s;
 }
 
+std::string spin_declaration(Spin spin) {
+  return spin == Spin::zero ? "constants\n  gspin = 0 unit \"rad\";\n\n" : "free\n  gspin in [-pi, pi] unit \"rad\";\n\n";
+}
+
 std::string include_line(const std::string& machine_path) {
   if (machine_path.find('"') != std::string::npos || machine_path.find('\n') != std::string::npos)
     throw std::invalid_argument("machine path '" + machine_path + "' cannot be written in an include");
@@ -77,9 +127,20 @@ std::string comment_text(const std::string& text) {
   return out;
 }
 
-}  // namespace
+// sqrt(sum of squares of `terms`) enclosed, with bounds that cannot
+// underflow to 0: the norm lies between the largest |term| and their sum.
+Interval norm_of(const std::vector<Interval>& terms) {
+  Interval squares(0.0), largest(0.0), sum(0.0);
+  for (const Interval& x : terms) {
+    const Interval a = abs(x);
+    squares += sqr(x);
+    largest = max(largest, a);
+    sum += a;
+  }
+  return intersect(sqrt(squares), Interval(largest.lo(), sum.hi()));
+}
 
-double block_end(const Piece& piece, double t0) { return t0 + (piece.duration > 0 ? piece.duration : 1.0); }
+}  // namespace
 
 Shape shape_of(const Piece& piece) {
   if (piece.kind != Kind::arc) return Shape::line;
@@ -96,13 +157,12 @@ const std::vector<std::string>& parameter_names(Shape shape) {
   return kArcNames;
 }
 
-std::vector<double> block_parameters(const Piece& p, double t0) {
+std::vector<double> block_parameters(const Piece& p) {
   const Shape shape = shape_of(p);
   const Rotary& ra = p.rotary_start;
   const Rotary& rb = p.rotary_end;
-  const double t1 = block_end(p, t0);
   if (shape == Shape::line)
-    return {t0, t1, p.start.x, p.start.y, p.start.z, p.end.x, p.end.y, p.end.z, ra.a, ra.b, ra.c, rb.a, rb.b, rb.c};
+    return {p.start.x, p.start.y, p.start.z, p.end.x, p.end.y, p.end.z, ra.a, ra.b, ra.c, rb.a, rb.b, rb.c};
   // The arc as position_at computes it: the start angle from the centre, the
   // signed sweep, the radius from start to end, the normal axis linear.
   const double start[3] = {p.start.x, p.start.y, p.start.z};
@@ -113,13 +173,36 @@ std::vector<double> block_parameters(const Piece& p, double t0) {
   const int iw = 3 - iu - iv;
   const double sign = p.direction == Direction::ccw ? 1 : -1;
   const double angle0 = std::atan2(start[iv] - centre[iv], start[iu] - centre[iu]);
-  return {t0,           t1,       centre[iu], centre[iv], p.radius, p.end_radius, angle0, sign * p.sweep,
-          start[iw],    end[iw],  ra.a,       ra.b,       ra.c,     rb.a,         rb.b,   rb.c};
+  return {centre[iu], centre[iv], p.radius, p.end_radius, angle0, sign * p.sweep,
+          start[iw],  end[iw],    ra.a,     ra.b,         ra.c,   rb.a,           rb.b, rb.c};
 }
 
-std::string block_spec(const Piece& piece, double t0, const std::string& machine_path, Spin spin) {
+Interval block_duration(const Piece& p) {
+  const Timing t = timing_of(p);
+  RoundingUpward up;
+  switch (t) {
+    case Timing::instant: return Interval(1.0);
+    case Timing::dwell: return Interval(p.dwell);
+    case Timing::inverse_time: return Interval(60.0) / Interval(p.rate);
+    default: break;
+  }
+  const std::vector<double> values = block_parameters(p);
+  const std::vector<std::string>& names = parameter_names(shape_of(p));
+  auto value = [&](const std::string& name) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) return Interval(values[i]);
+    throw std::logic_error("block spec: no parameter " + name);
+  };
+  std::vector<Interval> terms;
+  for (const auto& [a, b] : path_terms(t))
+    terms.push_back(b.empty() ? value("r0") * value("turn") : value(a) - value(b));
+  const Interval rate = p.rate_inches ? Interval(p.rate) * enclose_decimal("25.4") : Interval(p.rate);
+  return Interval(60.0) * norm_of(terms) / rate;
+}
+
+std::string block_spec(const Piece& piece, const std::string& machine_path, Spin spin) {
   const Shape shape = shape_of(piece);
-  const std::vector<double> values = block_parameters(piece, t0);
+  const std::vector<double> values = block_parameters(piece);
   const std::vector<std::string>& names = parameter_names(shape);
   auto v = [&](const std::string& name) {
     for (std::size_t i = 0; i < names.size(); ++i)
@@ -128,18 +211,22 @@ std::string block_spec(const Piece& piece, double t0, const std::string& machine
   };
   std::string s = fmt::format("# G-code block, line {}: {}\n# written by ivmotion gcode; rerun with ivmotion verify\n",
                               piece.line, comment_text(piece.source));
+  s += "# T is the block's own time, from its start (0) to its duration gcode_d.\n";
   if (!(piece.duration > 0)) s += "# The block moves nothing: its pose holds at one instant; T's range is a placeholder.\n";
-  s += "\n" + formulas(shape, v, "time T in [" + v("t0") + ", " + v("t1") + "] unit \"s\";", spin);
+  s += "\n" + spin_declaration(spin);
+  s += "constants\n  gcode_d = " + duration_formula(piece, v) + " unit \"s\";   # the block's duration\n\n";
+  s += formulas(shape, v, "time T in [0, gcode_d] unit \"s\";");
   return s + include_line(machine_path);
 }
 
 std::string block_template(Shape shape, const std::string& machine_path, Spin spin) {
   const std::vector<std::string>& names = parameter_names(shape);
   // Placeholder domains of positive width, so that nothing in the compiler
-  // could take a parameter for a constant; t1 - t0 > 0 on them.
-  std::string s = "# template of a G-code block's spec (ivmotion gcode): parameters filled per block\n\nuncertain\n";
-  for (const std::string& n : names) s += "  gcode_" + n + (n == "t1" ? " in [2, 3];\n" : " in [0, 1];\n");
-  s += "\n" + formulas(shape, [](const std::string& n) { return "gcode_" + n; }, "time T in [0, 1] unit \"s\";", spin);
+  // could take a parameter for a constant; gcode_d > 0 on its own.
+  std::string s = "# template of a G-code block's spec (ivmotion gcode): parameters filled per block\n\n" +
+                  spin_declaration(spin) + "uncertain\n  gcode_d in [2, 3];\n";
+  for (const std::string& n : names) s += "  gcode_" + n + " in [0, 1];\n";
+  s += "\n" + formulas(shape, [](const std::string& n) { return "gcode_" + n; }, "time T in [0, 1] unit \"s\";");
   return s + include_line(machine_path);
 }
 

@@ -1,15 +1,18 @@
-// One G-code block as a spec: the time T of the block and the program axes
-// gx, gy, gz (mm), ga, gb, gc (degrees) as exact functions of T, then the
-// machine file (docs/gcode.md, "Machine files"). The functions are those of
-// position_at / rotary_at in reader.hpp, with s = (T - t0) / (t1 - t0).
+// One G-code block as a spec: the block's own time T, from 0 to its duration
+// d, and the program axes gx, gy, gz (mm), ga, gb, gc (degrees) as exact
+// functions of T, then the machine file (docs/gcode.md, "Machine files").
+// The functions are those of position_at / rotary_at in reader.hpp, with
+// s = T / d.
 //
 // The same text serves twice: with the block's numbers written as 17-digit
 // literals (the spec `--emit-spec` writes, which a user reruns with
 // `ivmotion verify`), and with the numbers replaced by parameter names (a
 // template compiled once per shape, whose parameters are then given the
-// block's doubles as degenerate domains). Both enclose the same function.
+// block's doubles as degenerate domains, and the duration its enclosure).
+// Both enclose the same function.
 #pragma once
 
+#include "core/interval.hpp"
 #include "gcode/reader.hpp"
 
 #include <array>
@@ -30,14 +33,23 @@ constexpr std::size_t kShapes = 4;
 
 Shape shape_of(const Piece& piece);
 
-// The numbers of a block's formulas, in the order of parameter_names(shape).
-// `t0` is the block's start in program time (s). A block that lasts no time
-// (it moves nothing: its pose is constant) gets t1 = t0 + 1 s, since a time
-// range must have a width; its pose, and its zero speeds, hold at the instant.
-std::vector<double> block_parameters(const Piece& piece, double t0);
+// The numbers of a block's formulas, in the order of parameter_names(shape):
+// the piece's doubles, which define its path exactly.
+std::vector<double> block_parameters(const Piece& piece);
 const std::vector<std::string>& parameter_names(Shape shape);
-// The end of the block's time range (see block_parameters).
-double block_end(const Piece& piece, double t0);
+
+// The block's own time: T runs from 0 to the block's duration d, whatever
+// the block's place in the program (the program's clock is for reports: a
+// long program's absolute time would round a short block's duration away).
+// `block_duration` encloses the real duration of the piece's numbers: its
+// path length (from the doubles of its formulas) over its rate (rate x 25.4
+// under G20), 60 / F in G93, P for a dwell. A block that lasts no time (it
+// moves nothing: its pose is constant) gets the placeholder [1, 1] s, since
+// a time range must have a width; its pose, and its zero speeds, hold at
+// the instant. Guarded; finite and > 0 unless the numbers overflow.
+Interval block_duration(const Piece& piece);
+// The duration's parameter in the template (gcode_d) and in the spec text.
+inline constexpr const char* kDurationName = "d";
 
 // The spin about the tool axis, `gspin` (rad), that the machine files compose
 // after A B C (R = Rz(C) Ry(B) Rx(A) Rz(gspin)): a constant 0 for `ivmotion
@@ -47,13 +59,15 @@ enum class Spin { zero, free };
 inline constexpr const char* kSpinName = "gspin";
 
 // The block's spec with its numbers as literals: comments naming the program
-// line, `time T in [t0, t1] unit "s";`, the lets gx .. gc, the include of
-// `machine_path` (written as given: make it absolute or relative to where the
-// spec will be), `end`.
-std::string block_spec(const Piece& piece, double t0, const std::string& machine_path, Spin spin = Spin::zero);
+// line, the duration `gcode_d` as a constant written from the block's
+// numbers (its path over its rate), `time T in [0, gcode_d] unit "s";`, the
+// lets gx .. gc, the include of `machine_path` (written as given: make it
+// absolute or relative to where the spec will be), `end`.
+std::string block_spec(const Piece& piece, const std::string& machine_path, Spin spin = Spin::zero);
 
 // The template of a shape: every parameter an uncertain variable (with a
-// placeholder domain, to be replaced by the block's value), T in [0, 1].
+// placeholder domain, to be replaced by the block's value), gcode_d too (to
+// be replaced by block_duration), T in [0, 1] (to be replaced by [0, d]).
 std::string block_template(Shape shape, const std::string& machine_path, Spin spin = Spin::zero);
 
 // The name of the time variable and of the program axes in block specs.

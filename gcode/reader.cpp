@@ -613,10 +613,19 @@ Axes Reader::State::block_end(const Block& b, bool machine_coordinates) const {
       if (b.has(kLetters[i])) end.v[i] = b.get(kLetters[i]) * (i < 3 ? scale() : 1.0);
     return end;
   }
-  Axes p = to_program(machine);
+  // Only the axes with a word go through the program frame: the others keep
+  // their machine value exactly (machine -> program -> machine is not exact,
+  // (0.1 - 100) + 100 != 0.1, and would make a rotary-only move after a
+  // frame change move X, Y or Z by a rounding, timed along that instead).
+  const Axes p = to_program(machine);
+  Axes target = p;
   for (int i = 0; i < 6; ++i)
-    if (b.has(kLetters[i])) p.v[i] = incremental ? p.v[i] + b.get(kLetters[i]) : b.get(kLetters[i]);
-  return to_machine(p);
+    if (b.has(kLetters[i])) target.v[i] = incremental ? p.v[i] + b.get(kLetters[i]) : b.get(kLetters[i]);
+  const Axes moved = to_machine(target);
+  Axes end = machine;
+  for (int i = 0; i < 6; ++i)
+    if (b.has(kLetters[i])) end.v[i] = moved.v[i];
+  return end;
 }
 
 // ---- motions ----------------------------------------------------------------------
@@ -643,15 +652,17 @@ void Reader::State::fill_timing(Piece& p, bool xyz_moves) const {
   if (p.kind == Kind::traverse) {
     p.feed_mode = FeedMode::rapid;
     p.feed = options.rapid_feed;
-    const double rate = p.path_in_degrees ? options.rapid_rotary_feed : options.rapid_feed;
-    p.duration = p.path_length > 0 ? 60 * p.path_length / rate : 0;
+    p.rate = p.path_in_degrees ? options.rapid_rotary_feed : options.rapid_feed;
+    p.duration = p.path_length > 0 ? 60 * p.path_length / p.rate : 0;
   } else if (inverse_time) {
     p.feed_mode = FeedMode::inverse_time;
-    p.feed = f_word;
+    p.feed = p.rate = f_word;
     p.duration = p.path_length > 0 ? 60 / f_word : 0;
   } else {
     p.feed_mode = FeedMode::units_per_minute;
     p.feed = f_word * scale();
+    p.rate = f_word;
+    p.rate_inches = inches && !p.path_in_degrees;
     const double rate = p.path_in_degrees ? f_word : p.feed;
     p.duration = p.path_length > 0 ? 60 * p.path_length / rate : 0;
   }
@@ -744,11 +755,13 @@ Piece Reader::State::arc(const Block& b, Direction dir) {
   Axes centre_p = start_p;
   centre_p.v[iu] = cu;
   centre_p.v[iv] = cv;
-  p.centre = point_of(to_machine(centre_p));
+  Axes centre_m = to_machine(centre_p);
+  centre_m.v[iw] = machine.v[iw];  // the start's, exactly
+  p.centre = point_of(centre_m);
   p.radius = std::hypot(cu - su, cv - sv) * scale();
   p.end_radius = std::hypot(cu - eu, cv - ev) * scale();
   p.sweep = sweep_angle(su, sv, eu, ev, cu, cv, dir, turns, kFullTurnFuzz / scale());
-  const double dw = (end_p.v[iw] - start_p.v[iw]) * scale();
+  const double dw = end_m.v[iw] - machine.v[iw];  // 0 exactly when the normal axis has no word
   p.path_length = std::hypot(p.radius * p.sweep, dw);
   fill_timing(p, true);
   machine = end_m;

@@ -84,7 +84,14 @@ struct Piece {
   // LinuxCNC's motion planner times such a move).
   double path_length = 0;
   bool path_in_degrees = false;
-  double duration = 0;  // seconds
+  // What the path is timed with, as the program and the machine give it:
+  // the rapid rate (mm/min or deg/min), or F (per minute, or 1/min in G93);
+  // under G20 an XYZ feed is `rate` inches per minute (`rate_inches`), so
+  // that a certified duration can enclose rate x 25.4 rather than trust its
+  // rounding (gcode/block_spec.hpp, block_duration).
+  double rate = 0;
+  bool rate_inches = false;
+  double duration = 0;  // seconds, in doubles (program time, for reports)
   double dwell = 0;     // seconds (Kind::dwell)
 
   std::vector<Word> words;  // passed through, in the block's order

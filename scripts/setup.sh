@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DIVM_BUILD_TESTS=OFF   # the command only: scripts/test.sh builds the tests
 cmake --build build
 echo "== ivmotion check trajectories/seed_circle.ivm"
 ./build/ivmotion check trajectories/seed_circle.ivm

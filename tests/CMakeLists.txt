@@ -7,19 +7,25 @@ set(IVM_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 # The ITF1788 vectors are vendored under tests/data (Apache 2.0, see NOTICE).
 set(IVM_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
+# The support code every test program shares, compiled once (not once per
+# test program: that doubled the test build's compile units).
+add_library(ivm_test_support STATIC support/test_support.cpp support/mpfr_reference.cpp)
+target_include_directories(ivm_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(ivm_test_support PRIVATE ${IVM_WARNINGS})
+target_compile_definitions(ivm_test_support PUBLIC
+  IVM_SOURCE_DIR="${IVM_SOURCE_DIR}"
+  IVM_TEST_DATA="${IVM_TEST_DATA}"
+  IVM_BINARY="$<TARGET_FILE:ivmotion_cli>")
+target_link_libraries(ivm_test_support PUBLIC ivmotion_lib GTest::gtest GTest::gtest_main
+                      ${MPFR_LIBRARY} ${GMP_LIBRARY} fmt::fmt-header-only nlohmann_json::nlohmann_json)
+
 # One executable per tests/test_*.cpp, each one ctest entry.
 file(GLOB IVM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${IVM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} support/test_support.cpp support/mpfr_reference.cpp)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${IVM_WARNINGS})
-  target_compile_definitions(${name} PRIVATE
-    IVM_SOURCE_DIR="${IVM_SOURCE_DIR}"
-    IVM_TEST_DATA="${IVM_TEST_DATA}"
-    IVM_BINARY="$<TARGET_FILE:ivmotion_cli>")
-  target_link_libraries(${name} PRIVATE ivmotion_lib GTest::gtest GTest::gtest_main
-                        ${MPFR_LIBRARY} ${GMP_LIBRARY} fmt::fmt-header-only nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE ivm_test_support)
   add_dependencies(${name} ivmotion_cli)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endforeach()
@@ -34,11 +40,7 @@ add_test(NAME consumer_find_package
 
 # The verifier's parts, one test file per part, in one executable.
 file(GLOB IVM_VERIFIER_PART_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verifier/test_*.cpp)
-add_executable(test_verifier_parts ${IVM_VERIFIER_PART_TESTS} support/test_support.cpp support/mpfr_reference.cpp)
-target_include_directories(test_verifier_parts PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_executable(test_verifier_parts ${IVM_VERIFIER_PART_TESTS})
 target_compile_options(test_verifier_parts PRIVATE ${IVM_WARNINGS})
-target_compile_definitions(test_verifier_parts PRIVATE
-  IVM_SOURCE_DIR="${IVM_SOURCE_DIR}" IVM_TEST_DATA="${IVM_TEST_DATA}" IVM_BINARY="$<TARGET_FILE:ivmotion_cli>")
-target_link_libraries(test_verifier_parts PRIVATE ivmotion_lib GTest::gtest GTest::gtest_main
-                      ${MPFR_LIBRARY} ${GMP_LIBRARY})
+target_link_libraries(test_verifier_parts PRIVATE ivm_test_support)
 add_test(NAME test_verifier_parts COMMAND test_verifier_parts WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
