@@ -169,9 +169,10 @@ int run_gcode_optimize(const GcodeCommand& command) {
         for (const std::string& c : r.excluded_by) why += " " + c;
       }
       // The block's own time, said in the program's.
-      const std::string where = r.where.is_empty() ? std::string()
-                                                   : fmt::format(" for T in [{}, {}] s", num(t0 + r.where.lo()),
-                                                                 num(t0 + r.where.hi()));
+      const std::string where = r.where.is_empty()        ? std::string()
+                                : r.where.is_degenerate() ? fmt::format(" at T = {} s", num(t0 + r.where.lo()))
+                                                          : fmt::format(" for T in [{}, {}] s", num(t0 + r.where.lo()),
+                                                                        num(t0 + r.where.hi()));
       failure = fmt::format("{}: {}{}: {}", label(p), infeasible ? "infeasible" : "undecided", where, why);
       failed_block = {{"line", p.line}, {"source", p.source}, {"time", {t0, clock}},
                       {"outcome", infeasible ? "infeasible" : "undecided"}, {"reason", why}};

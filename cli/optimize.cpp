@@ -174,8 +174,9 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
       code = kViolated;
       std::string by;
       for (const std::string& c : r.excluded_by) by += (by.empty() ? "" : ", ") + c;
-      text += fmt::format("infeasible: no admissible {} for {} in {}: every value is excluded by {}\n", names,
-                          t_name, time_range(r.where), by);
+      const std::string when = r.where.is_degenerate() ? "at " + t_name + " = " + num(r.where.lo())
+                                                         : "for " + t_name + " in " + time_range(r.where);
+      text += fmt::format("infeasible: no admissible {} {}: every value is excluded by {}\n", names, when, by);
       j["where"] = {r.where.lo(), r.where.hi()};
       j["excluded_by"] = r.excluded_by;
       break;

@@ -15,6 +15,24 @@ Interval slope(const VariableLaw& law, std::size_t j) {
   return (b.value - a.value) / (b.t - a.t);
 }
 
+// Does the law run straight through its row j (0 < j < last), that is, are
+// rows j-1, j, j+1 collinear? Decided exactly on the rows' decimals:
+// (v_j+1 - v_j)(t_j - t_j-1) = (v_j - v_j-1)(t_j+1 - t_j). Such a row is no
+// kink: no bend term, so no jump of the slope there. Without the decimals
+// (or past the exact arithmetic's size), not proven: a kink.
+bool straight_through(const VariableLaw& law, std::size_t j) {
+  const LawKnot &a = law.knots[j - 1], &b = law.knots[j], &c = law.knots[j + 1];
+  for (const LawKnot* k : {&a, &b, &c})
+    if (k->t_text.empty() || k->value_text.empty()) return false;
+  const auto dv1 = decimal::sub(b.value_text, a.value_text), dv2 = decimal::sub(c.value_text, b.value_text);
+  const auto dt1 = decimal::sub(b.t_text, a.t_text), dt2 = decimal::sub(c.t_text, b.t_text);
+  if (!dv1 || !dv2 || !dt1 || !dt2) return false;
+  const auto left = decimal::mul(*dv2, *dt1), right = decimal::mul(*dv1, *dt2);
+  if (!left || !right) return false;
+  const auto cmp = decimal::compare(*left, *right);
+  return cmp && *cmp == 0;
+}
+
 // The law of `law` on segment k as a node of `b`, of the time node `T`.
 NodeId segment_expression(DagBuilder& b, const VariableLaw& law, std::size_t k, NodeId T) {
   const std::size_t n = law.knots.size();
@@ -23,11 +41,11 @@ NodeId segment_expression(DagBuilder& b, const VariableLaw& law, std::size_t k, 
   auto since = [&](std::size_t j) { return b.binary(Op::Sub, T, b.constant(law.knots[j].t)); };  // T - t_j
   NodeId e = b.binary(Op::Add, b.constant(law.knots[k].value), b.binary(Op::Mul, b.constant(s), since(k)));
   RoundingUpward up;
-  if (k > 0) {
+  if (k > 0 && !straight_through(law, k)) {
     const Interval bend = slope(law, k - 1) - s;
     e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Min, zero, since(k))));
   }
-  if (k + 2 < n) {
+  if (k + 2 < n && !straight_through(law, k + 1)) {
     const Interval bend = slope(law, k + 1) - s;
     e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Max, zero, since(k + 1))));
   }
@@ -72,6 +90,7 @@ NodeId whole_expression(DagBuilder& b, const VariableLaw& law, NodeId T) {
   auto since = [&](std::size_t j) { return b.binary(Op::Sub, T, b.constant(law.knots[j].t)); };
   NodeId e = b.binary(Op::Add, b.constant(law.knots[0].value), b.binary(Op::Mul, b.constant(slope(law, 0)), since(0)));
   for (std::size_t i = 1; i + 1 < law.knots.size(); ++i) {
+    if (straight_through(law, i)) continue;
     Interval bend;
     {
       RoundingUpward up;
@@ -112,7 +131,8 @@ Problem rebuilt(const Problem& problem, Build build) {
 // derivatives of its law's expression: the chain rule of diff() through a
 // free variable that follows a law. The law is piecewise linear: its first
 // derivative is the slopes (their hull around a row, through min / max),
-// its second is 0 inside a segment and undefined at a row (the speed jumps).
+// its second is 0 inside a segment and undefined at a row where the law
+// bends (the speed jumps; a row it runs straight through is no bend).
 void replace_rates(const Problem& problem, DagBuilder& b, std::vector<NodeId>& replace) {
   Differentiator d(b, problem.time_var);
   for (std::size_t v = 0; v < problem.vars.size(); ++v) {

@@ -19,6 +19,10 @@ namespace ivm {
 
 struct LawKnot {
   Interval t, value;  // enclosures of the real knot
+  // Their exact decimal spellings (the table's text), or "" when not known:
+  // with them, a row through which the law runs straight (collinear with
+  // its neighbours, checked exactly) is no kink.
+  std::string t_text, value_text;
 };
 
 // The law of one free variable. Knots' times strictly increase and their

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
+#include <vector>
 
 namespace ivm {
 namespace decimal {
@@ -154,9 +155,36 @@ std::optional<Dec> add_dec(const Dec& a, const Dec& b) {
   return r;
 }
 
+// Schoolbook product of the digit strings; exponents add.
+std::optional<Dec> mul_dec(const Dec& a, const Dec& b) {
+  if (a.digits.empty() || b.digits.empty()) return Dec{};
+  if (a.digits.size() + b.digits.size() > kMaxDigits) return std::nullopt;
+  std::vector<int> acc(a.digits.size() + b.digits.size(), 0);
+  for (std::size_t i = a.digits.size(); i-- > 0;)
+    for (std::size_t j = b.digits.size(); j-- > 0;) acc[i + j + 1] += (a.digits[i] - '0') * (b.digits[j] - '0');
+  for (std::size_t k = acc.size(); k-- > 1;) {
+    acc[k - 1] += acc[k] / 10;
+    acc[k] %= 10;
+  }
+  Dec r;
+  r.neg = a.neg != b.neg;
+  r.exp = a.exp + b.exp;
+  for (const int v : acc) r.digits += static_cast<char>('0' + v);
+  normalize(r);
+  return r;
+}
+
 }  // namespace
 
 bool valid(std::string_view t) { return parse(t).has_value(); }
+
+std::optional<std::string> mul(std::string_view a, std::string_view b) {
+  const auto x = parse(a), y = parse(b);
+  if (!x || !y) return std::nullopt;
+  const auto r = mul_dec(*x, *y);
+  if (!r) return std::nullopt;
+  return text(*r);
+}
 
 std::optional<int> compare(std::string_view a, std::string_view b) {
   const auto x = parse(a), y = parse(b);

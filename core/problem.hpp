@@ -176,6 +176,9 @@ std::optional<int> compare(std::string_view a, std::string_view b);
 // is not valid or the exact result would need more than 100000 digits.
 std::optional<std::string> add(std::string_view a, std::string_view b);
 std::optional<std::string> sub(std::string_view a, std::string_view b);
+// a * b, exactly; nullopt if either is not valid or the product would need
+// more than 100000 digits.
+std::optional<std::string> mul(std::string_view a, std::string_view b);
 // The exact decimal value of a finite double (every double is a decimal with
 // at most 767 significant digits); nullopt for inf / NaN. Guarded.
 std::optional<std::string> of_double(double x);

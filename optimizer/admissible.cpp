@@ -42,14 +42,19 @@ bool fails_everywhere_at(const Problem& p, const steps::ConstraintModel& m, cons
   return e.undefined || judge(*m.c, e.expr, e.lo, e.hi) == Judgement::Violated;
 }
 
+// `excluded_at` receives the instant of an exclusion.
 Standing stand(steps::RunState& run, const steps::ConstraintPlan& plan, const Box& root, std::size_t budget,
-               bool search, const std::vector<std::size_t>& free_vars, std::size_t& boxes, Workspace& ws) {
+               bool search, const std::vector<std::size_t>& free_vars, std::size_t& boxes, Workspace& ws,
+               double& excluded_at) {
   const Problem& p = run.problem;
   // The cheap tests first: an instant where every free value of the box
   // fails excludes it; the natural enclosure over the whole box may prove it.
   const Interval t = root[p.time_var];
   for (double at : {t.lo(), t.mid(), t.hi()})
-    if (fails_everywhere_at(p, plan.model, root, free_vars, at, ws)) return Standing::Excludes;
+    if (fails_everywhere_at(p, plan.model, root, free_vars, at, ws)) {
+      excluded_at = at;
+      return Standing::Excludes;
+    }
   ++boxes;
   const steps::Enclosure whole = steps::natural(p, plan.model, root, ws);
   if (whole.defined && judge(*plan.model.c, whole.expr, whole.lo, whole.hi) == Judgement::Satisfied)
@@ -64,7 +69,10 @@ Standing stand(steps::RunState& run, const steps::ConstraintPlan& plan, const Bo
     Box slab = r.witness->point;
     for (std::size_t v : free_vars) slab[v] = root[v];
     const steps::Enclosure e = steps::natural(p, plan.model, slab, ws);
-    if (e.undefined || judge(*plan.model.c, e.expr, e.lo, e.hi) == Judgement::Violated) return Standing::Excludes;
+    if (e.undefined || judge(*plan.model.c, e.expr, e.lo, e.hi) == Judgement::Violated) {
+      excluded_at = slab[p.time_var].mid();
+      return Standing::Excludes;
+    }
     return Standing::Open;
   }
   return r.unknown.empty() ? Standing::Holds : Standing::Open;
@@ -99,6 +107,7 @@ StepSet admissible_set(const Problem& p, const Interval& step, const AdmissibleO
     stack.pop_back();
     bool all_hold = true;
     std::string excluded_by;
+    double excluded_at = 0;
     const std::size_t budget = std::min<std::size_t>(options.max_boxes, std::size_t{16} << std::min(depth, 30));
     // Searches only on boxes of free values narrow enough to be worth them.
     bool narrow = true;
@@ -108,7 +117,7 @@ StepSet admissible_set(const Problem& p, const Interval& step, const AdmissibleO
       // Once one constraint is open the box is split (or left undecided)
       // whatever the others say: they get only the cheap tests, which may
       // still exclude it.
-      const Standing s = stand(run, plan, box, budget, narrow && all_hold, free_vars, out.boxes, ws);
+      const Standing s = stand(run, plan, box, budget, narrow && all_hold, free_vars, out.boxes, ws, excluded_at);
       if (s == Standing::Excludes) {
         excluded_by = plan.model.c->name;
         break;
@@ -118,6 +127,7 @@ StepSet admissible_set(const Problem& p, const Interval& step, const AdmissibleO
     if (!excluded_by.empty()) {
       out.excluded.push_back(free_part(box));
       out.excluded_by.push_back(excluded_by);
+      out.excluded_at.push_back(excluded_at);
       continue;
     }
     if (all_hold) {

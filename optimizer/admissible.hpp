@@ -34,9 +34,12 @@ struct StepSet {
   std::vector<Box> admissible;      // boxes of free values (free variables only, in `free_vars` order)
   std::vector<Box> excluded;        // proven inadmissible
   std::vector<std::string> excluded_by;  // per excluded box: the constraint that excludes it
+  std::vector<double> excluded_at;       // per excluded box: the instant where it is excluded
   std::vector<Box> undecided;
   std::size_t boxes = 0;            // boxes of the verifier's searches
-  // Every free value is proven inadmissible (no undecided box, none admissible).
+  // Every free value is proven inadmissible (no undecided box, none
+  // admissible). Each box at its own instant: this proves no law only when
+  // the step is an instant (see optimize, which checks instants).
   bool infeasible() const { return admissible.empty() && undecided.empty(); }
 };
 

@@ -130,6 +130,31 @@ std::vector<Interval> uniform_steps(const Interval& time, double dt) {
   return steps;
 }
 
+// An instant of `step` at which every free value is excluded (and the
+// constraints that exclude them), among the instants where the boxes of
+// `set` were excluded and the step's ends and middle: at such an instant no
+// value, so no law, satisfies the constraints. `boxes` counts the work.
+std::optional<std::pair<double, std::vector<std::string>>> infeasible_instant(const Problem& p, const Interval& step,
+                                                                              const StepSet& set,
+                                                                              const AdmissibleOptions& options,
+                                                                              std::size_t& boxes) {
+  constexpr std::size_t kInstants = 16;
+  std::vector<double> instants{step.lo(), step.mid(), step.hi()};
+  for (const double t : set.excluded_at) {
+    if (instants.size() >= kInstants) break;
+    if (std::find(instants.begin(), instants.end(), t) == instants.end()) instants.push_back(t);
+  }
+  for (const double t : instants) {
+    const StepSet at = admissible_set(p, Interval(t), options);
+    boxes += at.boxes;
+    if (at.infeasible()) {
+      std::set<std::string> names(at.excluded_by.begin(), at.excluded_by.end());
+      return std::pair{t, std::vector<std::string>(names.begin(), names.end())};
+    }
+  }
+  return std::nullopt;
+}
+
 // ---- the plan -----------------------------------------------------------------------
 
 struct Plan {
@@ -694,6 +719,10 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   std::vector<StepResult> steps;
   for (const Interval& s : uniform_steps(time, dt)) steps.push_back({s, {}, kInf, -kInf, false});
   std::vector<char> pending(steps.size(), 1);
+  // A step left without admissible values at the smallest width: the
+  // first one proven infeasible, else the first one undecided; the others
+  // go on, so that a proof later in time is not hidden by a doubt earlier.
+  std::optional<OptimizeReport> infeasible, undecided;
   for (;;) {
     std::vector<std::size_t> todo;
     for (std::size_t k = 0; k < steps.size(); ++k)
@@ -732,20 +761,28 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
       const Interval st = steps[k].time;
       const bool smallest =
           (st.hi() - st.lo()) / 2 < min_dt || !(st.lo() < st.mid() && st.mid() < st.hi()) || steps.size() > 200000;
-      // Every value excluded at some instant of a long step is not yet an
+      // Every value excluded at some instant of the step is not yet an
       // instant without any: each value may be excluded at another instant,
-      // and a law that moves could pass (the halves may each have values).
-      if (s.infeasible() && smallest) {
-        report.where = steps[k].time;
-        std::set<std::string> names(s.excluded_by.begin(), s.excluded_by.end());
-        report.excluded_by.assign(names.begin(), names.end());
-        report.reason = "no admissible value: every free value is excluded at some instant of the step";
-        return finish(OptimizeReport::Outcome::Infeasible);
-      }
+      // and a law that moves could pass (a band narrower than the step's
+      // motion). Infeasible is a proof only at one instant where every free
+      // value is excluded: tried at the instants of the exclusions.
       if (smallest) {
-        report.where = st;
-        report.reason = "no admissible value proven, down to the smallest step";
-        return finish(OptimizeReport::Outcome::Undecided);
+        OptimizeReport r;
+        r.where = st;
+        r.reason = "no admissible value proven, down to the smallest step";
+        if (s.infeasible()) {
+          r.reason = "every free value is excluded at some instant of the step, but no instant excludes them all "
+                     "(a law that moves may pass): undecided down to the smallest step";
+          if (const auto proof = infeasible_instant(problem, st, s, options.admissible, report.boxes)) {
+            r.where = Interval(proof->first);
+            r.excluded_by = proof->second;
+            r.reason = "no admissible value at this instant: every free value is excluded";
+            if (!infeasible) infeasible = std::move(r);
+            continue;
+          }
+        }
+        if (!undecided) undecided = std::move(r);
+        continue;
       }
       ++report.steps_halved;
       for (const Interval& half : {Interval(st.lo(), st.mid()), Interval(st.mid(), st.hi())}) {
@@ -756,6 +793,13 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     steps = std::move(next);
     pending = std::move(next_pending);
   }
+  for (auto* failed : {&infeasible, &undecided})
+    if (*failed) {
+      report.where = (*failed)->where;
+      report.excluded_by = (*failed)->excluded_by;
+      report.reason = (*failed)->reason;
+      return finish(failed == &infeasible ? OptimizeReport::Outcome::Infeasible : OptimizeReport::Outcome::Undecided);
+    }
 
   // A pinned first or last row (its decimal texts are the table's values there).
   auto pinned_row = [&](const std::vector<std::string>& texts, const char* which) {

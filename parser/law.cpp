@@ -189,7 +189,7 @@ std::vector<VariableLaw> bind_law(const Problem& problem, const LawTable& table,
       if (x.lo() > var.outer.hi() || x.hi() < var.outer.lo())
         fail(table, f.where, "'" + f.text + "' lies outside the domain of '" + var.name + "' " +
                                  format_interval(var.outer, 10));
-      law.knots.push_back({t[r], x});
+      law.knots.push_back({t[r], x, table.rows[r][0].text, f.text});
     }
     laws.push_back(std::move(law));
   }

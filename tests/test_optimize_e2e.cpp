@@ -168,16 +168,16 @@ TEST(OptimizeE2E, AnInfeasibleStrokeExitsOneNamingTimeAndConstraint) {
   std::remove(table.c_str());
   const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.1");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  // Named at a smallest step (dt/64 after halvings: a long step where each
-  // value fails somewhere is not yet an instant without any), before 0.5.
-  const std::string said = "infeasible: no admissible p for T in [";
+  // Named at an instant where every value is excluded (a long step where
+  // each value fails somewhere is not yet an instant without any), before
+  // 0.5, where p^2 <= T - 0.5 has no solution.
+  const std::string said = "infeasible: no admissible p at T = ";
   const std::size_t at = r.out.find(said);
   ASSERT_NE(at, std::string::npos) << r.out;
-  double a = -1, b = -1;
-  ASSERT_EQ(std::sscanf(r.out.c_str() + at + said.size(), "%lf, %lf]", &a, &b), 2) << r.out;
-  EXPECT_GE(a, 0);
-  EXPECT_LE(b, 0.5);
-  EXPECT_LE(b - a, 0.1 / 32 + 1e-12);
+  double t = -1;
+  ASSERT_EQ(std::sscanf(r.out.c_str() + at + said.size(), "%lf", &t), 1) << r.out;
+  EXPECT_GE(t, 0);
+  EXPECT_LT(t, 0.5);
   EXPECT_NE(r.out.find("stroke"), std::string::npos);
   EXPECT_EQ(r.out.find("other"), std::string::npos);
   EXPECT_FALSE(std::ifstream(table).good()) << "no table is left behind";

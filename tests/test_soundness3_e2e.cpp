@@ -219,3 +219,166 @@ TEST(EmitSpec, OneFilePerBlockNamedInTheJson) {
   const json plain = run_json("gcode '" + program + "' --machine '" + machine + "'", 1);
   for (const json& b : plain["blocks"]) EXPECT_FALSE(b.contains("spec"));
 }
+
+// ---- laws with decimal rows --------------------------------------------------------
+
+namespace {
+
+json verify_json(const std::string& spec_text, const std::string& table_text, const std::string& extra, int expected) {
+  const std::string spec = write_temp("law_spec.ivm", spec_text);
+  const std::string table = write_temp("law_table.csv", table_text);
+  return run_json("verify '" + spec + "' --law '" + table + "' " + extra, expected);
+}
+
+const json& constraint(const json& report, const std::string& name) {
+  for (const json& c : report["constraints"])
+    if (c["name"] == name) return c;
+  throw std::runtime_error("no constraint " + name);
+}
+
+}  // namespace
+
+// Rows 0, 0.1, 0.2 at T = 0, 0.5, 1 are phi = T/5 exactly: no kink at 0.5,
+// so the acceleration is 0 everywhere and its bound is safe (it was
+// violated, "undefined at T = 0.5", because the two slopes' enclosures
+// overlap without being equal). Rows that really bend (0.3 at T = 1) make
+// the speed jump at 0.5: violated there, certainly. Collinearity is decided
+// on the decimals exactly, also for rows that are no doubles.
+TEST(LawRows, CollinearDecimalRowsMakeNoKinkARealBendDoes) {
+  const std::string spec = "free phi in [-1, 1];\nconstraints\n  acc: abs(diff(diff(phi, T), T)) <= 1;\nend\n";
+  EXPECT_EQ(constraint(verify_json(spec, "T,phi\n0,0\n0.5,0.1\n1,0.2\n", "", 0), "acc")["verdict"], "safe");
+  EXPECT_EQ(constraint(verify_json(spec, "T,phi\n0,0\n0.1,0.02\n0.3,0.06\n1,0.2\n", "", 0), "acc")["verdict"], "safe");
+  EXPECT_EQ(constraint(verify_json(spec, "T,phi\n0,0.7\n0.3,0.4\n0.7,0\n1,-0.3\n", "", 0), "acc")["verdict"], "safe");
+  const json bent = constraint(verify_json(spec, "T,phi\n0,0\n0.5,0.1\n1,0.3\n", "", 1), "acc");
+  EXPECT_EQ(bent["verdict"], "violated");
+  EXPECT_EQ(bent["witness"]["T"].get<double>(), 0.5);
+  // A bend by one unit of the 17th digit is a bend.
+  EXPECT_EQ(constraint(verify_json(spec, "T,phi\n0,0\n0.5,0.1\n1,0.20000000000000001\n", "", 1), "acc")["verdict"],
+            "violated");
+  // The speed of the straight law: its bound holds, in both directions.
+  const std::string speed = "free phi in [-1, 1];\nconstraints\n  fast: diff(phi, T) <= 0.21;\n"
+                            "  slow: diff(phi, T) >= 0.19;\nend\n";
+  const json r = verify_json(speed, "T,phi\n0,0\n0.5,0.1\n1,0.2\n", "", 0);
+  EXPECT_EQ(constraint(r, "fast")["verdict"], "safe");
+  EXPECT_EQ(constraint(r, "slow")["verdict"], "safe");
+}
+
+// ---- kinks -------------------------------------------------------------------------
+
+namespace {
+
+json verify_spec(const std::string& text, int expected, const std::string& extra = "") {
+  return run_json("verify '" + write_temp("kink.ivm", text) + "' " + extra, expected);
+}
+
+}  // namespace
+
+// abs(T - 0.5) has the one-sided derivatives -1 and 1 at 0.5: a bound that
+// both satisfy holds (|d| >= 0.5 was violated at 0.5 "with value 0", the
+// mean of the two); a bound that one of them breaks is violated by a real
+// one-sided value, on the side where it breaks. The same for min and max,
+// and at a kink in the middle of a range (T = 0.3).
+TEST(Kinks, ABoundOnAFirstDerivativeHoldsIffBothOneSidedValuesSatisfyIt) {
+  struct Case {
+    std::string constraint;
+    const char* verdict;
+  };
+  const std::vector<Case> cases = {
+      {"abs(diff(abs(T - 0.5), T)) >= 0.5", "safe"},   {"abs(diff(abs(T - 0.5), T)) <= 1", "safe"},
+      {"abs(diff(abs(T - 0.3), T)) >= 0.999", "safe"}, {"diff(abs(T - 0.5), T) >= -1", "safe"},
+      {"diff(abs(T - 0.5), T) <= 0.5", "violated"},    {"diff(abs(T - 0.5), T) >= -0.5", "violated"},
+      {"diff(max(T, 1 - T), T) >= -1", "safe"},        {"abs(diff(max(T, 1 - T), T)) >= 0.9", "safe"},
+      {"diff(min(T, 1 - T), T) <= 0.5", "violated"},   {"abs(diff(min(2*T, 1.5 - 2*T), T)) >= 1", "safe"},
+      {"abs(diff(min(2*T, 1 - T), T)) >= 1.5", "violated"},
+      // The kink at T = 1/3 is no double: no box ends there, the boxes
+      // around it see both slopes' hull [-1, 2]: unknown, never violated.
+      {"abs(diff(min(2*T, 1 - T), T)) >= 1", "unknown"},
+  };
+  for (const Case& c : cases) {
+    const std::string v = c.verdict;
+    const json j = verify_spec("constraints\n  k: " + c.constraint + ";\nend\n", v == "safe" ? 0 : v == "violated" ? 1 : 2);
+    EXPECT_EQ(j["constraints"][0]["verdict"], c.verdict) << c.constraint;
+  }
+  // Where a one-sided value breaks the bound, the witness is on that side:
+  // diff(abs(T - 0.5), T) = 1 only for T >= 0.5.
+  const json w = verify_spec("constraints\n  k: diff(abs(T - 0.5), T) <= 0.5;\nend\n", 1);
+  EXPECT_GE(w["constraints"][0]["witness"]["T"].get<double>(), 0.5);
+  EXPECT_GE(w["constraints"][0]["witness_value"][0].get<double>(), 1.0);
+}
+
+// A kink makes the speed jump: the second derivative there is no number,
+// and a bound on it is violated at the kink (certified where the kink is a
+// double, as 0.5), whatever the box boundaries; where the argument merely
+// touches 0 (abs((T - 0.5)^2) = (T - 0.5)^2 is smooth) it is never violated.
+TEST(Kinks, ASecondDerivativeIsUndefinedWhereTheSpeedJumpsOnly) {
+  const json j = verify_spec("constraints\n  a: abs(diff(diff(abs(T - 0.5), T), T)) <= 1;\nend\n", 1);
+  EXPECT_EQ(j["constraints"][0]["verdict"], "violated");
+  EXPECT_EQ(j["constraints"][0]["witness"]["T"].get<double>(), 0.5);
+  const auto r = run_ivmotion("verify '" + write_temp("touch.ivm",
+                                                      "constraints\n  a: abs(diff(diff(abs(sqr(T - 0.5)), T), T)) <= 3;\n"
+                                                      "  b: diff(diff(abs(sqr(T - 0.5)), T), T) >= 1;\nend\n") +
+                              "' --json -");
+  const json t = json::parse(r.out);
+  for (const json& c : t["constraints"]) EXPECT_NE(c["verdict"], "violated") << c.dump();
+}
+
+// ---- infeasible is a proof -----------------------------------------------------------
+
+// phi must follow a band 0.002 wide that moves fast (up to 45/s): every
+// value is excluded at some instant of the smallest steps, never all at one
+// instant. It was "infeasible"
+// (exit 1); a table that follows the band's centre, with rows at the
+// optimiser's smallest step, is proven safe by verify --law, so a law exists:
+// now undecided (exit 2), never infeasible. A constraint that excludes
+// every value at an instant is still infeasible, named at that instant.
+TEST(Infeasible, OnlyWhereOneInstantExcludesEveryValue) {
+  const std::string band = write_temp(
+      "band.ivm", "free phi in [-1, 1];\nconstraints\n  band: abs(phi - 0.9*sin(50*T)) <= 0.001;\nend\n");
+  for (const std::string extra : {"", " --min-dt 2e-5"}) {
+    const auto r = run_ivmotion("optimize '" + band + "' --table '" + ivm::test::temp_dir() + "/band.csv'" + extra);
+    EXPECT_EQ(r.exit_code, 2) << extra << "\n" << r.out << r.err;
+    EXPECT_EQ(r.out.find("infeasible"), std::string::npos) << r.out;
+  }
+  std::string rows = "T,phi\n";
+  const int n = 6400;  // the default smallest step: dt / 64 = 1/6400
+  for (int k = 0; k <= n; ++k) {
+    const double t = static_cast<double>(k) / n;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g\n", t, 0.9 * std::sin(50 * t));
+    rows += buf;
+  }
+  const auto v = run_ivmotion("verify '" + band + "' --law '" + write_temp("band_law.csv", rows) + "'");
+  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+
+  const std::string wall = write_temp(
+      "wall.ivm", "free phi in [-1, 1];\nconstraints\n  wall: sqr(T - 0.3) >= 0.01 + 1e-6*phi;\nend\n");
+  const json j = run_json("optimize '" + wall + "' --table '" + ivm::test::temp_dir() + "/wall.csv'", 1);
+  EXPECT_EQ(j["outcome"], "infeasible");
+  const double t = j["where"][0].get<double>();
+  EXPECT_EQ(j["where"][1].get<double>(), t);
+  // At that instant no phi in [-1, 1] satisfies (T - 0.3)^2 >= 0.01 + 1e-6 phi.
+  EXPECT_LT((t - 0.3) * (t - 0.3), 0.01 - 1e-6);
+}
+
+// ---- budgets of --law ------------------------------------------------------------------
+
+// A constraint that touches its bound all along (phi = 0.1 <= 0.1, the
+// decimals enclosed) is undecided on every box, so it spends its whole box
+// budget. Over a 50-segment law that budget is the constraint's, not each
+// segment's: --max-boxes 1000 processes 1000 boxes (it processed 50 000),
+// and the default 1e6 (it ran 5e7).
+TEST(LawBudgets, TheBoxBudgetIsPerConstraintWhateverTheSegments) {
+  std::string rows = "T,phi\n";
+  for (int k = 0; k <= 50; ++k) rows += std::to_string(k / 50.0) + ",0.1\n";
+  const std::string spec = "free phi in [-1, 1];\nconstraints\n  top: phi <= 0.1;\n  low: phi >= 0.1;\nend\n";
+  for (const std::size_t budget : {1000, 20000}) {
+    const json j = verify_json(spec, rows, "--max-boxes " + std::to_string(budget), 2);
+    for (const json& c : j["constraints"]) {
+      EXPECT_EQ(c["verdict"], "unknown");
+      EXPECT_LE(c["boxes"].get<std::size_t>(), budget) << c.dump();
+      EXPECT_GE(c["boxes"].get<std::size_t>(), budget * 9 / 10) << c.dump();
+      EXPECT_EQ(c["max_boxes"].get<std::size_t>(), budget);
+      EXPECT_TRUE(c.contains("budget_exhausted"));
+    }
+  }
+}

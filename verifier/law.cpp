@@ -1,5 +1,6 @@
 #include "verifier/law.hpp"
 
+#include "verifier/model.hpp"
 #include "verifier/report.hpp"
 
 #include <algorithm>
@@ -39,9 +40,19 @@ VerifyReport verify_law(const Problem& problem, const std::vector<VariableLaw>& 
   const std::size_t n = law_segments(laws);
   std::vector<VerifyReport> parts;
   std::string stopped;
+  // Each constraint's box budget is for the whole run, as for a question
+  // without a law (docs/cli.md): the segments share it, each taking what is
+  // left over the segments left, so that what one does not use goes on.
+  std::vector<std::size_t> budget, left;
   for (std::size_t k = 0; k < n; ++k) {
     LawSegment seg = law_segment(problem, laws, k);
     if (seg.empty) continue;
+    if (budget.empty()) {
+      const steps::SearchPolicy policy = options.policy;
+      for (const Constraint& c : seg.problem.constraints)
+        budget.push_back(steps::make_plan(seg.problem, c, options.max_boxes_per_constraint, policy).max_boxes);
+      left = budget;
+    }
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     if (stopped.empty() && options.interrupt && options.interrupt->load()) stopped = "interrupted";
     if (stopped.empty() && options.time_limit > 0 && elapsed >= options.time_limit) stopped = "time limit reached";
@@ -50,6 +61,8 @@ VerifyReport verify_law(const Problem& problem, const std::vector<VariableLaw>& 
       continue;
     }
     VerifyOptions o = options;
+    o.box_budgets.clear();
+    for (const std::size_t b : left) o.box_budgets.push_back(std::max<std::size_t>(1, b / (n - k)));
     if (options.time_limit > 0) o.time_limit = options.time_limit - elapsed;
     if (options.progress)
       o.progress = [&options, k, n](const VerifyProgress& p) {
@@ -58,6 +71,10 @@ VerifyReport verify_law(const Problem& problem, const std::vector<VariableLaw>& 
         options.progress(whole);
       };
     VerifyReport r = verify(seg.problem, o);
+    for (std::size_t ci = 0; ci < r.constraints.size(); ++ci) {
+      left[ci] -= std::min(left[ci], r.constraints[ci].boxes);
+      r.constraints[ci].max_boxes = budget[ci];
+    }
     for (ConstraintReport& c : r.constraints) {
       if (c.witness) {
         follow_laws(laws, problem.time_var, c.witness->point);

@@ -58,8 +58,11 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
 
   std::vector<steps::ConstraintPlan> plans;
   plans.reserve(problem.constraints.size());
-  for (const auto& c : problem.constraints)
-    plans.push_back(steps::make_plan(problem, c, options.max_boxes_per_constraint, policy));
+  for (std::size_t ci = 0; ci < problem.constraints.size(); ++ci) {
+    const std::size_t budget = options.box_budgets.empty() ? options.max_boxes_per_constraint
+                                                           : std::max<std::size_t>(1, options.box_budgets.at(ci));
+    plans.push_back(steps::make_plan(problem, problem.constraints[ci], budget, policy));
+  }
 
   const std::vector<Interval> slices = time_slices(problem.vars[problem.time_var].outer, policy.time_slices);
   const std::size_t n_tasks = plans.size() * slices.size();

@@ -37,6 +37,10 @@ struct VerifyOptions {
   // costs fifty times more per box). This is what bounds the run time of a
   // hard question; memory is bounded anyway by the depth-first search.
   std::size_t max_boxes_per_constraint = 0;
+  // When not empty, the box budget of each constraint for this run, by
+  // index, in place of the above (verify_law shares one constraint's budget
+  // among the segments of a law).
+  std::vector<std::size_t> box_budgets;
   // --first: stop the run at the first certified violation (the verdict is
   // then known); what was not decided is reported unknown.
   bool first_violation = false;
