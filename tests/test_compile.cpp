@@ -1,6 +1,7 @@
 // Meaning of compiled specs: constraints, domains, decimal enclosures,
 // hash-consing, vector / matrix semantics, includes (parser/compiler.cpp).
 #include "parser/spec.hpp"
+#include "support/mpfr_real.hpp"
 #include "support/mpfr_reference.hpp"
 #include "support/test_support.hpp"
 
@@ -71,8 +72,14 @@ std::vector<Interval> eval_exprs(const Problem& p, const Box& box) {
   return ::testing::AssertionSuccess();
 }
 
-bool near(const Interval& x, double v, double tol = 1e-12) {
-  return !x.is_empty() && x.lo() >= v - tol && x.hi() <= v + tol;
+// Whether `x` contains the real `r` (a 256-bit reference, exact for the
+// small integers and dyadic numbers below) and is at most `width` wide.
+::testing::AssertionResult encloses(const Interval& x, const test::Real& r, double width = 1e-12) {
+  if (!test::contained(x, r))
+    return ::testing::AssertionFailure() << format_interval(x) << " does not contain " << r.nearest();
+  if (!(x.hi() - x.lo() <= width))
+    return ::testing::AssertionFailure() << format_interval(x) << " is wider than " << width;
+  return ::testing::AssertionSuccess();
 }
 
 }  // namespace
@@ -126,12 +133,13 @@ TEST(Compile, SpecExample) {
   // Numerically: at T = 0.25, dx = e1x = 0.
   Box box{Interval(0.25), Interval(0.0), Interval(0.0)};
   const auto v = eval_exprs(p, box);
-  const double R = 0.1, x = R * std::cos(2 * M_PI * 0.25), y = R * std::sin(2 * M_PI * 0.25);
-  const double a1x = 0.5 * std::cos(-M_PI / 12), a1y = 0.5 * std::sin(-M_PI / 12);
-  const double b1x = 0.3 * std::cos(-M_PI / 18), b1y = 0.3 * std::sin(-M_PI / 18);
-  const double rho = (x + b1x - a1x) * (x + b1x - a1x) + (y + b1y - a1y) * (y + b1y - a1y) + 0.49;
-  EXPECT_TRUE(near(v[0], rho, 1e-12)) << format_interval(v[0]);
-  EXPECT_TRUE(near(v[3], x - 2, 1e-12));
+  using test::Real;
+  const Real pi = Real::pi(), R("0.1"), x = R * cos(Real(2.0) * pi * Real(0.25)), y = R * sin(Real(2.0) * pi * Real(0.25));
+  const Real a1x = Real(0.5) * cos(-pi / Real(12.0)), a1y = Real(0.5) * sin(-pi / Real(12.0));
+  const Real b1x = Real("0.3") * cos(-pi / Real(18.0)), b1y = Real("0.3") * sin(-pi / Real(18.0));
+  const Real rho = (x + b1x - a1x) * (x + b1x - a1x) + (y + b1y - a1y) * (y + b1y - a1y) + Real("0.49");
+  EXPECT_TRUE(encloses(v[0], rho, 1e-12));
+  EXPECT_TRUE(encloses(v[3], x - Real(2.0), 1e-12));
 }
 
 // Functions added through the operator table: callable by name in the
@@ -240,12 +248,12 @@ TEST(Compile, PrecedenceAndPowers) {
       " f: T^3 <= 1;\n",
       "t.ivm");
   const auto v = eval_exprs(p, Box{Interval(2.0)});
-  EXPECT_TRUE(near(v[0], -4.0));
-  EXPECT_TRUE(near(v[1], 1.0));
-  EXPECT_TRUE(near(v[2], -3.0));
-  EXPECT_TRUE(near(v[3], 0.25));
-  EXPECT_TRUE(near(v[4], 2.0));
-  EXPECT_TRUE(near(v[5], 8.0));
+  EXPECT_TRUE(encloses(v[0], -4.0));
+  EXPECT_TRUE(encloses(v[1], 1.0));
+  EXPECT_TRUE(encloses(v[2], -3.0));
+  EXPECT_TRUE(encloses(v[3], 0.25));
+  EXPECT_TRUE(encloses(v[4], 2.0));
+  EXPECT_TRUE(encloses(v[5], 8.0));
 }
 
 TEST(Compile, VectorsAndMatrices) {
@@ -278,29 +286,29 @@ constraints
       "sv[1]", "sv[2]", "sc[1]", "sc[2]", "sc[3]", "sq", "mm[1,1]", "mm[1,2]", "mm[2,1]", "mm[2,2]"};
   ASSERT_EQ(names, expected);
   const auto v = eval_exprs(p, Box{Interval(1.0)});
-  EXPECT_TRUE(near(v[0], -3.0));  // cross([1,2,3],[4,5,6]) = [-3, 6, -3]
-  EXPECT_TRUE(near(v[1], 6.0));
-  EXPECT_TRUE(near(v[2], -3.0));
+  EXPECT_TRUE(encloses(v[0], -3.0));  // cross([1,2,3],[4,5,6]) = [-3, 6, -3]
+  EXPECT_TRUE(encloses(v[1], 6.0));
+  EXPECT_TRUE(encloses(v[2], -3.0));
   EXPECT_TRUE(v[3].contains(-3.0)) << format_interval(v[3]);  // det
   EXPECT_LT(v[3].width(), 1e-9);
-  EXPECT_TRUE(near(v[4], 32.0));
-  EXPECT_TRUE(near(v[5], 5.0));
-  EXPECT_TRUE(near(v[6], 7.0));
-  EXPECT_TRUE(near(v[7], 4.0));  // transpose(M)[1,2] = M[2,1]
-  EXPECT_TRUE(near(v[8], 4.0));
-  EXPECT_TRUE(near(v[10], 6.0));
-  EXPECT_TRUE(near(v[11], 2.0));
-  EXPECT_TRUE(near(v[12], -2.0));
-  EXPECT_TRUE(near(v[13], 3.0));
+  EXPECT_TRUE(encloses(v[4], 32.0));
+  EXPECT_TRUE(encloses(v[5], 5.0));
+  EXPECT_TRUE(encloses(v[6], 7.0));
+  EXPECT_TRUE(encloses(v[7], 4.0));  // transpose(M)[1,2] = M[2,1]
+  EXPECT_TRUE(encloses(v[8], 4.0));
+  EXPECT_TRUE(encloses(v[10], 6.0));
+  EXPECT_TRUE(encloses(v[11], 2.0));
+  EXPECT_TRUE(encloses(v[12], -2.0));
+  EXPECT_TRUE(encloses(v[13], 3.0));
   EXPECT_TRUE(v[14].contains(1.0) && v[14].width() < 1e-9) << format_interval(v[14]);
   EXPECT_TRUE(v[15].contains(2.0) && v[15].width() < 1e-9) << format_interval(v[15]);
-  EXPECT_TRUE(near(v[16], 0.5));
-  EXPECT_TRUE(near(v[18], 1.5));
-  EXPECT_TRUE(near(v[19], 9.0));
-  EXPECT_TRUE(near(v[20], 1.0));
-  EXPECT_TRUE(near(v[21], 2.0));
-  EXPECT_TRUE(near(v[22], 3.0));
-  EXPECT_TRUE(near(v[23], 4.0));
+  EXPECT_TRUE(encloses(v[16], 0.5));
+  EXPECT_TRUE(encloses(v[18], 1.5));
+  EXPECT_TRUE(encloses(v[19], 9.0));
+  EXPECT_TRUE(encloses(v[20], 1.0));
+  EXPECT_TRUE(encloses(v[21], 2.0));
+  EXPECT_TRUE(encloses(v[22], 3.0));
+  EXPECT_TRUE(encloses(v[23], 4.0));
 }
 
 TEST(Compile, Rotations) {
@@ -316,7 +324,7 @@ constraints
   ASSERT_EQ(p.constraints.size(), 18u);
   EXPECT_EQ(p.constraints[1].name, "id[1,2]");
   const auto v = eval_exprs(p, p.domain());
-  for (int i = 0; i < 9; ++i) EXPECT_TRUE(near(v[i], i % 4 == 0 ? 1.0 : 0.0)) << i << " " << format_interval(v[i]);
+  for (int i = 0; i < 9; ++i) EXPECT_TRUE(encloses(v[i], i % 4 == 0 ? 1.0 : 0.0)) << i;
   const double rz[3] = {0, 1, 0}, rx[3] = {0, 0, 1}, ry[3] = {1, 0, 0};
   for (int i = 0; i < 3; ++i) {
     EXPECT_TRUE(v[9 + i].contains(rz[i]) && v[9 + i].width() < 1e-12) << format_interval(v[9 + i]);
@@ -325,14 +333,15 @@ constraints
   }
   // Euler z-x-z at general angles against the seed paper's formula.
   const Problem q = compile_spec("constraints R: euler(T, 2*T, -3*T) in [-2, 2];", "t.ivm");
-  const double t = 0.3, ps = t, th = 2 * t, ph = -3 * t;
-  const double cps = std::cos(ps), sps = std::sin(ps), cth = std::cos(th), sth = std::sin(th), cph = std::cos(ph),
-               sph = std::sin(ph);
-  const double R[9] = {cps * cph - sps * cth * sph, -cps * sph - sps * cth * cph, sps * sth,
-                       sps * cph + cps * cth * sph, -sps * sph + cps * cth * cph, -cps * sth,
-                       sth * sph,                   sth * cph,                    cth};
+  const double t = 0.3;
+  using test::Real;
+  const Real ps(t), th = Real(2.0) * Real(t), ph = Real(-3.0) * Real(t);
+  const Real cps = cos(ps), sps = sin(ps), cth = cos(th), sth = sin(th), cph = cos(ph), sph = sin(ph);
+  const Real R[9] = {cps * cph - sps * cth * sph, -(cps * sph) - sps * cth * cph, sps * sth,
+                     sps * cph + cps * cth * sph, -(sps * sph) + cps * cth * cph, -(cps * sth),
+                     sth * sph,                   sth * cph,                      cth};
   const auto w = eval_exprs(q, Box{Interval(t)});
-  for (int i = 0; i < 9; ++i) EXPECT_TRUE(near(w[i], R[i], 1e-12)) << i << " " << format_interval(w[i]);
+  for (int i = 0; i < 9; ++i) EXPECT_TRUE(encloses(w[i], R[i], 1e-12)) << i;
 }
 
 TEST(Compile, DomainsAndNames) {

@@ -5,7 +5,10 @@
 // infeasible stroke, --max-rate, two free variables, thread counts and bad
 // options. No test depends on timing.
 #include "core/dag.hpp"
+#include "core/law.hpp"
+#include "parser/law.hpp"
 #include "parser/spec.hpp"
+#include "support/mpfr_real.hpp"
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -20,6 +23,7 @@
 #include <string>
 #include <vector>
 
+using ivm::Interval;
 using ivm::test::read_file;
 using ivm::test::run_ivmotion;
 using ivm::test::temp_dir;
@@ -58,6 +62,41 @@ std::vector<Row> read_law(const std::string& path, std::size_t nvars) {
   return rows;
 }
 
+// The table read as the reals its decimals spell (256 bits): the law as
+// certified, for checks that must not lean on a tolerance.
+using ivm::test::Real;
+struct RealRow {
+  Real t;
+  std::vector<Real> v;
+};
+
+std::vector<RealRow> read_real_law(const std::string& path, std::size_t nvars) {
+  std::istringstream in(read_file(path));
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<RealRow> rows;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    std::string cell;
+    RealRow r;
+    std::getline(f, cell, ',');
+    r.t = Real(cell);
+    for (std::size_t i = 0; i < nvars; ++i) {
+      std::getline(f, cell, ',');
+      r.v.push_back(Real(cell));
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+Real law_at(const std::vector<RealRow>& rows, const Real& t, std::size_t i = 0) {
+  for (std::size_t k = 0; k + 1 < rows.size(); ++k)
+    if (!(t > rows[k + 1].t) || k + 2 == rows.size())
+      return rows[k].v[i] + (rows[k + 1].v[i] - rows[k].v[i]) * (t - rows[k].t) / (rows[k + 1].t - rows[k].t);
+  return rows.back().v[i];
+}
+
 double law_at(const std::vector<Row>& rows, double t, std::size_t i = 0) {
   for (std::size_t k = 0; k + 1 < rows.size(); ++k)
     if (t <= rows[k + 1].t || k + 2 == rows.size())
@@ -91,19 +130,26 @@ TEST(OptimizeE2E, TheLawIsSafeGoodAndCertified) {
   ASSERT_EQ(rows.size(), 21u);
   EXPECT_EQ(rows.front().t, 0.0);
   EXPECT_EQ(rows.back().t, 1.0);
-  // Outside the optimiser: the band holds at the rows and between them, for the extreme u.
+  // Outside the optimiser: the band holds at the rows and between them, for
+  // the extreme u, in 256-bit arithmetic on the table's decimals (no slack).
+  const std::vector<RealRow> exact = read_real_law(table, 1);
+  const Real band("0.6"), edge("0.01");
+  Real peak_exact(0.0);
   double peak = 0;
   for (int i = 0; i <= 10000; ++i) {
-    const double t = i / 10000.0, p = law_at(rows, t);
-    for (double u : {-0.01, 0.0, 0.01}) {
-      const double e = p - std::sin(3 * t) + u;
-      ASSERT_LE(std::fabs(e), 0.6 + 1e-12) << "t " << t;
-      peak = std::max(peak, std::fabs(p - t + u));
+    const Real t(i / 10000.0);
+    const Real p = law_at(exact, t);
+    for (const Real& u : {-edge, Real(0.0), edge}) {
+      const Real e = p - sin(Real(3.0) * t) + u;
+      ASSERT_FALSE(fabs(e) > band) << "t " << t.nearest();
+      const Real o = fabs(p - t + u);
+      if (o > peak_exact) peak_exact = o;
     }
   }
+  peak = peak_exact.nearest();
   // The certified peak bounds the dense one, and is near the best continuous law's.
   const double certified = j["peak_objective"].get<double>();
-  EXPECT_GE(certified, peak - 1e-12);
+  EXPECT_FALSE(peak_exact > Real(certified)) << certified << " < " << peak;
   const double best = best_continuous_peak();
   EXPECT_LE(peak, best + 0.05) << "best continuous " << best;
   // No admissible fixed value does better (grid over the fixed values that keep the band).
@@ -279,12 +325,14 @@ TEST(OptimizeE2E, TwoFreeVariables) {
   const std::string table = temp_dir() + "/two.csv";
   const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.1");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  const std::vector<Row> rows = read_law(table, 2);
+  // The constraints at and between the rows, exactly (256 bits).
+  const std::vector<RealRow> rows = read_real_law(table, 2);
+  const Real half(0.5), most("1.8");
   for (int i = 0; i <= 1000; ++i) {
-    const double t = i / 1000.0, p = law_at(rows, t, 0), q = law_at(rows, t, 1);
-    ASSERT_LE(std::fabs(p - t), 0.5 + 1e-12);
-    ASSERT_LE(std::fabs(q + t), 0.5 + 1e-12);
-    ASSERT_LE(p - q, 1.8 + 1e-12);
+    const Real t(i / 1000.0), p = law_at(rows, t, 0), q = law_at(rows, t, 1);
+    ASSERT_FALSE(fabs(p - t) > half) << t.nearest();
+    ASSERT_FALSE(fabs(q + t) > half) << t.nearest();
+    ASSERT_FALSE(p - q > most) << t.nearest();
   }
   EXPECT_EQ(run_ivmotion("verify '" + spec + "' --law '" + table + "'").exit_code, 0);
 }
@@ -439,8 +487,24 @@ TEST(OptimizeE2E, TheMillingLawIsWithinHalfAPercentOfTheBestContinuousLaw) {
   const double best_fixed = *std::min_element(fixed.begin(), fixed.end());
   ASSERT_TRUE(std::isfinite(best_fixed));
   EXPECT_LE(law_peak, best_fixed) << "best fixed " << best_fixed;
-  // And the certified peak bounds the dense one.
-  EXPECT_GE(j["peak_objective"].get<double>(), law_peak - 1e-9);
+  // And the certified peak bounds the law's value at every dense instant:
+  // the objective enclosed by interval evaluation at T and the law's
+  // enclosure there (errors 0), so its lower end is below the true value.
+  {
+    const std::vector<ivm::VariableLaw> laws = ivm::bind_law(p, ivm::read_law_table(table));
+    ASSERT_EQ(laws.size(), 1u);
+    ivm::Box box(p.vars.size(), Interval(0.0));
+    ivm::Workspace iws(p.dag);
+    const double certified = j["peak_objective"].get<double>();
+    for (int i = 0; i <= 10000; ++i) {
+      box[p.time_var] = Interval(i / 10000.0);
+      box[phi] = ivm::law_value(laws[0], box[p.time_var]);
+      ivm::forward(p.dag, box, iws);
+      const Interval f = iws.values[p.objective->expr];
+      ASSERT_FALSE(f.is_empty());
+      EXPECT_LE(f.lo(), certified) << "T = " << i / 10000.0;
+    }
+  }
   // The seed's decision to alpha: the proven lower bound of every admissible
   // law's peak lies below this law's (dense, up to what 10 000 instants can
   // miss of its peak) and the grid's best law's, and is within alpha of the

@@ -4,6 +4,7 @@
 #include "core/dag.hpp"
 #include "core/problem.hpp"
 #include "parser/spec.hpp"
+#include "support/mpfr_real.hpp"
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -27,12 +28,6 @@ struct Geometry {
 };
 
 // Independent copies of the numbers (ROBOTS.md); the .ivm files must agree with them.
-Geometry linuxcnc() {
-  return {{{{-22.95, 13.25, 0}, {22.95, 13.25, 0}, {22.95, 13.25, 0},
-            {0, -26.5, 0}, {0, -26.5, 0}, {-22.95, 13.25, 0}}},
-          {{{-1, 11.5, 0}, {1, 11.5, 0}, {10.459, -4.884, 0},
-            {9.459, -6.616, 0}, {-9.459, -6.616, 0}, {-10.459, -4.884, 0}}}};
-}
 Geometry nategh() {
   return {{{{305.4001, 111.1565, 0}, {-56.4357, 320.0625, 0}, {-248.9644, 208.9060, 0},
             {-248.9644, -208.9060, 0}, {-56.4357, -320.0625, 0}, {305.4001, -111.1565, 0}}},
@@ -50,33 +45,83 @@ Geometry seed() {
   return g;
 }
 
-Vec3 cross(const Vec3& u, const Vec3& v) {
+// The same geometries as reals at 256 bits, from the decimals the robot
+// files write (the seed's from 0.5 cos(k pi/180), as its file computes them):
+// the references an enclosure must contain.
+using ivm::test::Real;
+template <class R>
+using Vec3Of = std::array<R, 3>;
+template <class R>
+struct GeometryOf {
+  std::array<Vec3Of<R>, 6> a, b;
+};
+using RealGeometry = GeometryOf<Real>;
+
+RealGeometry real_geometry(const std::array<std::array<const char*, 3>, 6>& a,
+                           const std::array<std::array<const char*, 3>, 6>& b) {
+  RealGeometry g;
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 3; ++k) {
+      g.a[i][k] = Real(std::string(a[i][k]));
+      g.b[i][k] = Real(std::string(b[i][k]));
+    }
+  return g;
+}
+RealGeometry linuxcnc_real() {
+  return real_geometry({{{"-22.95", "13.25", "0"}, {"22.95", "13.25", "0"}, {"22.95", "13.25", "0"},
+                         {"0", "-26.5", "0"}, {"0", "-26.5", "0"}, {"-22.95", "13.25", "0"}}},
+                       {{{"-1", "11.5", "0"}, {"1", "11.5", "0"}, {"10.459", "-4.884", "0"},
+                         {"9.459", "-6.616", "0"}, {"-9.459", "-6.616", "0"}, {"-10.459", "-4.884", "0"}}});
+}
+RealGeometry nategh_real() {
+  return real_geometry(
+      {{{"305.4001", "111.1565", "0"}, {"-56.4357", "320.0625", "0"}, {"-248.9644", "208.9060", "0"},
+        {"-248.9644", "-208.9060", "0"}, {"-56.4357", "-320.0625", "0"}, {"305.4001", "-111.1565", "0"}}},
+      {{{"92.1597", "84.4488", "0"}, {"27.055", "122.037", "0"}, {"-119.2146", "37.58822", "0"},
+        {"-119.2146", "-37.5882", "0"}, {"27.055", "-122.037", "0"}, {"92.1597", "-84.4488", "0"}}});
+}
+RealGeometry seed_real() {
+  const std::array<int, 6> ta{-15, 15, 105, 135, 225, 255}, tb{-10, 10, 110, 130, 230, 250};
+  const Real deg = Real::pi() / Real(180.0);
+  RealGeometry g;
+  for (int i = 0; i < 6; ++i) {
+    g.a[i] = {Real(0.5) * cos(Real(ta[i]) * deg), Real(0.5) * sin(Real(ta[i]) * deg), Real(0.0)};
+    g.b[i] = {Real("0.3") * cos(Real(tb[i]) * deg), Real("0.3") * sin(Real(tb[i]) * deg), Real(0.0)};
+  }
+  return g;
+}
+
+template <class R>
+Vec3Of<R> cross(const Vec3Of<R>& u, const Vec3Of<R>& v) {
   return {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
 }
 
 // Leg lengths and Jinv rows [u_i, b_i x u_i] at C = (0, 0, z), identity orientation.
-void nominal_legs(const Geometry& g, double z, std::array<double, 6>& rho,
-                  std::array<std::array<double, 6>, 6>& jinv) {
+template <class R>
+void nominal_legs(const GeometryOf<R>& g, const R& z, std::array<R, 6>& rho, std::array<std::array<R, 6>, 6>& jinv) {
+  using std::sqrt;
   for (int i = 0; i < 6; ++i) {
-    Vec3 L{g.b[i][0] - g.a[i][0], g.b[i][1] - g.a[i][1], z + g.b[i][2] - g.a[i][2]};
-    rho[i] = std::sqrt(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
-    Vec3 u{L[0] / rho[i], L[1] / rho[i], L[2] / rho[i]};
-    Vec3 m = cross(g.b[i], u);
+    Vec3Of<R> L{g.b[i][0] - g.a[i][0], g.b[i][1] - g.a[i][1], z + g.b[i][2] - g.a[i][2]};
+    rho[i] = sqrt(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
+    Vec3Of<R> u{L[0] / rho[i], L[1] / rho[i], L[2] / rho[i]};
+    Vec3Of<R> m = cross(g.b[i], u);
     jinv[i] = {u[0], u[1], u[2], m[0], m[1], m[2]};
   }
 }
 
-double det6(std::array<std::array<double, 6>, 6> m) {
-  double d = 1;
+template <class R>
+R det6(std::array<std::array<R, 6>, 6> m) {
+  using std::fabs;
+  R d = R(1.0);
   for (int k = 0; k < 6; ++k) {
     int p = k;
     for (int i = k + 1; i < 6; ++i)
-      if (std::fabs(m[i][k]) > std::fabs(m[p][k])) p = i;
+      if (fabs(m[i][k]) > fabs(m[p][k])) p = i;
     if (p != k) { std::swap(m[p], m[k]); d = -d; }
-    d *= m[k][k];
+    d = d * m[k][k];
     for (int i = k + 1; i < 6; ++i) {
-      double f = m[i][k] / m[k][k];
-      for (int j = k; j < 6; ++j) m[i][j] -= f * m[k][j];
+      R f = m[i][k] / m[k][k];
+      for (int j = k; j < 6; ++j) m[i][j] = m[i][j] - f * m[k][j];
     }
   }
   return d;
@@ -119,31 +164,32 @@ std::string home_spec(const std::string& robot, const std::string& pz, const std
   return s;
 }
 
-void check_jacobian_at_home(const Problem& p, const Geometry& g, double z) {
-  std::array<double, 6> rho{};
-  std::array<std::array<double, 6>, 6> jinv{};
+// The enclosures of the legs, of every entry of Jinv and of det(Jinv) at the
+// home pose contain the 256-bit reference, and are narrow.
+void check_jacobian_at_home(const Problem& p, const RealGeometry& g, const Real& z) {
+  std::array<Real, 6> rho;
+  std::array<std::array<Real, 6>, 6> jinv;
   nominal_legs(g, z, rho, jinv);
   auto v = evaluate(p, p.domain());
   for (int i = 0; i < 6; ++i) {
     const Interval leg = v["leg" + std::to_string(i + 1)];
-    EXPECT_LE(leg.lo(), rho[i]) << "leg" << i + 1;
-    EXPECT_GE(leg.hi(), rho[i]) << "leg" << i + 1;
-    EXPECT_LE(leg.hi() - leg.lo(), 1e-9 * rho[i]) << "leg" << i + 1;
+    EXPECT_TRUE(ivm::test::contained(leg, rho[i])) << "leg" << i + 1 << " " << ivm::format_interval(leg);
+    EXPECT_LE(leg.hi() - leg.lo(), 1e-9 * rho[i].nearest()) << "leg" << i + 1;
     for (int j = 0; j < 6; ++j) {
       const Interval e = v["J" + std::to_string(i + 1) + std::to_string(j + 1)];
-      const double scale = std::max(1.0, std::fabs(jinv[i][j]));
-      EXPECT_FALSE(e.is_empty());
+      const double scale = std::max(1.0, std::fabs(jinv[i][j].nearest()));
+      EXPECT_TRUE(ivm::test::contained(e, jinv[i][j]))
+          << "Jinv[" << i + 1 << "," << j + 1 << "] " << ivm::format_interval(e) << " misses " << jinv[i][j].nearest();
       EXPECT_LE(e.hi() - e.lo(), 1e-9 * scale) << "Jinv[" << i + 1 << "," << j + 1 << "]";
-      EXPECT_NEAR(e.mid(), jinv[i][j], 1e-9 * scale) << "Jinv[" << i + 1 << "," << j + 1 << "]";
     }
   }
-  const double d = det6(jinv);
+  const Real d = det6(jinv);
   const Interval dj = v["detJ_nz"];
   ASSERT_FALSE(dj.is_empty());
   EXPECT_TRUE(std::isfinite(dj.lo()) && std::isfinite(dj.hi())) << "det(Jinv) not enclosed";
   EXPECT_FALSE(dj.lo() <= 0 && dj.hi() >= 0) << "det(Jinv) enclosure contains 0";
-  EXPECT_NEAR(dj.mid(), d, 1e-9 * std::fabs(d));
-  EXPECT_LE(dj.hi() - dj.lo(), 1e-6 * std::fabs(d));
+  EXPECT_TRUE(ivm::test::contained(dj, d)) << ivm::format_interval(dj) << " misses " << d.nearest();
+  EXPECT_LE(dj.hi() - dj.lo(), 1e-6 * std::fabs(d.nearest()));
 }
 
 TEST(Robots, LinuxcncHomeLegLengths) {
@@ -161,12 +207,12 @@ TEST(Robots, LinuxcncHomeLegLengths) {
 
 TEST(Robots, LinuxcncHomeJacobian) {
   Problem p = compile_in_robots(home_spec("linuxcnc_hexapod", "20", "0"), "home_linuxcnc.ivm");
-  check_jacobian_at_home(p, linuxcnc(), 20.0);
+  check_jacobian_at_home(p, linuxcnc_real(), Real(20.0));
 }
 
 TEST(Robots, SeedHomeJacobian) {
   Problem p = compile_in_robots(home_spec("seed_gough", "0.7", "0"), "home_seed.ivm");
-  check_jacobian_at_home(p, seed(), 0.7);
+  check_jacobian_at_home(p, seed_real(), Real("0.7"));
 }
 
 TEST(Robots, NateghNominalLegLength) {
@@ -184,7 +230,10 @@ TEST(Robots, NateghNominalLegLength) {
   }
   EXPECT_LE(v["leg1"].lo(), 604.8652);
   EXPECT_GE(v["leg1"].hi(), 604.8652);
-  check_jacobian_at_home(p, g, z);
+  // home_z as the geometry file defines it, from leg 1's nominal length.
+  const RealGeometry r = nategh_real();
+  const Real rx = r.b[0][0] - r.a[0][0], ry = r.b[0][1] - r.a[0][1], nominal("604.8652");
+  check_jacobian_at_home(p, r, sqrt(nominal * nominal - rx * rx - ry * ry));
 }
 
 TEST(Robots, NateghTolerancesCoverMeasuredMachine) {

@@ -565,20 +565,21 @@ TEST(SoundnessE2E, LargeDagUnderAMemoryLimitEndsCleanly) {
   spec += "constraints\n  chain: p" + std::to_string(kChain) + " <= 2;\n";
   spec += "  regular: det([[u1 + 1, u2], [u3, u4 + 1]]) != 0;\n";
   const std::string path = write_temp("large_dag.ivm", spec);
-  // (With every u = 1 the chain is p_k = T + k/2, far above 2: violated; but
-  // what is asserted here is only a clean end within a small box budget.)
+  // With every u = 1 the chain is p_k = T + k/2, far above 2: violated, at
+  // the corner every u = 1 that the first box's worst corner finds; the det
+  // is (u1 + 1)(u4 + 1) - u2 u3 >= 1.5^2 - 1 = 1.25 > 0 over the box, which
+  // its first box proves. The exact outcome, within the memory limit.
   const auto r = run_limited("verify '" + path + "' --json - --max-boxes 200 --threads 2");
   expect_clean_end(r, "large DAG");
-  if (r.exit_code > 2) return;
+  ASSERT_EQ(r.exit_code, 1) << r.err.substr(0, 2000);
   const json j = json::parse(r.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << r.out.substr(0, 2000);
   ASSERT_EQ(j["constraints"].size(), 2u);
-  // The det is (u1 + 1)(u4 + 1) - u2 u3 >= 1.5^2 - 1 = 1.25 > 0: never
-  // violated (safe or unknown).
-  EXPECT_NE(j["constraints"][1]["verdict"], "violated") << j["constraints"][1].dump(1);
-  // A chain witness, re-run here in long double, breaks p <= 2 by far.
+  EXPECT_EQ(j["constraints"][1]["verdict"], "safe") << j["constraints"][1].dump(1);
+  // The chain's witness, re-run here in long double, breaks p <= 2 by far.
   const json& chain = j["constraints"][0];
-  if (chain["verdict"] == "violated") {
+  ASSERT_EQ(chain["verdict"], "violated");
+  {
     const json& w = chain["witness"];
     long double p = number(w["T"]);
     for (int k = 1; k <= kChain; ++k) {
