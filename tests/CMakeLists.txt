@@ -1,6 +1,7 @@
 find_package(GTest REQUIRED)
 find_library(MPFR_LIBRARY mpfr REQUIRED)
 find_library(GMP_LIBRARY gmp REQUIRED)
+find_library(GMPXX_LIBRARY gmpxx REQUIRED)  # exact rationals (mpq_class) for the fuzzers' oracles
 
 # Where the repository lives.
 set(IVM_SOURCE_DIR ${PROJECT_SOURCE_DIR})
@@ -17,7 +18,7 @@ target_compile_definitions(ivm_test_support PUBLIC
   IVM_TEST_DATA="${IVM_TEST_DATA}"
   IVM_BINARY="$<TARGET_FILE:ivmotion_cli>")
 target_link_libraries(ivm_test_support PUBLIC ivmotion_lib GTest::gtest GTest::gtest_main
-                      ${MPFR_LIBRARY} ${GMP_LIBRARY} fmt::fmt-header-only nlohmann_json::nlohmann_json)
+                      ${MPFR_LIBRARY} ${GMPXX_LIBRARY} ${GMP_LIBRARY} fmt::fmt-header-only nlohmann_json::nlohmann_json)
 
 # One executable per tests/test_*.cpp, each one ctest entry.
 file(GLOB IVM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
