@@ -49,7 +49,7 @@ enum class Timing {
 Timing timing_of(const Piece& p) {
   if (!(p.duration > 0)) return Timing::instant;
   if (p.kind == Kind::dwell) return Timing::dwell;
-  if (p.feed_mode == FeedMode::inverse_time) return Timing::inverse_time;
+  if (p.feed_mode == FeedMode::inverse_time && !p.inverse_time_floor) return Timing::inverse_time;
   if (p.path_in_degrees) return Timing::rotary;
   return p.kind == Kind::arc ? Timing::arc : Timing::line;
 }

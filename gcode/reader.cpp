@@ -41,6 +41,9 @@ constexpr double kSemicircleTiny = 1e-12;
 // its start in the plane is a full turn.
 constexpr double kFullTurnFuzz = 1e-8;
 constexpr double kLinuxcncCircleFuzz = 1e-6;  // rad (posemath.h)
+// The slowest feed of an inverse-time move, program units (or degrees) per
+// minute (interp_inverse.cc).
+constexpr double kInverseTimeFloor = 0.1;
 
 // ---- lexing ------------------------------------------------------------------
 
@@ -658,6 +661,16 @@ void Reader::State::fill_timing(Piece& p, bool xyz_moves) const {
     p.feed_mode = FeedMode::inverse_time;
     p.feed = p.rate = f_word;
     p.duration = p.path_length > 0 ? 60 / f_word : 0;
+    // LinuxCNC (2.9, interp_inverse.cc) feeds an inverse-time move at
+    // max(0.1, length x F) program units (degrees) per minute: a move so short
+    // that length x F < 0.1 runs at that floor, and lasts longer than 1/F.
+    const double length = p.path_in_degrees ? p.path_length : p.path_length / scale();
+    if (length > 0 && length * f_word < kInverseTimeFloor) {
+      p.inverse_time_floor = true;
+      p.rate = kInverseTimeFloor;
+      p.rate_inches = inches && !p.path_in_degrees;
+      p.duration = 60 * length / kInverseTimeFloor;
+    }
   } else {
     p.feed_mode = FeedMode::units_per_minute;
     p.feed = f_word * scale();

@@ -91,6 +91,9 @@ struct Piece {
   // rounding (gcode/block_spec.hpp, block_duration).
   double rate = 0;
   bool rate_inches = false;
+  // G93 with length x F under LinuxCNC's floor of 0.1 units (or degrees) per
+  // minute: the block runs at that floor, `rate` = 0.1, timed as path / rate.
+  bool inverse_time_floor = false;
   double duration = 0;  // seconds, in doubles (program time, for reports)
   double dwell = 0;     // seconds (Kind::dwell)
 

@@ -10,7 +10,7 @@ set(IVM_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 # The support code every test program shares, compiled once (not once per
 # test program: that doubled the test build's compile units).
-add_library(ivm_test_support STATIC support/test_support.cpp support/mpfr_reference.cpp)
+add_library(ivm_test_support STATIC support/test_support.cpp support/mpfr_reference.cpp support/rs274_oracle.cpp)
 target_include_directories(ivm_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ivm_test_support PRIVATE ${IVM_WARNINGS})
 target_compile_definitions(ivm_test_support PUBLIC

@@ -5,7 +5,7 @@
 // arc tolerances at their thresholds (the verdicts again checked against
 // rs274), durations, errors and the evaluation helper.
 #include "gcode/reader.hpp"
-#include "support/rs274.hpp"
+#include "support/rs274_oracle.hpp"
 
 #include <gtest/gtest.h>
 
@@ -33,240 +33,20 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kMmPerInch = 25.4;
-// rs274 prints 4 decimals: a printed value is within half a unit of the last
-// place, in the program's units (or degrees).
-constexpr double kPrinted = 0.5e-4 + 1e-9;
+constexpr double kPrinted = ivm::test::kRs274Printed;
 const char* kSamples = "/usr/share/linuxcnc/ncfiles";
 
-// ---- the machine both interpreters are given --------------------------------------
-
-// Tool lengths and work offsets in inches with at most two decimals: rs274's
-// standalone machine works in inches, and these are exact in its 4-decimal
-// output whether the program is in inches or millimetres.
-const std::map<int, double> kToolsInch = {{1, 1.5}, {2, -0.25}, {3, 2.0}, {4, 0.75}, {5, 1.25}};
-struct OffsetInch {
-  double x, y, z, a, b, c;
-};
-const OffsetInch kOffsetsInch[9] = {
-    {1, 2, -0.5, 10, 0, 0}, {-3, 0.25, 1, 0, 0, 0}, {0.5, 0.5, 0.5, 0, 5, 0},
-    {-1.25, 0, 0, 0, 0, 20}, {0, -2, 0, 0, 0, 0}, {0, 0, -3, 0, 0, 0},
-    {4, 4, 4, 0, 0, 0}, {-4, 0, 0, 0, 0, 0}, {0, 0.75, -0.75, 0, 0, 0},
-};
-
-Options machine_options(bool with_offsets) {
-  Options o;
-  o.rapid_feed = 6000;
-  o.rapid_rotary_feed = 3600;
-  for (const auto& [tool, len] : kToolsInch) o.tool_lengths[tool] = len * kMmPerInch;
-  if (with_offsets)
-    for (int i = 0; i < 9; ++i) {
-      const OffsetInch& w = kOffsetsInch[i];
-      o.work_offsets[i] = {{w.x * kMmPerInch, w.y * kMmPerInch, w.z * kMmPerInch}, {w.a, w.b, w.c}};
-    }
-  return o;
-}
-
-std::string tool_table_text() {
-  std::string t;
-  for (const auto& [tool, len] : kToolsInch)
-    t += "T" + std::to_string(tool) + " P" + std::to_string(tool) + " Z" + std::to_string(len) + " ;\n";
-  return t;
-}
-
-// Parameters 5221.. hold G54's X Y Z A B C U V W, each system 20 further on.
-std::string var_file_text(bool with_offsets) {
-  std::string t = "5220 1.000000\n";
-  if (!with_offsets) return t;
-  for (int i = 0; i < 9; ++i) {
-    const OffsetInch& w = kOffsetsInch[i];
-    const double v[6] = {w.x, w.y, w.z, w.a, w.b, w.c};
-    for (int k = 0; k < 6; ++k) t += std::to_string(5221 + 20 * i + k) + " " + std::to_string(v[k]) + "\n";
-  }
-  return t;
-}
-
-// ---- running rs274 (tests/support/rs274.hpp) -------------------------------------
+// ---- the oracle (tests/support/rs274_oracle.hpp) ----------------------------------------
 
 using ivm::test::find_rs274;
+using ivm::test::OracleRun;
+using ivm::test::run_rs274;
 using ivm::test::TempDir;
 
-// A motion rs274 printed, in the machine frame in mm (as the reader's pieces).
-struct OracleMotion {
-  std::string call;  // STRAIGHT_TRAVERSE, STRAIGHT_FEED, ARC_FEED, DWELL
-  Point3 end, centre;
-  Rotary rotary;
-  Plane plane = Plane::xy;
-  int turn = 0;
-  double rate = 0;    // the last SET_FEED_RATE, program units (or degrees) per minute
-  double scale = 1;   // mm per program unit at the time
-  double dwell = 0;
-  std::string line;   // as printed, for messages
-};
-
-struct OracleRun {
-  std::vector<OracleMotion> motions;
-  bool ok = false;
-  std::string error;  // rs274's message when it stopped on an error
-  std::string output;
-};
-
-std::vector<double> numbers_in(const std::string& args) {
-  std::vector<double> out;
-  std::string tok;
-  std::stringstream ss(args);
-  while (ss >> tok) {
-    std::stringstream parts(tok);
-    std::string part;
-    while (std::getline(parts, part, ','))
-      if (!part.empty()) out.push_back(std::strtod(part.c_str(), nullptr));
-  }
-  return out;
-}
-
-// Reads rs274's canonical calls, keeping what moves the machine and the state
-// that places it: units, work and G92 offsets, tool length, plane, feed rate.
-// Its coordinates are program coordinates in program units; the machine
-// position is program + G5x offset + G92 offset + tool offset.
-void interpret_canon(OracleRun& run) {
-  static const std::regex call_re(R"(^\s*\d+\s+N\S*\s+([A-Z_0-9]+)\((.*)\)\s*$)");
-  double scale = 1, rate = 0;
-  double g5x[6] = {}, g92[6] = {}, tool[3] = {};
-  Plane plane = Plane::xy;
-  std::stringstream ss(run.output);
-  std::string line;
-  while (std::getline(ss, line)) {
-    std::smatch m;
-    if (!std::regex_match(line, m, call_re)) continue;
-    const std::string name = m[1], args = m[2];
-    const std::vector<double> v = numbers_in(args);
-    const auto linear = [&](int axis, double prog) { return prog * scale + g5x[axis] + g92[axis] + tool[axis]; };
-    const auto rotary = [&](int axis, double prog) { return prog + g5x[axis] + g92[axis]; };
-    if (name == "USE_LENGTH_UNITS") scale = args.find("INCHES") != std::string::npos ? kMmPerInch : 1;
-    else if (name == "SET_G5X_OFFSET")
-      for (int k = 0; k < 6; ++k) g5x[k] = v[k + 1] * (k < 3 ? scale : 1);
-    else if (name == "SET_G92_OFFSET")
-      for (int k = 0; k < 6; ++k) g92[k] = v[k] * (k < 3 ? scale : 1);
-    else if (name == "USE_TOOL_LENGTH_OFFSET")
-      for (int k = 0; k < 3; ++k) tool[k] = v[k] * scale;
-    else if (name == "SET_FEED_RATE") rate = v[0];
-    else if (name == "SELECT_PLANE")
-      plane = args.find("XZ") != std::string::npos ? Plane::zx : args.find("YZ") != std::string::npos ? Plane::yz : Plane::xy;
-    else if (name == "STRAIGHT_TRAVERSE" || name == "STRAIGHT_FEED" || name == "ARC_FEED" || name == "DWELL") {
-      OracleMotion mo;
-      mo.call = name;
-      mo.rate = rate;
-      mo.scale = scale;
-      mo.plane = plane;
-      mo.line = line;
-      if (name == "DWELL") {
-        mo.dwell = v[0];
-      } else if (name == "ARC_FEED") {
-        // ARC_FEED(first end, second end, first centre, second centre,
-        // rotation, normal end, A, B, C): first and second in the plane's
-        // order (G18: Z then X; G19: Y then Z).
-        double e[3], c[3];
-        const int u = plane == Plane::xy ? 0 : plane == Plane::zx ? 2 : 1;
-        const int w = plane == Plane::xy ? 1 : plane == Plane::zx ? 0 : 2;
-        const int n = 3 - u - w;
-        e[u] = v[0], e[w] = v[1], c[u] = v[2], c[w] = v[3], e[n] = v[5], c[n] = 0;
-        mo.turn = static_cast<int>(v[4]);
-        mo.end = {linear(0, e[0]), linear(1, e[1]), linear(2, e[2])};
-        mo.centre = {linear(0, c[0]), linear(1, c[1]), linear(2, c[2])};
-        mo.rotary = {rotary(3, v[6]), rotary(4, v[7]), rotary(5, v[8])};
-      } else {
-        mo.end = {linear(0, v[0]), linear(1, v[1]), linear(2, v[2])};
-        mo.rotary = {rotary(3, v[3]), rotary(4, v[4]), rotary(5, v[5])};
-      }
-      run.motions.push_back(mo);
-    }
-  }
-}
-
-OracleRun run_rs274(const std::string& program, bool with_offsets) {
-  const ivm::test::Rs274Output out =
-      ivm::test::run_rs274_program(program, tool_table_text(), var_file_text(with_offsets));
-  OracleRun run;
-  run.output = out.output;
-  run.ok = out.ok;
-  run.error = out.error;
-  interpret_canon(run);
-  return run;
-}
-
-// ---- comparing ---------------------------------------------------------------------
-
-const char* call_of(Kind k) {
-  switch (k) {
-    case Kind::traverse: return "STRAIGHT_TRAVERSE";
-    case Kind::feed_line: return "STRAIGHT_FEED";
-    case Kind::arc: return "ARC_FEED";
-    case Kind::dwell: return "DWELL";
-  }
-  return "";
-}
-
-bool near(double a, double b, double tol) { return std::fabs(a - b) <= tol; }
-
-std::string where(const std::string& name, const Piece& p, const OracleMotion& m) {
-  return name + ":" + std::to_string(p.line) + ": '" + p.source + "' vs rs274 '" + m.line + "'";
-}
-
-void expect_point(const Point3& got, const Point3& want, double tol, const std::string& what) {
-  EXPECT_TRUE(near(got.x, want.x, tol) && near(got.y, want.y, tol) && near(got.z, want.z, tol))
-      << what << ": reader (" << got.x << ", " << got.y << ", " << got.z << ") rs274 (" << want.x << ", "
-      << want.y << ", " << want.z << ")";
-}
-
-// The feed rs274 reports for a block: the F number as programmed in units
-// per minute; in inverse time, the interpreter's path length times F.
-void expect_feed(const Piece& p, const OracleMotion& m, const std::string& what) {
-  if (p.kind == Kind::traverse || p.kind == Kind::dwell) return;
-  if (p.feed_mode == FeedMode::inverse_time) {
-    const double length = p.path_in_degrees ? p.path_length : p.path_length / m.scale;
-    if (length == 0) return;  // rs274 leaves the rate alone for a move to nowhere
-    const double want = length * p.f_word;
-    EXPECT_TRUE(near(m.rate, want, kPrinted + 1e-7 * want)) << what << ": inverse-time rate " << want << " vs " << m.rate;
-  } else {
-    EXPECT_TRUE(near(m.rate, p.f_word, kPrinted)) << what << ": feed " << p.f_word << " vs " << m.rate;
-    EXPECT_TRUE(near(p.feed, p.f_word * m.scale, 1e-9 * p.feed)) << what << ": feed in mm/min";
-  }
-}
-
-void expect_arc(const Piece& p, const OracleMotion& m, double tol, const std::string& what) {
-  EXPECT_EQ(p.plane, m.plane) << what;
-  EXPECT_EQ(p.direction == Direction::ccw ? p.turns : -p.turns, m.turn) << what << ": rotation";
-  // The centre in the plane (rs274 gives no normal coordinate for it).
-  Point3 c = p.centre, want = m.centre;
-  if (p.plane == Plane::xy) c.z = want.z = 0;
-  if (p.plane == Plane::zx) c.y = want.y = 0;
-  if (p.plane == Plane::yz) c.x = want.x = 0;
-  expect_point(c, want, tol, what + ": centre");
-}
+Options machine_options(bool with_offsets) { return ivm::test::oracle_machine_options(with_offsets); }
 
 void compare_with_oracle(const std::string& name, const std::vector<Piece>& pieces, const OracleRun& run) {
-  ASSERT_EQ(pieces.size(), run.motions.size()) << name << ": number of motions\n" << run.output;
-  for (std::size_t i = 0; i < pieces.size(); ++i) {
-    const Piece& p = pieces[i];
-    const OracleMotion& m = run.motions[i];
-    const std::string what = where(name, p, m);
-    ASSERT_EQ(call_of(p.kind), m.call) << what;
-    if (p.kind == Kind::dwell) {
-      EXPECT_TRUE(near(p.dwell, m.dwell, kPrinted)) << what;
-      continue;
-    }
-    const double tol = kPrinted * m.scale;
-    expect_point(p.end, m.end, tol, what + ": end");
-    EXPECT_TRUE(near(p.rotary_end.a, m.rotary.a, kPrinted) && near(p.rotary_end.b, m.rotary.b, kPrinted) &&
-                near(p.rotary_end.c, m.rotary.c, kPrinted))
-        << what << ": rotary end";
-    if (p.kind == Kind::arc) expect_arc(p, m, tol, what);
-    expect_feed(p, m, what);
-    if (i > 0) {
-      EXPECT_EQ(p.start.x, pieces[i - 1].end.x) << what << ": pieces join";
-      EXPECT_EQ(p.start.y, pieces[i - 1].end.y) << what << ": pieces join";
-      EXPECT_EQ(p.start.z, pieces[i - 1].end.z) << what << ": pieces join";
-    }
-  }
+  for (const std::string& d : ivm::test::oracle_differences(name, pieces, run)) ADD_FAILURE() << d;
 }
 
 std::vector<Piece> read_text(const std::string& text, const Options& o = machine_options(false),

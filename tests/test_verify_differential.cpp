@@ -20,9 +20,9 @@
 //  (3) anything throws.
 // `unknown` is always acceptable; its share is printed.
 //
-// Deterministic (fixed seed) and bounded by wall time and by a number of
-// questions. Environment: IVM_DIFF_SECONDS (default 40, 20 under the
-// sanitizers), IVM_DIFF_QUESTIONS (default 1000000), IVM_DIFF_SEED,
+// Deterministic (fixed seed) and bounded by a number of questions.
+// Environment: IVM_DIFF_QUESTIONS (default 3000, 600 under the sanitizers),
+// IVM_DIFF_SECONDS (a time limit besides, none by default), IVM_DIFF_SEED,
 // IVM_DIFF_SHOW (failures printed, shortest specs first; default 25). Each spec k
 // is generated from seed + k alone, so a failure prints the seed that
 // reproduces it by itself: IVM_DIFF_SEED=<that> IVM_DIFF_QUESTIONS=1.
@@ -51,16 +51,19 @@ using ivm::test::Random;
 
 constexpr mpfr_prec_t kPrec = 200;
 
+// A fixed number of questions, so that what CI covers does not depend on the
+// machine's speed (about 35 s in Release here, fewer under the sanitizers,
+// which run some five times slower); longer runs on demand.
 #if defined(__SANITIZE_ADDRESS__)
-constexpr double kDefaultSeconds = 20;
+constexpr std::size_t kDefaultQuestions = 600;
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer)
-constexpr double kDefaultSeconds = 20;
+constexpr std::size_t kDefaultQuestions = 600;
 #else
-constexpr double kDefaultSeconds = 40;
+constexpr std::size_t kDefaultQuestions = 3000;
 #endif
 #else
-constexpr double kDefaultSeconds = 40;
+constexpr std::size_t kDefaultQuestions = 3000;
 #endif
 
 struct Num {
@@ -1256,8 +1259,9 @@ void report_failures(Tally& t) {
 
 TEST(VerifyDifferential, RandomSpecsAgreeWithTheMpfrOracle) {
   const std::uint64_t seed = std::stoull(env_or("IVM_DIFF_SEED", "20240611"));
-  const double seconds = std::stod(env_or("IVM_DIFF_SECONDS", std::to_string(kDefaultSeconds)));
-  const std::size_t max_questions = std::stoull(env_or("IVM_DIFF_QUESTIONS", "1000000"));
+  // No time limit unless asked (IVM_DIFF_SECONDS): the count decides.
+  const double seconds = std::stod(env_or("IVM_DIFF_SECONDS", "1e300"));
+  const std::size_t max_questions = std::stoull(env_or("IVM_DIFF_QUESTIONS", std::to_string(kDefaultQuestions)));
   Tally t;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
