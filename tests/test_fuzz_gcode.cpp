@@ -44,15 +44,15 @@ using ivm::test::Random;
 using nlohmann::json;
 
 #if defined(__SANITIZE_ADDRESS__)
-constexpr std::size_t kDefaultQuestions = 40;
+constexpr std::size_t kDefaultQuestions = 50;
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer)
-constexpr std::size_t kDefaultQuestions = 40;
+constexpr std::size_t kDefaultQuestions = 50;
 #else
-constexpr std::size_t kDefaultQuestions = 120;
+constexpr std::size_t kDefaultQuestions = 200;
 #endif
 #else
-constexpr std::size_t kDefaultQuestions = 120;
+constexpr std::size_t kDefaultQuestions = 200;
 #endif
 
 constexpr int kSamples = 400;  // per block, for the dense evaluation
