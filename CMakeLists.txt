@@ -69,6 +69,10 @@ add_library(ivmotion_lib
   optimizer/objective.cpp
   optimizer/admissible.cpp
   optimizer/optimizer.cpp
+  gcode/line.cpp
+  gcode/interpreter.cpp
+  gcode/interpreter_flow.cpp
+  gcode/cycles.cpp
   gcode/reader.cpp
   gcode/block_spec.cpp
   gcode/emit.cpp

@@ -58,11 +58,28 @@ struct Word {
   double value = 0;
 };
 
+// A line that called a subroutine: where a piece of a subroutine comes from.
+struct CallSite {
+  std::string file;  // "" for the program itself
+  std::size_t line = 0;
+};
+
 struct Piece {
-  std::size_t line = 0;   // program line, 1-based
+  std::size_t line = 0;   // line, 1-based, in `file`
   std::string source;     // the block as written, without its line end
   std::optional<long> n;  // its N number, if any
+  // The file of the line: "" for the program itself, else the subroutine
+  // file it was read from; the calls that led there, innermost first (empty
+  // in the program's own body).
+  std::string file;
+  std::vector<CallSite> called_from;
+  // The piece's place among those of its line's execution, from 1: a canned
+  // cycle's motions, a dwell and a move on one line.
+  std::size_t index_in_line = 1;
   Kind kind = Kind::feed_line;
+  // G88's retract, which the operator makes by hand after the cycle stops:
+  // taken as a rapid move along the cycle's axis (rs274 emits no motion).
+  bool manual = false;
 
   Point3 start, end;            // mm, machine frame
   Rotary rotary_start, rotary_end;  // degrees, machine frame
@@ -120,10 +137,25 @@ struct Options {
   // degrees/min. Durations of traverses are path / rate. Must be > 0.
   double rapid_feed = 5000;
   double rapid_rotary_feed = 5000;
-  // Tool lengths (mm) by tool number, for G43 H (or the tool loaded by M6 / M61).
+  // The tool table: lengths (mm) by tool number, for G43 H (or the tool
+  // loaded by M6 / M61), and diameters (mm). A T, M6, M61 or H naming a
+  // tool that is not in it is bad input, as in LinuxCNC (tool 0 is none).
   std::map<int, double> tool_lengths;
+  std::map<int, double> tool_diameters;
   // G54, G55, ..., G59, G59.1, G59.2, G59.3. G54 is active at the start.
   std::array<WorkOffset, 9> work_offsets{};
+  // The positions G28 and G30 return to, machine frame (mm, degrees).
+  WorkOffset g28_home, g30_home;
+  // Numbered parameters as a LinuxCNC parameter file gives them (applied
+  // after the above, which they override: 5161.. G28, 5181.. G30, 5211..
+  // G92, 5220 the coordinate system, 5221 + 20 k .. the work offsets),
+  // lengths in units of `parameter_unit` mm (25.4 for a machine in inches).
+  std::map<int, double> parameters;
+  double parameter_unit = 1;
+  // Directories searched for the file NAME.ngc of `o<name> call` when the
+  // program does not define it (LinuxCNC's SUBROUTINE_PATH); the program's
+  // own directory is searched first.
+  std::vector<std::string> subroutine_path;
 };
 
 // The longest line LinuxCNC's interpreter reads (rs274ngc's LINELEN of 255
@@ -159,11 +191,14 @@ class Reader {
  private:
   struct State;
   std::unique_ptr<State> state_;
+  bool finished_ = false;
 };
 
 // The words of one block as written, lexed by the reader's rules (blanks
 // and comments dropped, letters upper case): for tools that rewrite a block
-// (gcode/emit.hpp). Throws GcodeError as the reader would.
+// (gcode/emit.hpp). Throws GcodeError as the reader would, and for a block
+// whose values are computed (expressions, parameters) or that is an O-word
+// line: such a block cannot be written back word for word.
 struct WrittenWord {
   char letter = 0;
   double value = 0;

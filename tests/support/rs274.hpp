@@ -95,8 +95,11 @@ inline Rs274Output run_rs274_program(const std::string& program, const std::stri
   TempDir dir;
   const std::string tbl = dir.write("tool.tbl", tool_table);
   const std::string var = dir.write("params.var", parameters);
-  const std::string cmd = "cd '" + dir.path + "' && '" + *find_rs274() + "' -g -t '" + tbl + "' -v '" + var +
-                          "' '" + program + "' </dev/null 2>'" + dir.path + "/stderr'";
+  // In the program's own folder, where it may find the subroutine files it
+  // calls (as the reader does), the other files by absolute path.
+  const std::string where = std::filesystem::absolute(program).parent_path().string();
+  const std::string cmd = "cd '" + where + "' && '" + *find_rs274() + "' -g -t '" + tbl + "' -v '" + var + "' '" +
+                          std::filesystem::absolute(program).string() + "' </dev/null 2>'" + dir.path + "/stderr'";
   Rs274Output run;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (!pipe) throw std::runtime_error("popen failed");
