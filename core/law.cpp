@@ -34,18 +34,22 @@ bool straight_through(const VariableLaw& law, std::size_t j) {
 }
 
 // The law of `law` on segment k as a node of `b`, of the time node `T`.
-NodeId segment_expression(DagBuilder& b, const VariableLaw& law, std::size_t k, NodeId T) {
+// A bend whose row lies at or before the start of the time range `range`
+// (or at or after its end) bends nowhere inside it: its term is left out,
+// which is exact there (min(0, T - t_k) = 0 for every T >= t_k), and no
+// jump of the speed is seen at the range's end, where only its inside counts.
+NodeId segment_expression(DagBuilder& b, const VariableLaw& law, std::size_t k, NodeId T, const Interval& range) {
   const std::size_t n = law.knots.size();
   const Interval s = slope(law, k);
   const NodeId zero = b.constant(Interval(0.0));
   auto since = [&](std::size_t j) { return b.binary(Op::Sub, T, b.constant(law.knots[j].t)); };  // T - t_j
   NodeId e = b.binary(Op::Add, b.constant(law.knots[k].value), b.binary(Op::Mul, b.constant(s), since(k)));
   RoundingUpward up;
-  if (k > 0 && !straight_through(law, k)) {
+  if (k > 0 && !straight_through(law, k) && !(law.knots[k].t.hi() <= range.lo())) {
     const Interval bend = slope(law, k - 1) - s;
     e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Min, zero, since(k))));
   }
-  if (k + 2 < n && !straight_through(law, k + 1)) {
+  if (k + 2 < n && !straight_through(law, k + 1) && !(law.knots[k + 1].t.lo() >= range.hi())) {
     const Interval bend = slope(law, k + 1) - s;
     e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Max, zero, since(k + 1))));
   }
@@ -110,6 +114,8 @@ Problem rebuilt(const Problem& problem, Build build) {
   p.file = problem.file;
   p.vars = problem.vars;
   p.time_var = problem.time_var;
+  p.whole_time_outer = problem.whole_time_outer;
+  p.whole_time_inner = problem.whole_time_inner;
   p.enclose_constant = problem.enclose_constant;
   DagBuilder b(problem.dag.num_vars());
   const std::vector<NodeId> replace = build(b, b.variable(problem.time_var));
@@ -150,15 +156,30 @@ std::size_t law_segments(const std::vector<VariableLaw>& laws) {
 
 LawSegment law_segment(const Problem& problem, const std::vector<VariableLaw>& laws, std::size_t k) {
   LawSegment out;
+  const Interval range = problem.vars[problem.time_var].outer;
+  // A segment that touches the time range only at its start (or end), at a
+  // row, has nothing of its own to verify: the next (previous) segment
+  // covers that instant, seen from inside the range.
+  const std::vector<LawKnot>& knots = laws.front().knots;
+  const bool wide = range.lo() < range.hi();
+  if (wide && ((k + 2 < knots.size() && knots[k + 1].t.hi() <= range.lo()) || (k > 0 && knots[k].t.lo() >= range.hi()))) {
+    out.problem = problem;
+    out.empty = true;
+    return out;
+  }
   out.problem = rebuilt(problem, [&](DagBuilder& b, NodeId T) {
     std::vector<NodeId> replace(problem.dag.num_vars(), kNoNode);
-    for (const VariableLaw& law : laws) replace[law.var] = segment_expression(b, law, k, T);
+    for (const VariableLaw& law : laws) replace[law.var] = segment_expression(b, law, k, T, range);
     replace_rates(problem, b, replace);
     return replace;
   });
   // The segment's time range.
   const Interval seg(laws.front().knots[k].t.lo(), laws.front().knots[k + 1].t.hi());
   Variable& time = out.problem.vars[out.problem.time_var];
+  if (out.problem.whole_time_outer.is_empty()) {
+    out.problem.whole_time_outer = time.outer;
+    out.problem.whole_time_inner = time.inner;
+  }
   time.outer = intersect(time.outer, seg);
   time.inner = intersect(time.inner, seg);
   out.empty = time.outer.is_empty();

@@ -125,6 +125,11 @@ struct Problem {
   Dag dag;
   std::vector<Variable> vars;       // index = Box index = Dag variable index
   std::size_t time_var = 0;         // index of the time parameter in vars
+  // When vars[time_var] is a part of the question's time range (a segment of
+  // a law, core/law.hpp): the whole range's outer and inner enclosures, whose
+  // ends are where only the inside counts (docs/language.md, "Kinks").
+  // Empty: the time variable's own domain is the whole range.
+  Interval whole_time_outer = Interval::empty(), whole_time_inner = Interval::empty();
   std::vector<Constraint> constraints;
   std::optional<Objective> objective;
   // Encloses a constant expression of the spec language written in the

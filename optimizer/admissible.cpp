@@ -29,15 +29,35 @@ VerifyOptions search_options(const Interval& step) {
   return o;
 }
 
-// Does the constraint fail for every free value of `root` at the instant t
-// with the uncertain values at their midpoints?
+// A real value of a variable: the midpoint of its inner domain (a double
+// the variable takes), or, when no double lies in its range (u = 0.1 +- 0:
+// the real 0.1), the whole outer enclosure, which holds its real values.
+Interval real_value(const Variable& v) {
+  return v.inner.is_empty() ? v.outer : Interval(v.inner.mid());
+}
+
+// The time of a slab at the instant t of a step: t itself inside the inner
+// time range; past its end, the hull of t and the inner end, which holds the
+// real end of the range or lies within it (the steps are cut from the outer
+// enclosure, whose ends may lie beyond the range's real ends by a rounding).
+Interval real_instant(const Variable& time, double t) {
+  const Interval in = time.inner;
+  if (in.is_empty()) return time.outer;
+  if (t > in.hi()) return Interval(in.hi(), t);
+  if (t < in.lo()) return Interval(t, in.lo());
+  return Interval(t);
+}
+
+// Does the constraint fail for every free value of `root` at the instant t,
+// the uncertain values at a real value each? Then it fails at a real instant
+// of the range for a real uncertain value: no free value of `root` is
+// admissible there.
 bool fails_everywhere_at(const Problem& p, const steps::ConstraintModel& m, const Box& root,
                          const std::vector<std::size_t>& free_vars, double t, Workspace& ws) {
   Box slab = root;
-  const std::vector<double> mid = steps::midpoint(p.domain());
-  for (std::size_t v = 0; v < slab.size(); ++v) slab[v] = Interval(mid[v]);
+  for (std::size_t v = 0; v < slab.size(); ++v) slab[v] = real_value(p.vars[v]);
   for (std::size_t v : free_vars) slab[v] = root[v];
-  slab[p.time_var] = Interval(t);
+  slab[p.time_var] = real_instant(p.vars[p.time_var], t);
   const steps::Enclosure e = steps::natural(p, m, slab, ws);
   return e.undefined || judge(*m.c, e.expr, e.lo, e.hi) == Judgement::Violated;
 }

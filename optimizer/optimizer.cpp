@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 #include <cstdlib>
 #include <limits>
 #include <mutex>
@@ -144,7 +145,12 @@ std::optional<std::pair<double, std::vector<std::string>>> infeasible_instant(co
     if (instants.size() >= kInstants) break;
     if (std::find(instants.begin(), instants.end(), t) == instants.end()) instants.push_back(t);
   }
+  // Only instants of the real time range make a claim: a step's end may lie
+  // beyond it by a rounding (the steps are cut from its outer enclosure).
+  const Interval real = p.vars[p.time_var].inner;
+  for (double& t : instants) t = real.is_empty() ? NAN : std::clamp(t, real.lo(), real.hi());
   for (const double t : instants) {
+    if (std::isnan(t)) continue;
     const StepSet at = admissible_set(p, Interval(t), options);
     boxes += at.boxes;
     if (at.infeasible()) {
@@ -966,6 +972,9 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     std::vector<Box> peak_at(steps.size());
     auto segment_maximum = [&](std::size_t k, double tolerance, std::size_t max_boxes) {
       const LawSegment seg = law_segment(problem, laws, k);
+      // The law's rows are the steps' ends, inside the time range: every
+      // segment has instants of its own.
+      if (seg.empty) throw std::logic_error("optimize: a segment of the law outside the time range");
       const ObjectiveModel som(seg.problem);
       Workspace sws(seg.problem.dag);
       Maximum mx = maximise(seg.problem, som, seg.problem.domain(), tolerance, max_boxes, sws);
@@ -989,7 +998,9 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
           VerifyOptions vo;
           vo.threads = 1;
           vo.interrupt = options.interrupt;
-          const VerifyReport vr = verify(law_segment(problem, laws, k).problem, vo);
+          const LawSegment seg = law_segment(problem, laws, k);
+          if (seg.empty) throw std::logic_error("optimize: a segment of the law outside the time range");
+          const VerifyReport vr = verify(seg.problem, vo);
           std::size_t used = vr.boxes;
           proven[k] = vr.verdict == Verdict::Safe;
           if (proven[k]) {

@@ -229,6 +229,29 @@ TEST(OptimizeE2E, AnInfeasibleStrokeExitsOneNamingTimeAndConstraint) {
   EXPECT_FALSE(std::ifstream(table).good()) << "no table is left behind";
 }
 
+// "infeasible" is a claim about real values: one below a rounding is no
+// claim. u = 0.1 +- 0 is the real 0.1, below the double 0.1 that bounds c:
+// phi = 0 holds everywhere (the midpoint of u's enclosure, a double beside
+// 0.1, is no value u takes). And the time range [0, 0.1] ends at the real
+// 0.1, before the double in c: the steps' last end, the outer enclosure's,
+// is no instant of the range.
+TEST(OptimizeE2E, NoInfeasibleClaimFromAValueOrAnInstantBeyondTheRealRange) {
+  const std::string double_near_tenth = "0.1000000000000000055511151231257827021181583404541015625";
+  const std::string below_a_rounding =
+      write_temp("below_rounding.ivm", "time T in [0, 1];\nuncertain u = 0.1 +- 0;\nfree phi in [-1, 1];\n"
+                                       "constraints\n  c: u + abs(phi) < " + double_near_tenth + ";\nend\n");
+  const std::string past_the_end =
+      write_temp("past_end.ivm", "time T in [0, 0.1];\nfree phi in [-1, 1];\nconstraints\n  c: sqr(T - " +
+                                     double_near_tenth + ") > 0*phi;\nend\n");
+  for (const auto& [spec, dt] : {std::pair{below_a_rounding, "0.25"}, std::pair{past_the_end, "0.025"}}) {
+    const std::string table = temp_dir() + "/beyond.csv";
+    std::remove(table.c_str());
+    const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt " + dt + " --json -");
+    EXPECT_NE(r.exit_code, 1) << spec << "\n" << r.out << r.err;
+    EXPECT_EQ(r.out.find("\"infeasible\""), std::string::npos) << r.out;
+  }
+}
+
 TEST(OptimizeE2E, MaxRateIsHonoured) {
   const std::string spec = write_temp("track_rate.ivm", kTrack);
   const std::string table = temp_dir() + "/track_rate.csv";

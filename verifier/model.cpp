@@ -18,6 +18,8 @@ ConstraintModel make_model(const Problem& p, const Constraint& c) {
   std::sort(m.vars.begin(), m.vars.end());
   for (NodeId id : m.cone)
     if (!p.dag.is_constant(id) && !p.dag.depends_on_variables(id)) m.maybe_undefined_constant = true;
+  for (NodeId id : m.cone)
+    if (p.dag.node(id).op == Op::Jump) m.jumps = true;
   const Node& top = p.dag.node(c.expr);
   if (top.op == Op::Det) {
     m.det = c.expr;

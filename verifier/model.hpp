@@ -23,6 +23,10 @@ struct ConstraintModel {
   // Some constant sub-expression was left unfolded because it may be
   // undefined: no box can ever be proven, and splitting cannot change that.
   bool maybe_undefined_constant = false;
+  // The cone holds a jump (a second derivative through a kink): undefined
+  // where the speed jumps, which it does not at an end of the time range
+  // (only the range's inside counts there).
+  bool jumps = false;
 };
 
 ConstraintModel make_model(const Problem& p, const Constraint& c);

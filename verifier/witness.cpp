@@ -10,10 +10,30 @@
 
 namespace ivm::steps {
 
+namespace {
+
+// Does the point's instant touch an end of the time range?
+bool at_time_end(const Problem& p, const Box& point) {
+  const bool part = !p.whole_time_outer.is_empty();
+  const Interval& outer = part ? p.whole_time_outer : p.vars[p.time_var].outer;
+  const Interval& inner = part ? p.whole_time_inner : p.vars[p.time_var].inner;
+  const Interval& x = point[p.time_var];
+  return x.lo() <= outer.lo() || (!inner.is_empty() && x.lo() <= inner.lo()) || x.hi() >= outer.hi() ||
+         (!inner.is_empty() && x.hi() >= inner.hi());
+}
+
+}  // namespace
+
 PointValue evaluate_point(const Problem& p, const ConstraintModel& m, const Box& point, Workspace& ws) {
   PointValue v;
   v.at = natural(p, m, point, ws);
   const Constraint& c = *m.c;
+  if (v.at.undefined && m.jumps && at_time_end(p, point)) {
+    // A jump of the speed at an end of the time range is no jump: only its
+    // inside counts there (docs/language.md, "Kinks"). Not a witness.
+    v.judgement = Judgement::Undecided;
+    return v;
+  }
   if (v.at.undefined) {
     // Some sub-expression's value set is empty at this point: no real value.
     v.undefined = true;
