@@ -74,6 +74,7 @@ add_library(ivmotion_lib
   gcode/interpreter_flow.cpp
   gcode/cycles.cpp
   gcode/reader.cpp
+  gcode/linuxcnc_files.cpp
   gcode/block_spec.cpp
   gcode/emit.cpp
 )
@@ -99,6 +100,8 @@ add_executable(ivmotion_cli
   cli/output.cpp
   cli/plot.cpp
   cli/gcode.cpp
+  cli/gcode_machine.cpp
+  cli/gcode_block.cpp
   cli/gcode_optimize.cpp
 )
 set_target_properties(ivmotion_cli PROPERTIES OUTPUT_NAME ivmotion)

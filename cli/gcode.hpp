@@ -22,6 +22,13 @@ struct GcodeCommand {
   std::size_t max_boxes = 0;
   std::vector<std::string> only;  // --only NAME,...
 
+  // What a LinuxCNC machine keeps beside its programs (gcode/linuxcnc_files.hpp).
+  std::string tool_table_path;         // --tool-table FILE.tbl
+  std::string tool_table_units = "mm";  // --tool-table-units mm|in
+  std::string var_file_path;           // --var-file FILE.var
+  std::string var_file_units = "mm";   // --var-file-units mm|in
+  std::vector<std::string> subroutine_path;  // --subroutine-path DIR (repeatable)
+
   // --optimize: the law of the spin gspin along the program, block after
   // block, written as a table and as a new program (cli/gcode_optimize.cpp).
   bool optimize = false;
@@ -46,9 +53,15 @@ struct MachineFile {
   std::vector<std::string> sources;  // the files the machine includes (no output onto them)
 };
 MachineFile load_machine_file(const std::string& path);
+// The reader's options of a command: the machine's, then its tool table and
+// parameter files and its subroutine path. Throws GcodeError for a bad file.
+gcode::Options program_options(const GcodeCommand& command, gcode::Options machine);
 // The program and the machine's files as inputs of check_distinct_outputs.
 std::vector<std::pair<std::string, std::string>> gcode_inputs(const std::string& program,
                                                               const std::vector<std::string>& machine_files);
+// gcode_inputs with the command's tool table and parameter file.
+std::vector<std::pair<std::string, std::string>> command_inputs(const GcodeCommand& command,
+                                                                const std::vector<std::string>& machine_files);
 // The program read whole, as run_gcode does before anything else: throws
 // GcodeError for bad G-code (or a block whose numbers overflow). Returns its
 // number of blocks.

@@ -85,11 +85,17 @@ int run_gcode_optimize(const GcodeCommand& command) {
   check_output_path(command.json_path);
   const MachineFile machine = load_machine_file(command.machine_path);
   check_distinct_outputs({{"--table", command.table_path}, {"--emit", command.emit_path}, {"--json", command.json_path}},
-                         gcode_inputs(command.program_path, machine.sources));
+                         command_inputs(command, machine.sources));
   std::vector<gcode::Piece> pieces;
+  gcode::Options reader_options;
   try {
-    check_program(command.program_path, machine.reader_options);
-    pieces = gcode::read_file(command.program_path, machine.reader_options);
+    reader_options = program_options(command, machine.reader_options);
+    check_program(command.program_path, reader_options);
+    pieces = gcode::read_file(command.program_path, reader_options);
+    // A program --emit cannot write back (O-words, parameters, G88) is
+    // refused now, not after the whole optimisation.
+    std::ostream discard(nullptr);  // writes nothing
+    gcode::emit_with_spin(command.program_path, reader_options, gcode::SpinLaw{}, discard);
   } catch (const gcode::GcodeError& e) {
     std::fprintf(stderr, "%s\n", e.format().c_str());
     return kBadInput;
@@ -225,7 +231,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
     std::ostringstream program;
     gcode::EmitStats stats;
     try {
-      stats = gcode::emit_with_spin(command.program_path, machine.reader_options, law, program);
+      stats = gcode::emit_with_spin(command.program_path, reader_options, law, program);
     } catch (const gcode::GcodeError& e) {
       std::fprintf(stderr, "%s\n", e.format().c_str());
       return kBadInput;

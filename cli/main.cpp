@@ -142,6 +142,16 @@ int main(int argc, char** argv) {
   gcode->add_option("--max-boxes", gc.max_boxes, "per block: boxes one constraint may process (as verify)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 50));
   gcode->add_option("--only", gc.only, "verify only these constraints of the machine (NAME,...)")->delimiter(',');
+  gcode->add_option("--tool-table", gc.tool_table_path,
+                    "LinuxCNC tool table (T P Z D per line) for T, M6, M61 and G43 H, instead of the machine's");
+  gcode->add_option("--tool-table-units", gc.tool_table_units, "units of the tool table's lengths: mm (default) or in")
+      ->check(CLI::IsMember({"mm", "in"}));
+  gcode->add_option("--var-file", gc.var_file_path,
+                    "LinuxCNC parameter file (NUMBER VALUE per line): work offsets, G28/G30 positions, G92");
+  gcode->add_option("--var-file-units", gc.var_file_units, "units of the parameter file's lengths: mm (default) or in")
+      ->check(CLI::IsMember({"mm", "in"}));
+  gcode->add_option("--subroutine-path", gc.subroutine_path,
+                    "directory searched for NAME.ngc of o<name> call (repeatable; the program's own directory first)");
   auto* optimize_flag = gcode->add_flag("--optimize", gc.optimize,
                   "optimise the spin gspin about the tool axis block after block (needs --table and --emit)");
   // Options of --optimize only: without it they would be silently ignored.

@@ -43,6 +43,7 @@ constexpr char kAxisLetters[3] = {'X', 'Y', 'Z'};
 
 void Interpreter::cycle(const Block& b) {
   const int code = cycle_code_;
+  const Generating generating(generating_);
   const std::string name = "G" + std::to_string(code / 10);
   if (inverse_time_) error("cannot use inverse time feed with canned cycles");
   if (f_word_ <= 0) error(name + " with no feed rate (F missing before the first feed move)");

@@ -145,12 +145,23 @@ class Emitter {
     line_ = pieces.front().line;
     const bool has_p = std::any_of(pieces.begin(), pieces.end(),
                                    [](const Piece& p) { return p.kind == Kind::arc || p.kind == Kind::dwell; });
+    // A canned cycle or G28 / G30 is written as the motions it makes: its
+    // code and its words (R Q L P) go, the sub-blocks say everything.
+    const bool generated =
+        std::any_of(pieces.begin(), pieces.end(), [](const Piece& p) { return p.generated; });
+    for (const Piece& p : pieces)
+      if (p.manual)
+        throw GcodeError(file_, line_,
+                         "G88 stops for a retract by hand: a program with it cannot be written back with a spin law");
     std::vector<WrittenWord> kept, stops;
     for (const WrittenWord& w : written.words) {
       const long g = std::lround(w.value * 10);
       if (w.letter == 'G' && (g == 0 || g == 10 || g == 20 || g == 30 || g == 40 || g == 530)) continue;
+      if (w.letter == 'G' && generated && (g == 280 || g == 300 || g == 730 || g == 740 || (g >= 810 && g <= 890)))
+        continue;
       if (std::string("XYZABCIJKRF").find(w.letter) != std::string::npos) continue;
-      if (w.letter == 'P' && has_p) continue;
+      if (w.letter == 'P' && (has_p || generated)) continue;
+      if ((w.letter == 'Q' || w.letter == 'L') && generated) continue;
       (is_stop_code(w) ? stops : kept).push_back(w);
     }
     prefix_ = written.block_delete ? "/" : "";
@@ -439,6 +450,9 @@ EmitStats emit_with_spin(const std::string& program_path, const Options& options
     emitter.motion_line(text, pieces);
     in_program = next.has_value();
   }
+  // Only a line run twice (a loop) or in another file (a subroutine) leaves
+  // motions behind, and their O-word lines are refused above.
+  if (next) throw GcodeError(program_path, next->line, "a motion that cannot be written back at its line");
   return emitter.stats();
 }
 

@@ -624,6 +624,7 @@ void Interpreter::g92(const Block& b) {
 void Interpreter::home(const Block& b) {
   if (b.polar_radius || b.polar_angle) error("polar coordinates with G28 or G30");
   const int at = b.g[g_nonmodal] == 280 ? kG28 : kG30;
+  const Generating generating(generating_);
   const Axes waypoint = block_end(b, false);
   traverse_to(waypoint);
   static constexpr char kLetters[6] = {'X', 'Y', 'Z', 'A', 'B', 'C'};
@@ -773,6 +774,8 @@ void Interpreter::emit(Piece p) {
   p.file = current_ == 0 ? std::string() : sources_[static_cast<std::size_t>(current_)].file;
   for (auto it = frames_.rbegin(); it != frames_.rend(); ++it) p.called_from.push_back(it->call);
   p.index_in_line = ++block_in_line_;
+  p.generated = generating_;
+  lines_without_motion_ = 0;
   const Axes o = origin();
   p.frame_offset = point_of(o);
   p.frame_rotary_offset = rotary_of(o);

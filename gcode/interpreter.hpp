@@ -78,6 +78,18 @@ struct Frame {
   std::unordered_map<std::string, double> locals;  // named local parameters
 };
 
+// Marks the pieces emitted while it lives as generated (Piece::generated).
+struct Generating {
+  explicit Generating(bool& flag) : flag_(flag), was_(flag) { flag_ = true; }
+  ~Generating() { flag_ = was_; }
+  Generating(const Generating&) = delete;
+  Generating& operator=(const Generating&) = delete;
+
+ private:
+  bool& flag_;
+  bool was_;
+};
+
 class Interpreter final : public ParameterView {
  public:
   Interpreter(std::istream& in, std::string file, Options options);
@@ -202,6 +214,8 @@ class Interpreter final : public ParameterView {
   Axes machine_;  // mm and degrees, the current position
   std::deque<Piece> pending_;
   std::size_t block_in_line_ = 0;  // pieces so far of the current line
+  bool generating_ = false;        // in a canned cycle or G28 / G30: Piece::generated
+  std::size_t lines_without_motion_ = 0;
 };
 
 }  // namespace ivm::gcode::detail

@@ -19,6 +19,14 @@ constexpr std::size_t kMaxCallLevels = 10;
 // rather than read into memory whole (LinuxCNC itself stops at 256 bytes).
 constexpr std::size_t kMaxLineBytes = 65536;
 
+// o100 or o<name>, as a label is written (not the name it is kept under).
+std::string shown(const std::string& label) {
+  const std::size_t hash = label.rfind('#');
+  const std::string bare = hash == std::string::npos ? label : label.substr(hash + 1);
+  const bool number = !bare.empty() && bare.find_first_not_of("0123456789") == std::string::npos;
+  return number ? "o" + bare : "o<" + bare + ">";
+}
+
 std::string byte_hex(unsigned char c) {
   char buf[8];
   std::snprintf(buf, sizeof buf, "0x%02X", c);
@@ -70,6 +78,8 @@ bool Interpreter::read_next_line(std::string& text) {
 }
 
 bool Interpreter::step() {
+  if (++lines_without_motion_ > options_.max_lines_without_motion)
+    error(std::to_string(options_.max_lines_without_motion) + " lines run without a motion: the program loops without end");
   std::string text;
   if (!read_next_line(text)) {
     end_of_source();
@@ -130,7 +140,7 @@ bool Interpreter::skipped_line(const std::string& text) {
   // only its endsub (or a return, which does nothing there) is read.
   if (at->kind == OKind::call) return true;
   if (defining_sub_ && frames_.empty()) {
-    if (at->kind == OKind::sub) error("nested subroutine definition: o" + at->label + " inside o" + sub_name_);
+    if (at->kind == OKind::sub) error("nested subroutine definition: " + shown(at->label) + " inside " + shown(sub_name_));
     if (at->kind != OKind::endsub && at->kind != OKind::return_) return true;
   }
   OStatement o;
@@ -149,16 +159,21 @@ void Interpreter::jump_to(const OLabel& at) {
 }
 
 void Interpreter::end_of_source() {
-  if (skipping_to_sub_)
-    error("subroutine o<" + *skipping_to_sub_ + "> not found: the program does not define it and no file " +
-          *skipping_to_sub_ + ".ngc is in the subroutine path");
+  if (skipping_to_sub_) {
+    // Told at the call, not at the end of the file where the search ended.
+    const Frame& call = frames_.back();
+    throw GcodeError(sources_[static_cast<std::size_t>(call.source)].file, call.line,
+                     "subroutine " + shown(*skipping_to_sub_) + " not found: the program does not define it and no file " +
+                         *skipping_to_sub_ + ".ngc is in the subroutine path");
+  }
   if (current_ != 0) {
     const std::string name = frames_.empty() ? std::string("?") : frames_.back().name;
-    error("the file ends inside subroutine o<" + name + "> (no endsub)");
+    error("the file ends inside subroutine " + shown(name) + " (no endsub)");
   }
   if (skipping_o_)
-    error("the program ends while looking for o" + *skipping_o_ + " (from line " + std::to_string(skip_started_) + ")");
-  if (!frames_.empty()) error("the program ends inside subroutine o<" + frames_.back().name + ">");
+    error("the program ends while looking for " + shown(*skipping_o_) + " (from line " + std::to_string(skip_started_) +
+          ")");
+  if (!frames_.empty()) error("the program ends inside subroutine " + shown(frames_.back().name));
   finished_ = true;
 }
 
@@ -170,16 +185,16 @@ void Interpreter::control(const OStatement& o, const std::string&) {
     const auto it = labels_.find(full);
     if (it != labels_.end()) {
       if (it->second.line == line_ && it->second.source == current_) return;  // a loop come back
-      error("duplicate O-word label o" + o.label + " (first at line " + std::to_string(it->second.line) + ")");
+      error("duplicate O-word label " + shown(o.label) + " (first at line " + std::to_string(it->second.line) + ")");
     }
     labels_[full] = OLabel{kind, current_, line_pos_, line_, -1};
   };
   auto existing = [&](std::initializer_list<OKind> kinds) -> OLabel& {
     const auto it = labels_.find(full);
-    if (it == labels_.end()) error("undefined O-word label o" + o.label + " for '" + okind_name(o.kind) + "'");
+    if (it == labels_.end()) error("undefined O-word label " + shown(o.label) + " for '" + okind_name(o.kind) + "'");
     for (const OKind k : kinds)
       if (it->second.kind == k) return it->second;
-    error(std::string("o") + o.label + " " + okind_name(o.kind) + " has no matching " + okind_name(*kinds.begin()));
+    error(shown(o.label) + " " + okind_name(o.kind) + " has no matching " + okind_name(*kinds.begin()));
   };
   const double value = o.value.value_or(0);
   switch (o.kind) {
@@ -190,7 +205,7 @@ void Interpreter::control(const OStatement& o, const std::string&) {
         skipping_to_sub_.reset();
       }
       if (!frames_.empty()) return;  // a call comes in here
-      if (defining_sub_) error("nested subroutine definition: o" + o.label + " inside o" + sub_name_);
+      if (defining_sub_) error("nested subroutine definition: " + shown(o.label) + " inside " + shown(sub_name_));
       remember(OKind::sub);
       skipping_o_ = full;
       skip_started_ = line_;
@@ -200,7 +215,7 @@ void Interpreter::control(const OStatement& o, const std::string&) {
     case OKind::endsub:
     case OKind::return_:
       if (frames_.empty()) {
-        if (!defining_sub_) error(std::string("o") + o.label + " " + okind_name(o.kind) + " outside a subroutine");
+        if (!defining_sub_) error(shown(o.label) + " " + okind_name(o.kind) + " outside a subroutine");
         if (o.kind == OKind::endsub) {
           skipping_o_.reset();
           defining_sub_ = false;

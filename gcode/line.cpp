@@ -450,7 +450,8 @@ class Parser {
 Line read_line(std::string_view text, const std::string& file, std::size_t line, const ParameterView& params) {
   std::vector<std::string> comments;
   std::string squeezed = squeeze(text, file, line, &comments);
-  Line out = Parser(std::move(squeezed), file, line, params).parse();
+  Parser parser(std::move(squeezed), file, line, params);
+  Line out = parser.parse();
   out.comments = std::move(comments);
   return out;
 }

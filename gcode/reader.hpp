@@ -80,6 +80,9 @@ struct Piece {
   // G88's retract, which the operator makes by hand after the cycle stops:
   // taken as a rapid move along the cycle's axis (rs274 emits no motion).
   bool manual = false;
+  // Made by the interpreter rather than written as a motion: the moves and
+  // dwells of a canned cycle, the two moves of G28 / G30.
+  bool generated = false;
 
   Point3 start, end;            // mm, machine frame
   Rotary rotary_start, rotary_end;  // degrees, machine frame
@@ -156,6 +159,9 @@ struct Options {
   // program does not define it (LinuxCNC's SUBROUTINE_PATH); the program's
   // own directory is searched first.
   std::vector<std::string> subroutine_path;
+  // Lines run without a motion before the program is taken for an endless
+  // loop (a while whose condition never changes): bad input, not a hang.
+  std::size_t max_lines_without_motion = 10000000;
 };
 
 // The longest line LinuxCNC's interpreter reads (rs274ngc's LINELEN of 255

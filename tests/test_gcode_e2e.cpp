@@ -194,13 +194,16 @@ TEST(GcodeE2E, TextReportNamesTheLineTheLegTheBoundAndTheShareOfTheBlock) {
   const auto r = run_ivmotion("gcode '" + source_path("trajectories/gcode/pocket.ngc") + "' --machine '" +
                               source_path("robots/seed_gough_machine.ivm") + "'");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.out.find("line 138 (N1340 G0 Z240.0 (tool check: retract)): leg4 over its upper bound 0.95 m by at least"),
+  // The legs that fail alike share one line, told by the one that fails most.
+  EXPECT_NE(r.out.find("line 138 (N1340 G0 Z240.0 (tool check: retract)): leg1, leg2, leg3, leg4, leg5, leg6 over "
+                       "their upper bound 0.95 m by at least 0.0215 m (leg4)"),
             std::string::npos)
       << r.out;
+  EXPECT_EQ(r.out.find("line 138 (N1340 G0 Z240.0 (tool check: retract)): leg4"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("of the block\n"), std::string::npos);
   // The margin is the witness's (the retract overruns most at its end), the
   // share the range proven violated.
-  EXPECT_NE(r.out.find("m at 100% of the block; violated at every instant of "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("m (leg4) at 100% of the block; violated at every instant of "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("verdict: violated (344 blocks: 341 safe, 3 violated, 0 unknown)"), std::string::npos) << r.out;
 }
 

@@ -516,3 +516,76 @@ TEST(GcodeOptimizeE2E, UndecidedAndBadInputWriteNothing) {
 }
 
 }  // namespace
+
+// Canned cycles and G28 / G30 are written back as the motions they make
+// (their codes and R Q L P words dropped): the same path, timed alike, the
+// spin law on every motion, and rs274 reads the result.
+const char* kCycleProgram = R"(G21 G90 G94 G17
+G0 X0 Y0 Z20 A0 B12 C0
+G98 G81 X10 Y5 Z-2 R3 F400
+X20
+G99 G82 X25 Y10 Z-1 R2 P0.4
+G83 X30 Y0 Z-6 R2 Q2.5
+G73 X35 Y0 Z-4 R1 Q1.5
+G80
+G0 Z15
+G91 G81 X4 Z-3 R-14 L3
+G90 G80
+G18 G98 G85 X10 Y-4 Z8 R12 F300
+G17 G80
+G28 Z30
+G30
+M2
+)";
+
+TEST(GcodeEmit, CannedCyclesAndG28AreWrittenAsTheirMotions) {
+  const std::string path = ivm::test::write_temp("emit_cycles.ngc", kCycleProgram);
+  const Timeline in(read_file(path, machine()));
+  ASSERT_GT(in.pieces.size(), 40u);
+  for (const SpinLaw& law : {SpinLaw{{0, 1000}, {0, 0}}, wavy_law(in.total)}) {
+    const std::string text = emit(kCycleProgram, law);
+    SCOPED_TRACE(text);
+    const Timeline out(read_back(text));
+    expect_same_path(in, out);
+    for (const Piece& p : out.pieces) EXPECT_FALSE(p.generated) << p.source;
+    for (const char* gone : {"G81", "G82", "G83", "G73", "G85", "G28", "G30", " Q", " L3", " R"})
+      EXPECT_EQ(text.find(gone), std::string::npos) << gone;
+  }
+}
+
+TEST(GcodeEmit, Rs274ReadsTheCyclesWrittenBack) {
+  REQUIRE_RS274();
+  const std::string path = ivm::test::write_temp("emit_cycles_rs.ngc", kCycleProgram);
+  const Timeline in(read_file(path, machine()));
+  const std::string out = ivm::test::write_temp("emit_cycles_out.ngc", emit(kCycleProgram, wavy_law(in.total)));
+  const ivm::test::Rs274Output run = ivm::test::run_rs274_program(out, kRs274Tools, kRs274Parameters);
+  EXPECT_TRUE(run.ok) << run.error << "\n" << ivm::test::read_file(out);
+}
+
+// What cannot be written back line for line is refused with its line: an
+// O-word (a loop, a call, a condition), a parameter, an expression, G88's
+// retract by hand.
+TEST(GcodeEmit, ProgramsWithControlFlowParametersOrG88AreRefusedAtTheirLine) {
+  struct Case {
+    const char* program;
+    std::size_t line;
+  };
+  const Case cases[] = {
+      {"G21 G90\nG0 X0 Y0 Z5\no100 repeat [2]\nG1 X5 F100\no100 endrepeat\nM2\n", 3},
+      {"G21 G90\n#1 = 4\nG0 X#1\nM2\n", 2},
+      {"G21 G90\nG0 X[1 + 2]\nM2\n", 2},
+      {"G21 G90\nG0 X0 Y0 Z5\no<s> sub\nG1 X1 F100\no<s> endsub\no<s> call\nM2\n", 3},
+      {"G21 G90 F100\nG0 X0 Y0 Z5\nG88 X1 Y1 Z-1 R2 P0.5\nM2\n", 3},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.program);
+    const std::string path = ivm::test::write_temp("emit_refused.ngc", c.program);
+    std::ostringstream out;
+    try {
+      emit_with_spin(path, machine(), SpinLaw{}, out);
+      ADD_FAILURE() << "written back";
+    } catch (const GcodeError& e) {
+      EXPECT_EQ(e.line(), c.line) << e.what();
+    }
+  }
+}

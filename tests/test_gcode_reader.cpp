@@ -313,7 +313,7 @@ TEST(GcodeErrors, NameTheLine) {
       {"G0 X1\nG5.2 X1\n", "prog.ngc:2: error: unsupported: G5.2"},
       {"G0 X1\nG7\n", "prog.ngc:2: error: unsupported: G7"},
       {"G0 X1\nO100 sub\n", "prog.ngc:2: error: the program ends while looking for o100 (from line 2)"},
-      {"G0 X1\nO100 if [0]\nG0 X2\n", "prog.ngc:3: error: the program ends while looking for o#100 (from line 2)"},
+      {"G0 X1\nO100 if [0]\nG0 X2\n", "prog.ngc:3: error: the program ends while looking for o100 (from line 2)"},
       {"O100 endwhile\n", "prog.ngc:1: error: undefined O-word label o100"},
       {"O<nowhere> call\n", "prog.ngc:1: error: subroutine o<nowhere> not found"},
       {"O100 sub\nO101 sub\n", "prog.ngc:2: error: nested subroutine definition"},
@@ -352,6 +352,17 @@ TEST(GcodeErrors, NameTheLine) {
     const std::string err = reader_error(c.program);
     EXPECT_EQ(err.rfind(c.error, 0), 0u) << "program:\n" << c.program << "\nerror: " << err;
   }
+}
+
+// A loop that never ends and never moves is bad input, not a hang.
+TEST(GcodeErrors, AnEndlessLoopWithoutMotionIsBadInput) {
+  Options o = machine_options(false);
+  o.max_lines_without_motion = 1000;
+  const std::string err = reader_error("G0 X1\nO100 while [1]\n#1 = [#1 + 1]\nO100 endwhile\n", o);
+  EXPECT_NE(err.find("error: 1000 lines run without a motion: the program loops without end"), std::string::npos) << err;
+  // A loop that moves runs: 1000 motions of a repeat.
+  const auto p = read_text("G21 F100\nO1 repeat [1000]\nG91 G1 X0.001\nO1 endrepeat\n", o);
+  EXPECT_EQ(p.size(), 1000u);
 }
 
 TEST(GcodeErrors, BinaryGarbageAndLongLines) {

@@ -1,0 +1,37 @@
+// The machine of `ivmotion gcode`: its file compiled once per block shape
+// into a template (gcode/block_spec.hpp), and the numbers the reader takes
+// from it (rates, tool table, work offsets, G28 / G30 positions).
+#pragma once
+
+#include "cli/gcode.hpp"
+#include "core/problem.hpp"
+#include "gcode/block_spec.hpp"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace ivm::cli {
+
+// A compiled template and where its parameters and time are.
+struct ShapeModel {
+  Problem problem;
+  std::vector<std::size_t> params;  // indices in problem.vars, in parameter_names order
+  std::size_t duration = 0;         // gcode_d
+};
+
+struct Machine {
+  std::string path;  // absolute
+  std::array<ShapeModel, gcode::kShapes> shapes;
+  gcode::Options reader_options;
+};
+
+// Compiles the machine's templates (the constraints of `only`, or all).
+// Throws SpecError for a bad machine file, BadOption for a bad option.
+Machine load_machine(const std::string& path, const std::vector<std::string>& only);
+
+// The files a machine's block specs read besides their template: the
+// machine file and what it includes.
+std::vector<std::string> machine_includes(const Machine& m);
+
+}  // namespace ivm::cli
