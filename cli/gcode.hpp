@@ -37,6 +37,9 @@ struct GcodeCommand {
   double dt = 0;           // --dt: seconds per step (0: the default)
   double alpha = 0;        // --alpha, --max-rate: as ivmotion optimize
   double max_rate = 0;
+  // --axis-tolerance: degrees the tool axis of the program written back may
+  // leave the program's (gcode/emit.hpp).
+  double axis_tolerance = 0.01;
 };
 
 // Reads the program (whole, before anything is verified or written: bad

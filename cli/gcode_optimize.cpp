@@ -231,7 +231,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
     std::ostringstream program;
     gcode::EmitStats stats;
     try {
-      stats = gcode::emit_with_spin(command.program_path, reader_options, law, program);
+      stats = gcode::emit_with_spin(command.program_path, reader_options, law, program, command.axis_tolerance);
     } catch (const gcode::GcodeError& e) {
       std::fprintf(stderr, "%s\n", e.format().c_str());
       return kBadInput;

@@ -168,6 +168,10 @@ int main(int argc, char** argv) {
   gcode->add_option("--max-rate", gc.max_rate, "--optimize: largest |d gspin / dt| (rad/s)")
       ->check(kFinitePositive)
       ->needs(optimize_flag);
+  gcode->add_option("--axis-tolerance", gc.axis_tolerance,
+                    "--optimize: degrees the written program's tool axis may leave the program's (default 0.01)")
+      ->check(kFinitePositive)
+      ->needs(optimize_flag);
 
   try {
     app.parse(argc, argv);

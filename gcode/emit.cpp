@@ -128,7 +128,8 @@ bool is_stop_code(const WrittenWord& w) {
 
 class Emitter {
  public:
-  Emitter(const SpinLaw& law, std::ostream& out, const std::string& file) : law_(law), out_(out), file_(file) {}
+  Emitter(const SpinLaw& law, std::ostream& out, const std::string& file, double axis_tolerance)
+      : law_(law), out_(out), file_(file), axis_tolerance_(axis_tolerance) {}
 
   // A line that is not a motion block.
   void pass(const std::string& text, std::size_t line, bool in_program) {
@@ -222,16 +223,21 @@ class Emitter {
 
  private:
 
-  // The fractions of the block where it is split, the last one 1.
-  std::vector<double> split_points(const Piece& p, double t0) const {
-    std::vector<double> s;
-    const double d = p.duration;
+  // The shortest sub-block, as a fraction of the block.
+  static double min_fraction(const Piece& p) {
     const bool measured_in_mm = !p.path_in_degrees && p.kind != Kind::dwell;
     // A sub-arc of less than 1e-6 rad would run as a full turn on LinuxCNC
     // (the reader's sweep_angle): none under ten times that.
     const double min_arc = p.kind == Kind::arc && p.sweep > 0 ? kMinSubArc / p.sweep : 0.0;
-    const double min_s = std::max({kMinSubFraction, measured_in_mm && p.path_length > 0 ? kMinSubPath / p.path_length : 0.0,
-                                   min_arc});
+    return std::max({kMinSubFraction, measured_in_mm && p.path_length > 0 ? kMinSubPath / p.path_length : 0.0,
+                     min_arc});
+  }
+
+  // The fractions of the block where it is split, the last one 1.
+  std::vector<double> split_points(const Piece& p, double t0) const {
+    std::vector<double> s;
+    const double d = p.duration;
+    const double min_s = min_fraction(p);
     if (d > 0) {
       const auto first = std::upper_bound(law_.t.begin(), law_.t.end(), t0);
       for (auto it = first; it != law_.t.end() && *it < t0 + d; ++it) {
@@ -243,11 +249,71 @@ class Emitter {
     return s;
   }
 
-  // The A B C of the platform at fraction s of p, spun by the law at time t.
+  // The A B C of the platform at fraction s of p, spun by the law at time
+  // t, on the branch nearest `previous`.
+  Rotary spun_from(const Piece& p, double s, double t, const Rotary& previous) const {
+    return genhex_angles(multiply(genhex_rotation(rotary_at(p, s)), rot_z(law_.at(t))), previous);
+  }
   Rotary spun(const Piece& p, double s, double t) {
-    const Matrix3 r = multiply(genhex_rotation(rotary_at(p, s)), rot_z(law_.at(t)));
-    angles_ = genhex_angles(r, angles_ ? *angles_ : rotary_at(p, s));
+    angles_ = spun_from(p, s, t, angles_ ? *angles_ : rotary_at(p, s));
     return *angles_;
+  }
+
+  static double time_at(const Piece& p, double t0, double s) { return s == 1 ? t0 + p.duration : t0 + s * p.duration; }
+
+  // The largest angle (degrees) between the tool axis the controller runs
+  // from `a` to `b` (A B C linear over the sub-block from fraction s0 to s1)
+  // and the program's (its own A B C linear over the block), at 15 instants
+  // inside. Spun by phi about it, the tool axis R(A, B, C) ez is the
+  // program's at the sub-block's ends; between them the written angles,
+  // linear, leave it.
+  static double axis_gap(const Piece& p, double s0, double s1, const Rotary& a, const Rotary& b) {
+    constexpr int kSamples = 16;
+    double worst = 0;
+    for (int k = 1; k < kSamples; ++k) {
+      const double u = static_cast<double>(k) / kSamples;
+      const Rotary run{a.a + u * (b.a - a.a), a.b + u * (b.b - a.b), a.c + u * (b.c - a.c)};
+      const Matrix3 r = genhex_rotation(run), q = genhex_rotation(rotary_at(p, s0 + u * (s1 - s0)));
+      const double dot = r[0][2] * q[0][2] + r[1][2] * q[1][2] + r[2][2] * q[2][2];
+      const double cx = r[1][2] * q[2][2] - r[2][2] * q[1][2], cy = r[2][2] * q[0][2] - r[0][2] * q[2][2],
+                   cz = r[0][2] * q[1][2] - r[1][2] * q[0][2];
+      worst = std::max(worst, std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), dot) / kDeg);
+    }
+    return worst;
+  }
+
+  // `ends` with sub-blocks halved until the tool axis stays within the
+  // tolerance of the program's (checked at the instants of axis_gap, with a
+  // fifth of the tolerance to spare for what lies between them), from the
+  // angles last written (the machine's at the start). A block that needs more than kMaxAxisSplits
+  // sub-blocks, or one shorter than the shortest allowed, is refused.
+  std::vector<double> keep_tool_axis(const Piece& p, double t0, const std::vector<double>& ends) const {
+    if (!(axis_tolerance_ > 0) || p.duration <= 0) return ends;
+    constexpr std::size_t kMaxAxisSplits = 4096;
+    const double target = 0.8 * axis_tolerance_, min_s = min_fraction(p);
+    std::vector<double> out, todo(ends.rbegin(), ends.rend());
+    // The first block starts where the machine is, as the program's does.
+    Rotary previous = angles_ ? *angles_ : p.rotary_start;
+    double from = 0;
+    while (!todo.empty()) {
+      const double s = todo.back();
+      const Rotary a = spun_from(p, s, time_at(p, t0, s), previous);
+      if (axis_gap(p, from, s, previous, a) > target) {
+        const double mid = (from + s) / 2;
+        if (mid - from < min_s || out.size() + todo.size() > kMaxAxisSplits)
+          throw GcodeError(file_, line_,
+                           "cannot keep the tool axis within " + fixed(axis_tolerance_, 6) +
+                               " degrees of the program's here (--axis-tolerance): the spin turns too fast for "
+                               "the block's tilt");
+        todo.push_back(mid);
+        continue;
+      }
+      out.push_back(s);
+      previous = a;
+      from = s;
+      todo.pop_back();
+    }
+    return out;
   }
 
   std::string linear(const Piece& p, double machine, double offset) const {
@@ -294,12 +360,12 @@ class Emitter {
   void piece(const Piece& p) {
     ++stats_.blocks;
     const double t0 = time_;
-    const std::vector<double> ends = split_points(p, t0);
+    const std::vector<double> ends = keep_tool_axis(p, t0, split_points(p, t0));
     const bool split = ends.size() > 1;
     const bool spiral = p.kind == Kind::arc && p.radius != p.end_radius;
     double from = 0;
     for (double s : ends) {
-      const double t = s == 1 ? t0 + p.duration : t0 + s * p.duration;
+      const double t = time_at(p, t0, s);
       const double sub_duration = p.duration * (s - from);
       const std::string before = angles_ ? rotary_text(p, *angles_) : std::string();
       const Rotary a = spun(p, s, t);
@@ -365,6 +431,7 @@ class Emitter {
   const SpinLaw& law_;
   std::ostream& out_;
   const std::string& file_;
+  double axis_tolerance_;  // degrees; 0: no check
   std::size_t line_ = 0;  // the program line being written back
   OutModes modes_;
   std::optional<Rotary> angles_;  // machine frame, the last written
@@ -428,11 +495,11 @@ Rotary genhex_angles(const Matrix3& r, const Rotary& prev) {
 }
 
 EmitStats emit_with_spin(const std::string& program_path, const Options& options, const SpinLaw& law,
-                         std::ostream& out) {
+                         std::ostream& out, double axis_tolerance) {
   std::ifstream for_reader(program_path, std::ios::binary), for_lines(program_path, std::ios::binary);
   if (!for_reader || !for_lines) throw GcodeError(program_path, 0, "cannot open the program");
   Reader reader(for_reader, program_path, options);
-  Emitter emitter(law, out, program_path);
+  Emitter emitter(law, out, program_path, axis_tolerance);
   std::optional<Piece> next = reader.next();
   bool in_program = true;
   std::string text;

@@ -47,8 +47,15 @@ struct EmitStats {
 // every line that is not a motion block as it is; a motion line as its words
 // that are not the motion's (modal codes, M, S, T, comments) on a line of
 // their own, then its sub-blocks, in the program's own frame and units.
-// Throws GcodeError (bad program, a law that does not cover the program).
+// Every sub-block keeps the tool axis (the platform's z axis, which the
+// spin leaves where it is at the rows) within `axis_tolerance` degrees of the
+// program's: the controller moves A B C linearly between the written ends,
+// and R(A, B, C) Rz(phi) re-extracted moves otherwise, so a sub-block is
+// halved until the written angles follow closely enough (0: no such check).
+// Throws GcodeError (bad program, a law that does not cover the program, a
+// block whose tool axis cannot be kept).
+constexpr double kDefaultAxisTolerance = 0.01;  // degrees
 EmitStats emit_with_spin(const std::string& program_path, const Options& options, const SpinLaw& law,
-                         std::ostream& out);
+                         std::ostream& out, double axis_tolerance = kDefaultAxisTolerance);
 
 }  // namespace ivm::gcode

@@ -589,3 +589,74 @@ TEST(GcodeEmit, ProgramsWithControlFlowParametersOrG88AreRefusedAtTheirLine) {
     }
   }
 }
+
+// The tool axis (the platform's z axis) of a rotation R(A, B, C).
+std::array<double, 3> tool_axis(const Rotary& r) {
+  const Matrix3 m = rotation(r);
+  return {m[0][2], m[1][2], m[2][2]};
+}
+
+double axis_angle_degrees(const Rotary& a, const Rotary& b) {
+  const auto u = tool_axis(a), v = tool_axis(b);
+  const double dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+  const double cross = std::hypot(u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]);
+  return std::atan2(cross, dot) * 180 / std::numbers::pi;
+}
+
+// The largest angle between the written program's tool axis and the
+// original's, over 200 000 instants.
+double worst_axis_gap(const Timeline& in, const Timeline& out) {
+  double worst = 0;
+  for (int k = 0; k <= 200000; ++k) {
+    const double t = in.total * k / 200000;
+    worst = std::max(worst, axis_angle_degrees(in.rotary(t), out.rotary(t)));
+  }
+  return worst;
+}
+
+// A spin law of about 2 rad/s, rows every 0.37 s: between rows the A B C
+// the controller interpolates linearly leave the program's tool axis by up
+// to about a degree on a tilted tool, unless the blocks are split.
+SpinLaw fast_law(double until) {
+  SpinLaw law;
+  for (double t = 0; t < until + 1; t += 0.37) {
+    law.t.push_back(t);
+    law.phi.push_back(1.2 * std::sin(1.7 * t) + 0.4 * t);
+  }
+  return law;
+}
+
+TEST(GcodeEmit, TheToolAxisStaysWithinTheToleranceEverywhere) {
+  const std::string fiveaxis = ivm::test::read_file(ivm::test::source_path("trajectories/gcode/fiveaxis.ngc"));
+  for (const std::string& program : {std::string(kProgram), fiveaxis}) {
+    const std::string path = ivm::test::write_temp("emit_axis.ngc", program);
+    const Timeline in(read_file(path, machine()));
+    const SpinLaw law = fast_law(in.total);
+    std::ostringstream unchecked;
+    emit_with_spin(path, machine(), law, unchecked, 0);
+    // Without the check the axis leaves the program's: what the check is for.
+    EXPECT_GT(worst_axis_gap(in, Timeline(read_back(unchecked.str()))), 0.05);
+    for (const double tolerance : {0.1, kDefaultAxisTolerance, 0.002}) {
+      SCOPED_TRACE("tolerance " + std::to_string(tolerance));
+      std::ostringstream written;
+      emit_with_spin(path, machine(), law, written, tolerance);
+      const Timeline out(read_back(written.str()));
+      expect_same_path(in, out);
+      EXPECT_LE(worst_axis_gap(in, out), tolerance);
+    }
+  }
+}
+
+// A tolerance no split can reach is refused at the block's line, not written.
+TEST(GcodeEmit, AToolAxisThatCannotBeKeptIsRefusedAtItsLine) {
+  const std::string program = "G21 G90 G94\nG0 X0 Y0 Z5\nG1 X10 A30 B70 C50 F600\nM2\n";
+  const std::string path = ivm::test::write_temp("emit_axis_bad.ngc", program);
+  std::ostringstream out;
+  try {
+    emit_with_spin(path, machine(), fast_law(10), out, 1e-12);
+    ADD_FAILURE() << "written";
+  } catch (const GcodeError& e) {
+    EXPECT_EQ(e.line(), 3u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tool axis"), std::string::npos) << e.what();
+  }
+}
