@@ -49,7 +49,7 @@ enum class Timing {
 Timing timing_of(const Piece& p) {
   if (!(p.duration > 0)) return Timing::instant;
   if (p.kind == Kind::dwell) return Timing::dwell;
-  if (p.feed_mode == FeedMode::inverse_time && !p.inverse_time_floor) return Timing::inverse_time;
+  if (p.feed_mode == FeedMode::inverse_time && !p.inverse_time_by_rate) return Timing::inverse_time;
   if (p.path_in_degrees) return Timing::rotary;
   return p.kind == Kind::arc ? Timing::arc : Timing::line;
 }
@@ -65,6 +65,26 @@ std::vector<std::pair<std::string, std::string>> path_terms(Timing t) {
   }
 }
 
+// An arc's planar length as LinuxCNC's planner times it (its fit of the
+// spiral's arc length): r0 x turn for a circle, else the mean of
+// sqrt(r^2 + k^2) at both ends times the turn, k = (r1 - r0) / turn.
+std::string arc_planar_text(const Piece& p, const std::function<std::string(const std::string&)>& v) {
+  if (p.radius == p.end_radius) return v("r0") + "*" + v("turn");
+  const std::string k = "sqr((" + v("r1") + " - " + v("r0") + ")/" + v("turn") + ")";
+  return v("turn") + "*(sqrt(sqr(" + v("r0") + ") + " + k + ") + sqrt(sqr(" + v("r1") + ") + " + k + "))/2";
+}
+
+}  // namespace
+
+Interval arc_planar_length(const Piece& p, const Interval& r0, const Interval& r1, const Interval& turn) {
+  RoundingUpward up;
+  if (p.radius == p.end_radius) return r0 * turn;
+  const Interval k = sqr((r1 - r0) / turn);
+  return turn * (sqrt(sqr(r0) + k) + sqrt(sqr(r1) + k)) / Interval(2.0);
+}
+
+namespace {
+
 // The duration written from the block's numbers, `v` giving each one's text.
 std::string duration_formula(const Piece& p, const std::function<std::string(const std::string&)>& v) {
   const Timing t = timing_of(p);
@@ -76,7 +96,7 @@ std::string duration_formula(const Piece& p, const std::function<std::string(con
   }
   std::string sum;
   for (const auto& [a, b] : path_terms(t)) {
-    const std::string term = b.empty() ? v("r0") + "*" + v("turn") : v(a) + " - " + v(b);
+    const std::string term = !b.empty() ? v(a) + " - " + v(b) : arc_planar_text(p, v);
     sum += (sum.empty() ? "sqr(" : " + sqr(") + term + ")";
   }
   const std::string rate = p.rate_inches ? "(" + literal(p.rate) + "*25.4)" : literal(p.rate);
@@ -195,7 +215,7 @@ Interval block_duration(const Piece& p) {
   };
   std::vector<Interval> terms;
   for (const auto& [a, b] : path_terms(t))
-    terms.push_back(b.empty() ? value("r0") * value("turn") : value(a) - value(b));
+    terms.push_back(!b.empty() ? value(a) - value(b) : arc_planar_length(p, value("r0"), value("r1"), value("turn")));
   const Interval rate = p.rate_inches ? Interval(p.rate) * enclose_decimal("25.4") : Interval(p.rate);
   return Interval(60.0) * norm_of(terms) / rate;
 }

@@ -48,6 +48,11 @@ const std::vector<std::string>& parameter_names(Shape shape);
 // a time range must have a width; its pose, and its zero speeds, hold at
 // the instant. Guarded; finite and > 0 unless the numbers overflow.
 Interval block_duration(const Piece& piece);
+// An arc's planar length as LinuxCNC's planner times it, enclosed, from
+// its start and end radii and its sweep (their intervals): r0 x sweep for a
+// circle, else its fit of the spiral's arc length, the mean of sqrt(r^2 +
+// k^2) at both ends times the sweep, k = (r1 - r0) / sweep.
+Interval arc_planar_length(const Piece& p, const Interval& r0, const Interval& r1, const Interval& sweep);
 // The duration's parameter in the template (gcode_d) and in the spec text.
 inline constexpr const char* kDurationName = "d";
 

@@ -27,7 +27,9 @@ constexpr int kDegreeDecimals = 9;
 // there differs from the block end's only by the law's rate times a
 // nanosecond.
 constexpr double kMinSubPath = 1e-5;
-constexpr double kMinSubArc = 1e-5;  // rad: ten times the sweep LinuxCNC runs as a full turn
+// rad: LinuxCNC's planner takes an arc's angle from its cosine, which loses
+// digits near 0 (an arc under about 1e-8 rad runs 5e-7 rad): none that short.
+constexpr double kMinSubArc = 1e-5;
 constexpr double kMinSubFraction = 1e-9;
 // Within this of |sin B| = 1 the Euler angles are in gimbal lock.
 constexpr double kGimbal = 1e-6;
@@ -226,8 +228,8 @@ class Emitter {
   // The shortest sub-block, as a fraction of the block.
   static double min_fraction(const Piece& p) {
     const bool measured_in_mm = !p.path_in_degrees && p.kind != Kind::dwell;
-    // A sub-arc of less than 1e-6 rad would run as a full turn on LinuxCNC
-    // (the reader's sweep_angle): none under ten times that.
+    // A sub-arc of a few microradians would run another angle on LinuxCNC
+    // (the reader's planner_sweep): none under kMinSubArc.
     const double min_arc = p.kind == Kind::arc && p.sweep > 0 ? kMinSubArc / p.sweep : 0.0;
     return std::max({kMinSubFraction, measured_in_mm && p.path_length > 0 ? kMinSubPath / p.path_length : 0.0,
                      min_arc});

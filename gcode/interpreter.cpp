@@ -4,6 +4,7 @@
 #include "gcode/interpreter.hpp"
 
 #include <algorithm>
+#include <initializer_list>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -30,7 +31,10 @@ constexpr double kSemicircleTiny = 1e-12;
 // LinuxCNC's planner (posemath CART_FUZZ): an arc whose end is this close to
 // its start in the plane is a full turn.
 constexpr double kFullTurnFuzz = 1e-8;
-constexpr double kLinuxcncCircleFuzz = 1e-6;  // rad (posemath.h)
+// posemath's DOUBLE_FUZZ (the direction test of an arc) and CIRCLE_FUZZ (an
+// arc of angle 0 gets half of it).
+constexpr double kDoubleFuzz = 2.2204460492503131e-16;
+constexpr double kCircleFuzz = 1e-6;
 // The slowest feed of an inverse-time move, program units (or degrees) per
 // minute (interp_inverse.cc).
 constexpr double kInverseTimeFloor = 0.1;
@@ -139,28 +143,60 @@ const char* plane_code(Plane p) {
   return "";
 }
 
-// The angle turned from start to end about the centre, > 0, in the arc's
-// direction, plus (turns - 1) full turns: LinuxCNC's find_turn, with its
-// planner's rule that an end this close to the start closes a full turn.
-double sweep_angle(double su, double sv, double eu, double ev, double cu, double cv, Direction dir, int turns,
-                   double fuzz) {
+// The angle the interpreter turns from start to end about the centre, > 0,
+// in the arc's direction, plus (turns - 1) full turns (interp_find.cc's
+// find_turn): an end exactly at the start is a full turn. It sets the feed
+// of an inverse-time arc.
+double interpreter_sweep(double su, double sv, double eu, double ev, double cu, double cv, Direction dir, int turns) {
   const double two_pi = 2 * std::numbers::pi;
   double alpha = std::atan2(sv - cv, su - cu);
   double beta = std::atan2(ev - cv, eu - cu);
   double theta;
-  if (std::hypot(eu - su, ev - sv) < fuzz) {
-    theta = two_pi;
-  } else if (dir == Direction::ccw) {
+  if (dir == Direction::ccw) {
     if (beta <= alpha) beta += two_pi;
     theta = beta - alpha;
   } else {
     if (alpha <= beta) alpha += two_pi;
     theta = alpha - beta;
   }
-  // LinuxCNC's motion planner (posemath's pmCircleInit) runs an arc of less
-  // than CIRCLE_FUZZ = 1e-6 rad as a full turn: the path the machine cuts.
-  if (theta < kLinuxcncCircleFuzz) theta = two_pi;
   return theta + (turns - 1) * two_pi;
+}
+
+// The angle LinuxCNC's motion planner turns (posemath's pmCircleInit, which
+// the machine runs; rs274 prints only the end): the angle between the
+// radius to the start and the direction of the end, from the cosine, the
+// other way round (2 pi minus it) unless the end lies certainly ahead in
+// the arc's direction; a full turn when the end is within `fuzz` of the
+// start in the plane; plus the extra turns; an angle of 0 becomes half of
+// CIRCLE_FUZZ. So an end a hair behind the start is a turn of 2 pi minus
+// the hair, ending where the program says; an end a hair ahead (over
+// CART_FUZZ away) is a tiny arc, not a full turn.
+double planner_sweep(double su, double sv, double eu, double ev, double cu, double cv, Direction dir, int turns,
+                     double fuzz) {
+  const double two_pi = 2 * std::numbers::pi;
+  // Square roots of sums, as posemath's magnitudes: at the thresholds the
+  // last bit decides.
+  const double tu = su - cu, tv = sv - cv, r = std::sqrt(tu * tu + tv * tv);
+  const double ru = eu - cu, rv = ev - cv, re = std::sqrt(ru * ru + rv * rv);
+  const double xu = re > 0 ? ru / re * r : 0, xv = re > 0 ? rv / re * r : 0;  // the end's direction, radius r
+  const double cosine = (tu * xu + tv * xv) / (r * r);
+  double angle = cosine > 1 ? 0.0 : cosine < -1 ? std::numbers::pi : std::acos(cosine);
+  const double ahead = (tu * xv - tv * xu) * (dir == Direction::ccw ? 1.0 : -1.0);
+  if (ahead < kDoubleFuzz) angle = two_pi - angle;
+  if (std::sqrt((eu - su) * (eu - su) + (ev - sv) * (ev - sv)) < fuzz) angle = two_pi;
+  angle += (turns - 1) * two_pi;
+  if (angle == 0) angle += kCircleFuzz / 2;
+  return angle;
+}
+
+// The planar length LinuxCNC's planner gives an arc of `sweep` radians from
+// radius r0 to r1 (blendmath.c's fit of the spiral's arc length, which it
+// times the arc by): the mean of the slopes sqrt(r^2 + k^2) at its ends
+// times the sweep, k = (r1 - r0) / sweep; r0 x sweep for a circle.
+double planner_planar_length(double r0, double r1, double sweep) {
+  if (r0 == r1) return r0 * sweep;
+  const double k = (r1 - r0) / sweep;
+  return sweep * (std::hypot(r0, k) + std::hypot(r1, k)) / 2;
 }
 
 // A whole number that fits an int (converting anything else would be undefined).
@@ -232,6 +268,19 @@ double Interpreter::numbered(int index) const {
   return params_[static_cast<std::size_t>(index)];
 }
 
+// The motion mode in effect as a G code in tenths (G80: 800).
+int Interpreter::current_motion_code() const {
+  switch (motion_) {
+    case Motion::traverse: return 0;
+    case Motion::feed: return 10;
+    case Motion::cw: return 20;
+    case Motion::ccw: return 30;
+    case Motion::cycle: return cycle_code_;
+    case Motion::none: return 800;
+  }
+  return 800;
+}
+
 // LinuxCNC's read-only named parameters (interp_namedparams.cc) that a
 // program may read.
 std::optional<double> Interpreter::predefined(const std::string& name) const {
@@ -244,16 +293,7 @@ std::optional<double> Interpreter::predefined(const std::string& name) const {
   if (name == "_vmajor") return 2;
   if (name == "_vminor") return 9;
   if (name == "_line") return static_cast<double>(line_);
-  if (name == "_motion_mode") {
-    switch (motion_) {
-      case Motion::traverse: return 0;
-      case Motion::feed: return 10;
-      case Motion::cw: return 20;
-      case Motion::ccw: return 30;
-      case Motion::cycle: return cycle_code_;
-      case Motion::none: return 800;
-    }
-  }
+  if (name == "_motion_mode") return current_motion_code();
   if (name == "_plane") return plane_ == Plane::xy ? 170 : plane_ == Plane::zx ? 180 : 190;
   if (name == "_ccomp") return 400;
   if (name == "_metric") return inches_ ? 0 : 1;
@@ -298,9 +338,12 @@ void Interpreter::add_g(Block& b, double value) const {
     error(std::string("unknown G code ") + buf);
   }
   if (info->unsupported) error(std::string("unsupported: ") + info->unsupported);
+  // G80 may share a block with another motion code, which wins (read_g in
+  // interp_read.cc): `G80 G0 Z10` is a G0.
+  if (code == 800 && b.g[info->group] >= 0) return;
   if (info->group == g_nonmodal) {
     if (b.g[g_nonmodal] >= 0) error(g_name(b.g[g_nonmodal]) + " and " + g_name(code) + " in one block");
-  } else if (b.g[info->group] >= 0) {
+  } else if (b.g[info->group] >= 0 && b.g[info->group] != 800) {
     error(g_name(b.g[info->group]) + " and " + g_name(code) + " in one block (same modal group)");
   }
   b.g[info->group] = code;
@@ -353,13 +396,32 @@ void Interpreter::check_words(const Block& b) const {
   const bool any_arc_word = b.has('I') || b.has('J') || b.has('K');
   if (any_arc_word && !arc_code && !(cycle && (m == 870 || cycle_code_ == 870)) && !g10)
     error("I, J, K or R word with no G2 or G3 to use it");
-  if (b.has('R') && !arc_code && !cycle && !g10 && b.m.empty()) error("I, J, K or R word with no G2 or G3 to use it");
   const bool dwell = nonmodal == 40;
   const bool path_p = b.g[g_path] == 640;
-  if (b.has('P') && !arc_code && !dwell && !path_p && !g10 && !cycle && b.m.empty())
-    error("P word with no G2, G3, G4, G10, G64, canned cycle or M code to use it");
-  if (b.has('Q') && !path_p && !cycle && b.m.empty()) error("Q word with no G64, canned cycle or M code to use it");
-  if (b.has('L') && !g10 && !cycle && b.m.empty()) error("L word with no code to use it");
+  // The codes that use P, Q and L (interp_check.cc, check_other_codes): by
+  // the motion the block makes (its own code, or the modal one when it has
+  // axis words), G4, G10, G64 and the M codes of LinuxCNC that take them.
+  const int motion = motion_now ? m : modal_motion ? current_motion_code() : -1;
+  auto motion_in = [motion](std::initializer_list<int> codes) {
+    return std::find(codes.begin(), codes.end(), motion) != codes.end();
+  };
+  auto m_in = [&b](int lo, int hi) {
+    return std::any_of(b.m.begin(), b.m.end(), [&](int code) { return code >= lo && code <= hi; });
+  };
+  const bool user_m = m_in(100, 199);
+  const bool drilling = (motion >= 810 && motion <= 890) || motion == 730;
+  if (b.has('P') && !arc_code && !dwell && !path_p && !g10 && !motion_in({820, 860, 880, 890, 740, 840}) &&
+      !m_in(50, 53) && !m_in(62, 66) && !m_in(19, 19) && !user_m)
+    error("P word with no G2, G3, G4, G10, G64, G82, G86, G88, G89, G74, G84 or M code to use it");
+  if (b.has('Q') && !path_p && !g10 && !motion_in({830, 730}) && !m_in(66, 68) && !m_in(61, 61) && !m_in(19, 19) &&
+      !user_m)
+    error("Q word with no G10, G64, G73, G83 or M code to use it");
+  if (b.has('L') && !g10 && !drilling && !m_in(66, 66))
+    error("L word with no G10, canned cycle (G73, G81 .. G89) or M66 to use it");
+  if (b.has('R') && !arc_code && !drilling && motion != 740 && !g10 && !m_in(19, 19))
+    error("R word with no G2, G3, G10, canned cycle or M19 to use it");
+  if ((b.polar_radius || b.polar_angle) && plane_ != Plane::xy)
+    error("cannot use polar coordinates except in the G17 plane");
   if (dwell && !b.has('P')) error("G4 with no P word (dwell time)");
   if (dwell && b.get('P') < 0) error("negative dwell time");
   for (char c : {'T', 'H'})
@@ -729,7 +791,7 @@ void Interpreter::check_feed(const Block& b, const char* code) const {
 // Path length and duration. A move of the rotary axes alone is measured in
 // degrees, as LinuxCNC times it (F in degrees per minute); a move that also
 // moves X, Y or Z is measured along XYZ, the rotary axes keeping pace.
-void Interpreter::fill_timing(Piece& p, bool xyz_moves) const {
+void Interpreter::fill_timing(Piece& p, bool xyz_moves, double interpreter_length) const {
   const double da = p.rotary_end.a - p.rotary_start.a, db = p.rotary_end.b - p.rotary_start.b,
                dc = p.rotary_end.c - p.rotary_start.c;
   const double rotary = std::sqrt(da * da + db * db + dc * dc);
@@ -746,14 +808,19 @@ void Interpreter::fill_timing(Piece& p, bool xyz_moves) const {
     p.feed = p.rate = f_word_;
     p.duration = p.path_length > 0 ? 60 / f_word_ : 0;
     // LinuxCNC (2.9, interp_inverse.cc) feeds an inverse-time move at
-    // max(0.1, length x F) program units (degrees) per minute: a move so short
-    // that length x F < 0.1 runs at that floor, and lasts longer than 1/F.
-    const double length = p.path_in_degrees ? p.path_length : p.path_length / scale();
-    if (length > 0 && length * f_word_ < kInverseTimeFloor) {
-      p.inverse_time_floor = true;
-      p.rate = kInverseTimeFloor;
+    // max(0.1, length x F) program units (degrees) per minute, the length the
+    // interpreter's; the planner runs its own length at that feed. A move so
+    // short that length x F < 0.1 runs at the floor, and lasts longer than
+    // 1/F; an arc the planner runs longer or shorter than the interpreter
+    // measures it (a spiral, an end within its fuzz of the start) lasts its
+    // length over that feed.
+    const double planned = p.path_in_degrees ? p.path_length : p.path_length / scale();
+    const double measured = interpreter_length >= 0 && !p.path_in_degrees ? interpreter_length / scale() : planned;
+    if (planned > 0 && (measured * f_word_ < kInverseTimeFloor || measured != planned)) {
+      p.inverse_time_by_rate = true;
+      p.rate = std::max(kInverseTimeFloor, measured * f_word_);
       p.rate_inches = inches_ && !p.path_in_degrees;
-      p.duration = 60 * length / kInverseTimeFloor;
+      p.duration = 60 * planned / p.rate;
     }
   } else {
     p.feed_mode = FeedMode::units_per_minute;
@@ -896,10 +963,14 @@ void Interpreter::arc(const Block& b, Direction dir) {
   p.centre = point_of(centre_m);
   p.radius = std::hypot(cu - su, cv - sv) * scale();
   p.end_radius = std::hypot(cu - eu, cv - ev) * scale();
-  p.sweep = sweep_angle(su, sv, eu, ev, cu, cv, dir, turns, kFullTurnFuzz / scale());
+  p.sweep = planner_sweep(su, sv, eu, ev, cu, cv, dir, turns, kFullTurnFuzz / scale());
   const double dw = end_m.v[iw] - machine_.v[iw];  // 0 exactly when the normal axis has no word
-  p.path_length = std::hypot(p.radius * p.sweep, dw);
-  fill_timing(p, true);
+  p.path_length = std::hypot(planner_planar_length(p.radius, p.end_radius, p.sweep), dw);
+  // The interpreter's own length (start radius, its turn) sets an
+  // inverse-time arc's feed (interp_inverse.cc).
+  const double interpreter_length =
+      std::hypot(p.radius * interpreter_sweep(su, sv, eu, ev, cu, cv, dir, turns), dw);
+  fill_timing(p, true, interpreter_length);
   p.words = b.passed;
   machine_ = end_m;
   emit(std::move(p));

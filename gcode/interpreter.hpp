@@ -116,6 +116,7 @@ class Interpreter final : public ParameterView {
   void open_subroutine_file(const std::string& name);
   void end_of_source();
   [[noreturn]] void error(const std::string& what) const;
+  int current_motion_code() const;
 
   // ---- parameters ----
   void assign(const Assignment& a);
@@ -152,7 +153,9 @@ class Interpreter final : public ParameterView {
   void dwell(double seconds);  // a G4 or a cycle's dwell
   void traverse_to(const Axes& machine_end);
   void feed_to(const Axes& machine_end);
-  void fill_timing(Piece& p, bool xyz_moves) const;
+  // `interpreter_length`: an arc's length as the interpreter measures it
+  // (mm), which sets an inverse-time arc's feed; < 0: the piece's own.
+  void fill_timing(Piece& p, bool xyz_moves, double interpreter_length = -1) const;
   void check_feed(const Block& b, const char* code) const;
   void emit(Piece p);
 

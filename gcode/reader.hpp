@@ -101,7 +101,9 @@ struct Piece {
   double feed = 0;     // mm/min (rapid, units per minute) or 1/min (inverse time)
   // The distance the feed is measured along: the XYZ path in mm, or, for a
   // move of the rotary axes alone, their Euclidean travel in degrees (as
-  // LinuxCNC's motion planner times such a move).
+  // LinuxCNC's motion planner times such a move). An arc's is the planner's:
+  // sqrt(planar^2 + normal travel^2), planar its fit of the spiral's length
+  // (radius x sweep for a circle; gcode/block_spec.hpp, arc_planar_length).
   double path_length = 0;
   bool path_in_degrees = false;
   // What the path is timed with, as the program and the machine give it:
@@ -111,9 +113,13 @@ struct Piece {
   // rounding (gcode/block_spec.hpp, block_duration).
   double rate = 0;
   bool rate_inches = false;
-  // G93 with length x F under LinuxCNC's floor of 0.1 units (or degrees) per
-  // minute: the block runs at that floor, `rate` = 0.1, timed as path / rate.
-  bool inverse_time_floor = false;
+  // A G93 move timed as path / rate, `rate` the feed LinuxCNC's interpreter
+  // sets, max(0.1, length x F) program units (or degrees) per minute with
+  // its own length: a move under that floor (length x F < 0.1), or an arc
+  // the planner runs longer or shorter than the interpreter measures it (a
+  // spiral; an end within the planner's fuzz of the start). Otherwise a G93
+  // move lasts 1/F minutes exactly.
+  bool inverse_time_by_rate = false;
   double duration = 0;  // seconds, in doubles (program time, for reports)
   double dwell = 0;     // seconds (Kind::dwell)
 

@@ -18,7 +18,8 @@ target_compile_definitions(ivm_test_support PUBLIC
   IVM_TEST_DATA="${IVM_TEST_DATA}"
   IVM_BINARY="$<TARGET_FILE:ivmotion_cli>")
 target_link_libraries(ivm_test_support PUBLIC ivmotion_lib GTest::gtest GTest::gtest_main
-                      ${MPFR_LIBRARY} ${GMPXX_LIBRARY} ${GMP_LIBRARY} fmt::fmt-header-only nlohmann_json::nlohmann_json)
+                      ${MPFR_LIBRARY} ${GMPXX_LIBRARY} ${GMP_LIBRARY} fmt::fmt-header-only nlohmann_json::nlohmann_json
+                      ${CMAKE_DL_LIBS})  # dlopen: LinuxCNC's posemath as an oracle
 
 # One executable per tests/test_*.cpp, each one ctest entry.
 file(GLOB IVM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)

@@ -246,10 +246,12 @@ struct Expected {
   double seconds = 0, error = 0;
 };
 
-// An arc's length from rs274's numbers: the radius from its centre to the
-// start, the sweep from the start's angle to the end's in its direction plus
-// its extra turns, the normal axis's travel (a helix), LinuxCNC's
-// sqrt((r sweep)^2 + dw^2); with the error that 4 decimals leave in it.
+// An arc's length from rs274's numbers as LinuxCNC's planner times it: the
+// radii from its centre to the start and to the end, the sweep from the
+// start's angle to the end's in its direction plus its extra turns, the
+// planner's fit of the spiral's planar length (the mean of sqrt(r^2 + k^2)
+// at both ends times the sweep, k = (r1 - r0) / sweep), the normal axis's
+// travel (a helix); with the error that 4 decimals leave in it.
 std::pair<double, double> arc_length(const ivm::test::OracleMotion& m, const ivm::gcode::Point3& from) {
   const double s[3] = {from.x, from.y, from.z}, e[3] = {m.end.x, m.end.y, m.end.z},
                c[3] = {m.centre.x, m.centre.y, m.centre.z};
@@ -264,7 +266,9 @@ std::pair<double, double> arc_length(const ivm::test::OracleMotion& m, const ivm
   if (std::hypot(e[u] - s[u], e[v] - s[v]) < 10 * printed) sweep = 2 * M_PI;  // a full turn, as LinuxCNC runs it
   sweep += (std::abs(m.turn) - 1) * 2 * M_PI;
   const double dw = e[w] - s[w];
-  const double length = std::hypot(r * sweep, dw);
+  const double r1 = std::hypot(e[u] - c[u], e[v] - c[v]), k = (r1 - r) / sweep;
+  const double planar = r == r1 ? r * sweep : sweep * (std::hypot(r, k) + std::hypot(r1, k)) / 2;
+  const double length = std::hypot(planar, dw);
   // 4 decimals move the radius by 2 printed units and each angle by
   // 2 printed / r.
   const double error = 4 * printed * sweep + 8 * printed + 4 * printed * (r > 0 ? r / std::max(r, printed) : 1);
@@ -299,8 +303,10 @@ Expected oracle_duration(const ivm::test::OracleMotion& m, const ivm::gcode::Poi
   // LinuxCNC's floor of 0.1 units per minute), in program units.
   const double rate = m.call == "STRAIGHT_TRAVERSE" ? (rotary_only ? o.rapid_rotary_feed : o.rapid_feed)
                                                     : (rotary_only ? m.rate : m.rate * m.scale);
-  if (p.feed_mode == ivm::gcode::FeedMode::inverse_time && m.rate > 0.1 + 1e-9) {
-    // Above the floor the rate is length x F with rs274's own length: 1/F.
+  if (p.feed_mode == ivm::gcode::FeedMode::inverse_time && m.rate > 0.1 + 1e-9 && m.call != "ARC_FEED") {
+    // Above the floor the rate is length x F with rs274's own length, the
+    // length the planner runs: 1/F. (An arc's planned length may differ from
+    // the interpreter's: it runs its own at rs274's rate, below.)
     e.seconds = (xyz > 0 || rot > 0) ? 60 / p.f_word : 0;
     e.error = 1e-9 * e.seconds;
     return e;
@@ -308,6 +314,8 @@ Expected oracle_duration(const ivm::test::OracleMotion& m, const ivm::gcode::Poi
   if (!(rate > 0)) return e;
   e.seconds = 60 * (rotary_only ? rot : xyz) / rate;
   e.error = 60 * (4 * (rotary_only ? ivm::test::kRs274Printed : printed) + arc_error) / rate + 1e-9 * e.seconds;
+  // The 4 decimals of rs274's feed.
+  if (p.feed_mode == ivm::gcode::FeedMode::inverse_time) e.error += e.seconds * ivm::test::kRs274Printed / m.rate;
   return e;
 }
 
@@ -397,14 +405,15 @@ Tolerances tolerances_of(const MachineModel& m) {
 long double own_duration(const Piece& p) {
   if (p.kind == ivm::gcode::Kind::dwell) return p.dwell;
   if (!(p.duration > 0)) return 0;
-  if (p.feed_mode == ivm::gcode::FeedMode::inverse_time) return 60.0L / p.rate;
+  // G93: 1/F minutes, unless timed as its path over the interpreter's feed.
+  if (p.feed_mode == ivm::gcode::FeedMode::inverse_time && !p.inverse_time_by_rate) return 60.0L / p.rate;
   long double len;
   if (p.path_in_degrees) {
     const long double da = p.rotary_end.a - p.rotary_start.a, db = p.rotary_end.b - p.rotary_start.b,
                       dc = p.rotary_end.c - p.rotary_start.c;
     len = std::sqrt(da * da + db * db + dc * dc);
   } else if (p.kind == ivm::gcode::Kind::arc) {
-    len = p.path_length;  // radius x sweep with the normal travel, as LinuxCNC times it
+    len = p.path_length;  // the planner's length of the spiral with the normal travel, as LinuxCNC times it
   } else {
     const long double dx = static_cast<long double>(p.end.x) - p.start.x, dy = static_cast<long double>(p.end.y) - p.start.y,
                       dz = static_cast<long double>(p.end.z) - p.start.z;

@@ -228,11 +228,13 @@ TEST(GcodeEmit, SpinLawKeepsThePathAndSpinsThePlatform) {
     EXPECT_LT(std::fabs(a.b - b.b), 180);
     EXPECT_LT(std::fabs(a.c - b.c), 180) << "line " << out.pieces[j].line;
   }
-  // Inverse time: the split G93 blocks got their share of the duration.
+  // Inverse time: the split G93 blocks got their share of the duration (a
+  // spiral arc's within the 1e-11 by which the planner's length of it
+  // differs from the interpreter's, which sets its feed).
   std::size_t inverse = 0;
   for (const Piece& p : out.pieces)
     if (p.feed_mode == FeedMode::inverse_time && p.duration > 0) {
-      EXPECT_NEAR(p.duration, 60 / p.f_word, 1e-12 * p.duration);
+      EXPECT_NEAR(p.duration, 60 / p.f_word, (p.inverse_time_by_rate ? 1e-9 : 1e-12) * p.duration);
       ++inverse;
     }
   EXPECT_GT(inverse, 6u);
@@ -308,8 +310,8 @@ TEST(GcodeEmit, ALongCommentMovesToItsOwnLine) {
   EXPECT_TRUE(seen) << written;
 }
 
-// An arc is never split into sub-arcs LinuxCNC would run as full turns
-// (under 1e-6 rad): none under 1e-5 rad. The slow arc of 2.5e-6 rad lasts
+// An arc is never split into sub-arcs whose angle LinuxCNC's planner takes
+// from a cosine that has lost its digits: none under 1e-5 rad. The slow arc of 2.5e-6 rad lasts
 // 3 s, crossing ten law rows, and is written whole.
 TEST(GcodeEmit, NoSubArcUnderTenTimesLinuxcncsCircleFuzz) {
   SpinLaw law;

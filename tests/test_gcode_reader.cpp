@@ -70,11 +70,40 @@ std::string reader_error(const std::string& text, const Options& o = machine_opt
 TEST(GcodeOracle, TestProgramsMatchRs274) {
   REQUIRE_RS274();
   const fs::path dir = fs::path(IVM_TEST_DATA) / "gcode";
+  // A subroutine file NAME.ngc, whose first statement (comments, blanks and
+  // '%' lines aside) is `o<NAME> sub`, is no program: the programs beside it
+  // call it by name, and both rs274 (run in the program's folder) and the
+  // reader (the program's own directory first) find it there.
+  const auto lower = [](char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; };
+  const auto is_subroutine_file = [&](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::string line;
+    while (std::getline(in, line)) {
+      std::string s;  // the statement: comments and blanks out, lower case
+      int depth = 0;
+      for (const char c : line) {
+        if (depth == 0 && c == ';') break;
+        if (c == '(') ++depth;
+        else if (c == ')' && depth > 0) --depth;
+        else if (depth == 0 && c != ' ' && c != '\t' && c != '\r') s += lower(c);
+      }
+      if (s.empty() || s == "%") continue;
+      std::string stem = p.stem().string();
+      for (char& c : stem) c = lower(c);
+      return s == "o<" + stem + ">sub";
+    }
+    return false;
+  };
   std::vector<fs::path> programs;
+  std::size_t subroutine_files = 0;
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".ngc") programs.push_back(e.path());
+    if (e.path().extension() == ".ngc") {
+      if (is_subroutine_file(e.path())) ++subroutine_files;
+      else programs.push_back(e.path());
+    }
   std::sort(programs.begin(), programs.end());
-  ASSERT_GE(programs.size(), 8u);
+  ASSERT_GE(programs.size(), 20u);
+  ASSERT_GE(subroutine_files, 3u);  // bolt_circle, peck_or_drill, clearance (flange.ngc calls them)
   for (const fs::path& prog : programs) {
     SCOPED_TRACE(prog.filename().string());
     const OracleRun run = run_rs274(prog.string(), true);
@@ -243,18 +272,8 @@ TEST(GcodeArcRules, SemicircleWithinToleranceHasItsCentreOnTheChord) {
   EXPECT_NEAR(pieces[1].sweep, std::numbers::pi, 1e-9);
 }
 
-// LinuxCNC's motion planner runs an arc of less than 1e-6 rad as a full turn
-// (posemath's CIRCLE_FUZZ): so does the reader, since that is the path the
-// machine cuts; 2.5e-6 rad stays a tiny arc.
-TEST(GcodeArcRules, AnArcUnderLinuxcncsCircleFuzzIsAFullTurn) {
-  const double r = 40;
-  auto sweep_of = [&](double dy) {
-    const auto pieces = read_text("G21 G17 F100\nG0 X40 Y0\nG3 X40 Y" + std::to_string(dy) + " I-40 J0\n");
-    return pieces.at(1).sweep;
-  };
-  EXPECT_NEAR(sweep_of(2e-5), 2 * std::numbers::pi, 1e-6);  // 5e-7 rad
-  EXPECT_NEAR(sweep_of(1e-4), 1e-4 / r, 1e-9);               // 2.5e-6 rad
-}
+// The planner's arc rules (full turns, tiny arcs, spiral lengths) are checked
+// against LinuxCNC's own posemath in tests/test_gcode_planner.cpp.
 
 // ---- 4. durations and errors --------------------------------------------------------
 
@@ -308,6 +327,13 @@ TEST(GcodeErrors, NameTheLine) {
       {"G0 X1 Z5\nG81 X2 Y2 Z3 R2 F100\n", "prog.ngc:2: error: R less than Z in canned cycle G81"},
       {"G0 X1 Z5\nG86 X2 Y2 Z-1 R2 P1 F100\n", "prog.ngc:2: error: spindle not turning in G86"},
       {"G0 X1 Z5\nG81 X2 Y2 Z-1 R2 A1 F100\n", "prog.ngc:2: error: cannot put an A in a canned cycle"},
+      // The words only some codes use (interp_check.cc): Q and P with G81,
+      // L with G74, R without a code that uses it, polar words outside G17.
+      {"G0 X1 Z5\nG81 X2 Y2 Z-1 R2 Q1 F100\n", "prog.ngc:2: error: Q word with no G10, G64, G73, G83"},
+      {"G0 X1 Z5\nG81 X2 Y2 Z-1 R2 P0.5 F100\n", "prog.ngc:2: error: P word with no G2, G3, G4, G10, G64, G82"},
+      {"G0 X1 Z5\nM4 S100\nG74 X2 Y2 Z-1 R2 F100\nG91 G99 X0.5 L3\n", "prog.ngc:4: error: L word with no G10"},
+      {"G0 X1 Z5\nG1 X2 R3 F100\n", "prog.ngc:2: error: R word with no G2, G3, G10, canned cycle or M19"},
+      {"G0 X1\nG18\nG1 @20 ^30 F100\n", "prog.ngc:3: error: cannot use polar coordinates except in the G17 plane"},
       {"G0 X1\nG33 Z-1 K1\n", "prog.ngc:2: error: unsupported: G33"},
       {"G0 X1\nG76 P1 Z-1\n", "prog.ngc:2: error: unsupported: G76"},
       {"G0 X1\nG5.2 X1\n", "prog.ngc:2: error: unsupported: G5.2"},
@@ -491,3 +517,16 @@ TEST(GcodeEvaluation, PositionAlongLinesArcsAndHelices) {
 }
 
 }  // namespace
+
+// G80 may share a block with another motion code, which wins (LinuxCNC's
+// read_g): CAM posts write `G80 G0 Z10`.
+TEST(GcodeReader, G80BesideAnotherMotionCodeIsIgnored) {
+  for (const char* block : {"G80 G0 Z10", "G0 G80 Z10"}) {
+    const auto pieces = read_text(std::string("G21 G90\nG0 X1 Y1 Z5\n") + block + "\nX2\n");
+    ASSERT_EQ(pieces.size(), 3u) << block;
+    EXPECT_EQ(pieces[1].kind, Kind::traverse);
+    EXPECT_EQ(pieces[1].end.z, 10);
+    EXPECT_EQ(pieces[2].kind, Kind::traverse);  // G0 stays in effect
+  }
+  EXPECT_THROW(read_text("G21 G90\nG80 G0 G1 X1 F100\n"), GcodeError);  // two codes besides G80
+}

@@ -174,13 +174,16 @@ class Comparison {
   }
 
   // The feed rs274 reports for a block: the F number as programmed in units
-  // per minute; in inverse time, the interpreter's path length times F.
+  // per minute; in inverse time, the interpreter's path length times F (at
+  // least 0.1): the reader's `rate` when it times the block by it (an arc
+  // whose planned length differs from the interpreter's, a move under the
+  // floor), else its path length times F.
   void feed(const Piece& p, const OracleMotion& m) {
     if (p.kind == Kind::traverse || p.kind == Kind::dwell) return;
     if (p.feed_mode == FeedMode::inverse_time) {
       const double length = p.path_in_degrees ? p.path_length : p.path_length / m.scale;
       if (length == 0) return;  // rs274 leaves the rate alone for a move to nowhere
-      const double want = std::max(0.1, length * p.f_word);  // LinuxCNC's floor (interp_inverse.cc)
+      const double want = p.inverse_time_by_rate ? p.rate : std::max(0.1, length * p.f_word);  // interp_inverse.cc
       if (!near(m.rate, want, kPrinted + 1e-7 * want))
         fail("inverse-time rate " + std::to_string(want) + " vs " + std::to_string(m.rate));
     } else {
