@@ -38,6 +38,14 @@ find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
 
 # ---- the library: core + parser + verifier ----------------------------------
+# The LinuxCNC front end's script (gcode/linuxcnc_frontend.py), built into
+# the library as a string: the command runs it with Debian's python3, and
+# nothing needs installing beside the binary.
+file(READ ${PROJECT_SOURCE_DIR}/gcode/linuxcnc_frontend.py IVM_FRONTEND_SCRIPT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/gcode/linuxcnc_frontend.py)
+configure_file(${PROJECT_SOURCE_DIR}/gcode/linuxcnc_frontend_script.cpp.in
+               ${PROJECT_BINARY_DIR}/generated/linuxcnc_frontend_script.cpp @ONLY)
+
 add_library(ivmotion_lib
   core/interval.cpp
   core/constraint.cpp
@@ -75,6 +83,9 @@ add_library(ivmotion_lib
   gcode/cycles.cpp
   gcode/reader.cpp
   gcode/linuxcnc_files.cpp
+  gcode/timing.cpp
+  gcode/linuxcnc_frontend.cpp
+  ${PROJECT_BINARY_DIR}/generated/linuxcnc_frontend_script.cpp
   gcode/block_spec.cpp
   gcode/emit.cpp
 )

@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -118,15 +119,12 @@ struct ProgramSize {
 // that runs without end makes them without end).
 constexpr std::size_t kMaxBlocks = 100000000;
 
-ProgramSize count_blocks(const std::string& path, const gcode::Options& options) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw gcode::GcodeError(path, 0, "cannot read the program: it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw gcode::GcodeError(path, 0, "cannot open the program");
-  gcode::Reader reader(in, path, options);
+ProgramSize count_blocks(const std::string& path, const gcode::Options& options,
+                         const std::optional<gcode::FrontendOptions>& frontend) {
+  const std::unique_ptr<gcode::PieceSource> source = gcode::open_program(path, options, frontend);
   std::size_t n = 0;
   double clock = 0;
-  while (const std::optional<Piece> piece = reader.next()) {
+  while (const std::optional<Piece> piece = source->next()) {
     // Numbers the reader accepts may still overflow a path length or a time
     // (X1e300): no spec can be written for such a block.
     clock += piece->duration;
@@ -195,8 +193,23 @@ std::vector<std::pair<std::string, std::string>> gcode_inputs(const std::string&
   return inputs;
 }
 
-std::size_t check_program(const std::string& path, const gcode::Options& options) {
-  return count_blocks(path, options).blocks;
+std::size_t check_program(const std::string& path, const gcode::Options& options,
+                          const std::optional<gcode::FrontendOptions>& frontend) {
+  return count_blocks(path, options, frontend).blocks;
+}
+
+std::optional<gcode::FrontendOptions> frontend_of(const GcodeCommand& command) {
+  if (command.interpreter != "linuxcnc") {
+    if (!command.ini_path.empty()) throw BadOption("--ini is for --interpreter linuxcnc");
+    return std::nullopt;
+  }
+  gcode::FrontendOptions f;
+  if (!command.ini_path.empty()) {
+    read_input_file(command.ini_path);  // a missing ini is "PATH: error: ..."
+    f.ini = command.ini_path;
+  }
+  if (const char* python = std::getenv("IVM_PYTHON"); python && *python) f.python = python;
+  return f;
 }
 
 namespace {
@@ -231,9 +244,10 @@ int run_gcode(const GcodeCommand& command) {
                          command_inputs(command, machine_includes(machine)));
   const std::optional<gcode::Options> reader_options = command_options(command, machine.reader_options);
   if (!reader_options) return kBadInput;
+  const std::optional<gcode::FrontendOptions> frontend = frontend_of(command);
   ProgramSize size;
   try {
-    size = count_blocks(command.program_path, *reader_options);
+    size = count_blocks(command.program_path, *reader_options, frontend);
   } catch (const gcode::GcodeError& e) {
     std::fprintf(stderr, "%s\n", e.format().c_str());
     return kBadInput;
@@ -251,8 +265,13 @@ int run_gcode(const GcodeCommand& command) {
 
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  std::ifstream in(command.program_path, std::ios::binary);
-  gcode::Reader reader(in, command.program_path, *reader_options);
+  std::unique_ptr<gcode::PieceSource> reader;
+  try {
+    reader = gcode::open_program(command.program_path, *reader_options, frontend);
+  } catch (const gcode::GcodeError& e) {
+    std::fprintf(stderr, "%s\n", e.format().c_str());
+    return kBadInput;
+  }
   Tally tally;
   tally.text = command.json_path != "-";
   if (tally.text)
@@ -272,7 +291,7 @@ int run_gcode(const GcodeCommand& command) {
     while (!interrupted) {
       batch.clear();
       while (batch.size() < kBlocksPerWorker * n_workers) {
-        std::optional<Piece> piece = reader.next();
+        std::optional<Piece> piece = reader->next();
         if (!piece) break;
         Block b{std::move(*piece), clock, {}, {}};
         clock += b.piece.duration;

@@ -2,9 +2,11 @@
 // program verified on a machine (docs/gcode.md, docs/cli.md).
 #pragma once
 
+#include "gcode/linuxcnc_frontend.hpp"
 #include "gcode/reader.hpp"
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,11 @@ struct GcodeCommand {
   std::string var_file_path;           // --var-file FILE.var
   std::string var_file_units = "mm";   // --var-file-units mm|in
   std::vector<std::string> subroutine_path;  // --subroutine-path DIR (repeatable)
+  // --interpreter builtin|linuxcnc: who reads the program (the built-in
+  // reader, or LinuxCNC's own interpreter, gcode/linuxcnc_frontend.hpp),
+  // --ini FILE the user's LinuxCNC ini for the latter.
+  std::string interpreter = "builtin";
+  std::string ini_path;
 
   // --optimize: the law of the spin gspin along the program, block after
   // block, written as a table and as a new program (cli/gcode_optimize.cpp).
@@ -65,10 +72,13 @@ std::vector<std::pair<std::string, std::string>> gcode_inputs(const std::string&
 // gcode_inputs with the command's tool table and parameter file.
 std::vector<std::pair<std::string, std::string>> command_inputs(const GcodeCommand& command,
                                                                 const std::vector<std::string>& machine_files);
+// The front end of the command: nothing for the built-in reader.
+std::optional<gcode::FrontendOptions> frontend_of(const GcodeCommand& command);
 // The program read whole, as run_gcode does before anything else: throws
 // GcodeError for bad G-code (or a block whose numbers overflow). Returns its
 // number of blocks.
-std::size_t check_program(const std::string& path, const gcode::Options& options);
+std::size_t check_program(const std::string& path, const gcode::Options& options,
+                          const std::optional<gcode::FrontendOptions>& frontend = std::nullopt);
 
 // `ivmotion gcode --optimize` (docs/gcode.md, "The spin law back into the
 // program"): exit 0 with the table and the program written, 1 infeasible,

@@ -80,6 +80,9 @@ int run_gcode_optimize(const GcodeCommand& command) {
   if (!command.plot_path.empty() || !command.emit_dir.empty() || !command.only.empty() || command.resolution > 0 ||
       command.max_boxes > 0)
     throw BadOption("--optimize takes --table, --emit, --dt, --alpha, --max-rate, --threads and --json only");
+  if (command.interpreter != "builtin" || !command.ini_path.empty())
+    throw BadOption("--optimize reads the program with the built-in reader (it writes it back line for line): "
+                    "no --interpreter linuxcnc");
   check_output_path(command.table_path);
   check_output_path(command.emit_path);
   check_output_path(command.json_path);

@@ -150,6 +150,11 @@ int main(int argc, char** argv) {
                     "LinuxCNC parameter file (NUMBER VALUE per line): work offsets, G28/G30 positions, G92");
   gcode->add_option("--var-file-units", gc.var_file_units, "units of the parameter file's lengths: mm (default) or in")
       ->check(CLI::IsMember({"mm", "in"}));
+  gcode->add_option("--interpreter", gc.interpreter,
+                    "who reads the program: builtin (default) or linuxcnc (LinuxCNC's own interpreter, for cutter "
+                    "compensation; needs the package linuxcnc-uspace)")
+      ->check(CLI::IsMember({"builtin", "linuxcnc"}));
+  gcode->add_option("--ini", gc.ini_path, "--interpreter linuxcnc: the machine's LinuxCNC ini ([RS274NGC] settings)");
   gcode->add_option("--subroutine-path", gc.subroutine_path,
                     "directory searched for NAME.ngc of o<name> call (repeatable; the program's own directory first)");
   auto* optimize_flag = gcode->add_flag("--optimize", gc.optimize,

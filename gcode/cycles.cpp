@@ -87,7 +87,7 @@ void Interpreter::cycle(const Block& b) {
   if (code == 740 && spindle_ >= 0) error("spindle not turning counterclockwise in G74");
   if (code == 870 && !continuing && !(b.has('I') && b.has('J') && b.has('K'))) error("I, J and K words needed with G87");
 
-  const Axes start = to_program(machine_);
+  const Axes start = current_program();
   double current_c = start.v[iw];
   double old_c;
   if (cycle_initial_) old_c = *cycle_initial_;
@@ -117,9 +117,9 @@ void Interpreter::cycle(const Block& b) {
 
   // A point of the cycle in program coordinates of the plane; coordinates
   // equal to the current ones keep their machine values exactly.
-  auto to = [&](double a, double bb, double c) {
-    const Axes now = to_program(machine_);
-    Axes p = now;
+  auto to = [&](double a, double bb, double c, Axes& p) {
+    const Axes now = current_program();
+    p = now;
     p.v[iu] = a, p.v[iv] = bb, p.v[iw] = c;
     const Axes m = to_machine(p);
     Axes end = machine_;
@@ -127,8 +127,17 @@ void Interpreter::cycle(const Block& b) {
       if (p.v[k] != now.v[k]) end.v[k] = m.v[k];
     return end;
   };
-  auto rapid = [&](double a, double bb, double c) { traverse_to(to(a, bb, c)); };
-  auto feed = [&](double a, double bb, double c) { feed_to(to(a, bb, c)); };
+  // Each motion of the cycle, and the program point it reached, exact.
+  auto rapid = [&](double a, double bb, double c) {
+    Axes p;
+    traverse_to(to(a, bb, c, p));
+    note_program(machine_, p);
+  };
+  auto feed = [&](double a, double bb, double c) {
+    Axes p;
+    feed_to(to(a, bb, c, p));
+    note_program(machine_, p);
+  };
 
   // First, below the R plane: straight up to it.
   if (old_c < r) {

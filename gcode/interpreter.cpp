@@ -3,6 +3,8 @@
 // G10, G28, G30, and the motions, each timed and pushed as a piece.
 #include "gcode/interpreter.hpp"
 
+#include "gcode/timing.hpp"
+
 #include <algorithm>
 #include <initializer_list>
 #include <cctype>
@@ -28,16 +30,6 @@ constexpr ArcTolerances kMmArcs{0.00005 * kMmPerInch, 2 * 0.01 * std::numbers::s
 // interp_arc.cc: an R arc whose half chord is this close to |R| (relative)
 // is a semicircle.
 constexpr double kSemicircleTiny = 1e-12;
-// LinuxCNC's planner (posemath CART_FUZZ): an arc whose end is this close to
-// its start in the plane is a full turn.
-constexpr double kFullTurnFuzz = 1e-8;
-// posemath's DOUBLE_FUZZ (the direction test of an arc) and CIRCLE_FUZZ (an
-// arc of angle 0 gets half of it).
-constexpr double kDoubleFuzz = 2.2204460492503131e-16;
-constexpr double kCircleFuzz = 1e-6;
-// The slowest feed of an inverse-time move, program units (or degrees) per
-// minute (interp_inverse.cc).
-constexpr double kInverseTimeFloor = 0.1;
 
 // Parameters (LinuxCNC's numbering): the G28 and G30 positions, the G92
 // offsets and whether they apply, the coordinate system, the work offsets
@@ -143,62 +135,6 @@ const char* plane_code(Plane p) {
   return "";
 }
 
-// The angle the interpreter turns from start to end about the centre, > 0,
-// in the arc's direction, plus (turns - 1) full turns (interp_find.cc's
-// find_turn): an end exactly at the start is a full turn. It sets the feed
-// of an inverse-time arc.
-double interpreter_sweep(double su, double sv, double eu, double ev, double cu, double cv, Direction dir, int turns) {
-  const double two_pi = 2 * std::numbers::pi;
-  double alpha = std::atan2(sv - cv, su - cu);
-  double beta = std::atan2(ev - cv, eu - cu);
-  double theta;
-  if (dir == Direction::ccw) {
-    if (beta <= alpha) beta += two_pi;
-    theta = beta - alpha;
-  } else {
-    if (alpha <= beta) alpha += two_pi;
-    theta = alpha - beta;
-  }
-  return theta + (turns - 1) * two_pi;
-}
-
-// The angle LinuxCNC's motion planner turns (posemath's pmCircleInit, which
-// the machine runs; rs274 prints only the end): the angle between the
-// radius to the start and the direction of the end, from the cosine, the
-// other way round (2 pi minus it) unless the end lies certainly ahead in
-// the arc's direction; a full turn when the end is within `fuzz` of the
-// start in the plane; plus the extra turns; an angle of 0 becomes half of
-// CIRCLE_FUZZ. So an end a hair behind the start is a turn of 2 pi minus
-// the hair, ending where the program says; an end a hair ahead (over
-// CART_FUZZ away) is a tiny arc, not a full turn.
-double planner_sweep(double su, double sv, double eu, double ev, double cu, double cv, Direction dir, int turns,
-                     double fuzz) {
-  const double two_pi = 2 * std::numbers::pi;
-  // Square roots of sums, as posemath's magnitudes: at the thresholds the
-  // last bit decides.
-  const double tu = su - cu, tv = sv - cv, r = std::sqrt(tu * tu + tv * tv);
-  const double ru = eu - cu, rv = ev - cv, re = std::sqrt(ru * ru + rv * rv);
-  const double xu = re > 0 ? ru / re * r : 0, xv = re > 0 ? rv / re * r : 0;  // the end's direction, radius r
-  const double cosine = (tu * xu + tv * xv) / (r * r);
-  double angle = cosine > 1 ? 0.0 : cosine < -1 ? std::numbers::pi : std::acos(cosine);
-  const double ahead = (tu * xv - tv * xu) * (dir == Direction::ccw ? 1.0 : -1.0);
-  if (ahead < kDoubleFuzz) angle = two_pi - angle;
-  if (std::sqrt((eu - su) * (eu - su) + (ev - sv) * (ev - sv)) < fuzz) angle = two_pi;
-  angle += (turns - 1) * two_pi;
-  if (angle == 0) angle += kCircleFuzz / 2;
-  return angle;
-}
-
-// The planar length LinuxCNC's planner gives an arc of `sweep` radians from
-// radius r0 to r1 (blendmath.c's fit of the spiral's arc length, which it
-// times the arc by): the mean of the slopes sqrt(r^2 + k^2) at its ends
-// times the sweep, k = (r1 - r0) / sweep; r0 x sweep for a circle.
-double planner_planar_length(double r0, double r1, double sweep) {
-  if (r0 == r1) return r0 * sweep;
-  const double k = (r1 - r0) / sweep;
-  return sweep * (std::hypot(r0, k) + std::hypot(r1, k)) / 2;
-}
-
 // A whole number that fits an int (converting anything else would be undefined).
 bool is_tool_number(double v) { return v >= 0 && v <= 1e9 && v == std::floor(v); }
 
@@ -256,7 +192,7 @@ void Interpreter::load_parameters() {
 }
 
 double Interpreter::numbered(int index) const {
-  const Axes p = to_program(machine_);
+  const Axes p = current_program();
   if (index >= kPosition && index < kPosition + 6) return p.v[index - kPosition];
   if (index >= kPosition + 6 && index < kPosition + 9) return 0;  // U V W
   if (index == kToolNumber) return loaded_tool_;
@@ -285,7 +221,7 @@ int Interpreter::current_motion_code() const {
 // program may read.
 std::optional<double> Interpreter::predefined(const std::string& name) const {
   static const char* kAxes[6] = {"_x", "_y", "_z", "_a", "_b", "_c"};
-  const Axes p = to_program(machine_);
+  const Axes p = current_program();
   for (int k = 0; k < 6; ++k) {
     if (name == kAxes[k]) return p.v[k];
     if (name == std::string("_abs") + kAxes[k]) return machine_.v[k] / (k < 3 ? scale() : 1.0);
@@ -528,6 +464,21 @@ Axes Interpreter::to_program(const Axes& m) const {
   return p;
 }
 
+Axes Interpreter::current_program() const {
+  const Axes o = origin();
+  for (const std::optional<ExactPosition>* e : {&exact_, &pending_target_}) {
+    if (!*e || (*e)->scale != scale()) continue;
+    bool same = true;
+    for (int i = 0; i < 6; ++i) same &= (*e)->machine.v[i] == machine_.v[i] && (*e)->origin.v[i] == o.v[i];
+    if (same) return (*e)->program;
+  }
+  return to_program(machine_);
+}
+
+void Interpreter::note_program(const Axes& machine, const Axes& program) const {
+  exact_ = ExactPosition{machine, program, origin(), scale()};
+}
+
 Axes Interpreter::to_machine(const Axes& p) const {
   const Axes o = origin();
   Axes m;
@@ -571,7 +522,7 @@ Axes Interpreter::block_end(const Block& b, bool machine_coordinates) const {
       if (b.has(kLetters[i])) end.v[i] = b.get(kLetters[i]) * (i < 3 ? scale() : 1.0);
     return end;
   }
-  const Axes p = to_program(machine_);
+  const Axes p = current_program();
   Axes target = p;
   for (int i = 0; i < 6; ++i)
     if (b.has(kLetters[i])) target.v[i] = incremental_ ? p.v[i] + b.get(kLetters[i]) : b.get(kLetters[i]);
@@ -580,6 +531,8 @@ Axes Interpreter::block_end(const Block& b, bool machine_coordinates) const {
   const Axes moved = to_machine(target);
   for (int i = 0; i < 6; ++i)
     if (b.has(kLetters[i]) || (polar_xy && i < 2)) end.v[i] = moved.v[i];
+  // The commanded numbers, exact, hold once the machine is at `end`.
+  pending_target_ = ExactPosition{end, target, origin(), scale()};
   return end;
 }
 
@@ -654,7 +607,7 @@ void Interpreter::g92(const Block& b) {
   if (code == 920 || code == 520) {
     if (!b.axis_words()) error(g_name(code) + " with no axis words");
     if (b.polar_radius || b.polar_angle) error("polar coordinates with " + g_name(code));
-    const Axes p = to_program(machine_);
+    const Axes p = current_program();
     for (int k = 0; k < 6; ++k) {
       if (!b.has(kLetters[k])) continue;
       const double unit = k < 3 ? scale() : 1.0;
@@ -792,44 +745,13 @@ void Interpreter::check_feed(const Block& b, const char* code) const {
 // degrees, as LinuxCNC times it (F in degrees per minute); a move that also
 // moves X, Y or Z is measured along XYZ, the rotary axes keeping pace.
 void Interpreter::fill_timing(Piece& p, bool xyz_moves, double interpreter_length) const {
-  const double da = p.rotary_end.a - p.rotary_start.a, db = p.rotary_end.b - p.rotary_start.b,
-               dc = p.rotary_end.c - p.rotary_start.c;
-  const double rotary = std::sqrt(da * da + db * db + dc * dc);
-  p.path_in_degrees = !xyz_moves && rotary > 0;
-  if (p.path_in_degrees) p.path_length = rotary;
-  p.f_word = p.kind == Kind::traverse ? 0 : f_word_;
-  if (p.kind == Kind::traverse) {
-    p.feed_mode = FeedMode::rapid;
-    p.feed = options_.rapid_feed;
-    p.rate = p.path_in_degrees ? options_.rapid_rotary_feed : options_.rapid_feed;
-    p.duration = p.path_length > 0 ? 60 * p.path_length / p.rate : 0;
-  } else if (inverse_time_) {
-    p.feed_mode = FeedMode::inverse_time;
-    p.feed = p.rate = f_word_;
-    p.duration = p.path_length > 0 ? 60 / f_word_ : 0;
-    // LinuxCNC (2.9, interp_inverse.cc) feeds an inverse-time move at
-    // max(0.1, length x F) program units (degrees) per minute, the length the
-    // interpreter's; the planner runs its own length at that feed. A move so
-    // short that length x F < 0.1 runs at the floor, and lasts longer than
-    // 1/F; an arc the planner runs longer or shorter than the interpreter
-    // measures it (a spiral, an end within its fuzz of the start) lasts its
-    // length over that feed.
-    const double planned = p.path_in_degrees ? p.path_length : p.path_length / scale();
-    const double measured = interpreter_length >= 0 && !p.path_in_degrees ? interpreter_length / scale() : planned;
-    if (planned > 0 && (measured * f_word_ < kInverseTimeFloor || measured != planned)) {
-      p.inverse_time_by_rate = true;
-      p.rate = std::max(kInverseTimeFloor, measured * f_word_);
-      p.rate_inches = inches_ && !p.path_in_degrees;
-      p.duration = 60 * planned / p.rate;
-    }
-  } else {
-    p.feed_mode = FeedMode::units_per_minute;
-    p.feed = f_word_ * scale();
-    p.rate = f_word_;
-    p.rate_inches = inches_ && !p.path_in_degrees;
-    const double rate = p.path_in_degrees ? f_word_ : p.feed;
-    p.duration = p.path_length > 0 ? 60 * p.path_length / rate : 0;
-  }
+  FeedState f;
+  f.inverse_time = inverse_time_;
+  f.f_word = f_word_;
+  f.inches = inches_;
+  f.rapid_feed = options_.rapid_feed;
+  f.rapid_rotary_feed = options_.rapid_rotary_feed;
+  time_piece(p, xyz_moves, f, interpreter_length);
 }
 
 // Everything a piece carries about where it was written and in which
@@ -906,9 +828,9 @@ void Interpreter::arc(const Block& b, Direction dir) {
   }
   const ArcTolerances& tol = inches_ ? kInchArcs : kMmArcs;
   const auto [iu, iv, iw] = plane_axes(plane_);
-  const Axes start_p = to_program(machine_);
+  const Axes start_p = current_program();
   const Axes end_m = block_end(b, false);
-  const Axes end_p = to_program(end_m);
+  const Axes end_p = pending_target_ ? pending_target_->program : to_program(end_m);
   const double su = start_p.v[iu], sv = start_p.v[iv], eu = end_p.v[iu], ev = end_p.v[iv];
   double cu, cv;
   if (r_form) {

@@ -117,6 +117,11 @@ class Interpreter final : public ParameterView {
   void end_of_source();
   [[noreturn]] void error(const std::string& what) const;
   int current_motion_code() const;
+  // The current position in program coordinates: exact_ while it holds,
+  // else recomputed from the machine's.
+  Axes current_program() const;
+  // Notes that the program point `program` is the machine point `machine`.
+  void note_program(const Axes& machine, const Axes& program) const;
 
   // ---- parameters ----
   void assign(const Assignment& a);
@@ -215,6 +220,16 @@ class Interpreter final : public ParameterView {
   bool cycle_continues_ = false;  // the block's cycle was already in effect before it
 
   Axes machine_;  // mm and degrees, the current position
+  // The position in program coordinates as LinuxCNC holds it: the numbers a
+  // motion was commanded to (not recomputed from the machine's, which is off
+  // by a rounding, enough to turn a comparison of a canned cycle), with the
+  // machine position and the frame they hold for (current_program).
+  struct ExactPosition {
+    Axes machine, program, origin;
+    double scale = 1;
+  };
+  mutable std::optional<ExactPosition> exact_;
+  mutable std::optional<ExactPosition> pending_target_;  // the last programmed end (block_end)
   std::deque<Piece> pending_;
   std::size_t block_in_line_ = 0;  // pieces so far of the current line
   bool generating_ = false;        // in a canned cycle or G28 / G30: Piece::generated

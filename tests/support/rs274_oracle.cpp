@@ -23,6 +23,8 @@ constexpr double kPrinted = kRs274Printed;
 // standalone machine works in inches, and these are exact in its 4-decimal
 // output whether the program is in inches or millimetres.
 const std::map<int, double> kToolsInch = {{1, 1.5}, {2, -0.25}, {3, 2.0}, {4, 0.75}, {5, 1.25}};
+// Their diameters (inches, exact in binary): what cutter compensation offsets by.
+const std::map<int, double> kDiametersInch = {{1, 0.25}, {2, 0.5}, {3, 0.125}, {4, 0.375}, {5, 1.0}};
 struct OffsetInch {
   double x, y, z, a, b, c;
 };
@@ -39,6 +41,7 @@ Options oracle_machine_options(bool with_offsets) {
   o.rapid_feed = 6000;
   o.rapid_rotary_feed = 3600;
   for (const auto& [tool, len] : kToolsInch) o.tool_lengths[tool] = len * kMmPerInch;
+  for (const auto& [tool, d] : kDiametersInch) o.tool_diameters[tool] = d * kMmPerInch;
   if (with_offsets)
     for (int i = 0; i < 9; ++i) {
       const OffsetInch& w = kOffsetsInch[i];
@@ -50,7 +53,8 @@ Options oracle_machine_options(bool with_offsets) {
 std::string oracle_tool_table() {
   std::string t;
   for (const auto& [tool, len] : kToolsInch)
-    t += "T" + std::to_string(tool) + " P" + std::to_string(tool) + " Z" + std::to_string(len) + " ;\n";
+    t += "T" + std::to_string(tool) + " P" + std::to_string(tool) + " Z" + std::to_string(len) + " D" +
+         std::to_string(kDiametersInch.at(tool)) + " ;\n";
   return t;
 }
 

@@ -39,10 +39,14 @@ std::string read_file(const std::string& path) {
 
 std::string source_path(const std::string& relative) { return std::string(IVM_SOURCE_DIR) + "/" + relative; }
 
-RunResult run_ivmotion(const std::string& args) {
+RunResult run_ivmotion(const std::string& args) { return run_ivmotion(args, ""); }
+
+RunResult run_ivmotion(const std::string& args, const std::string& environment) {
   static int counter = 0;
   const std::string base = temp_dir() + "/run" + std::to_string(getpid()) + "_" + std::to_string(counter++);
-  const std::string cmd = std::string("'") + IVM_BINARY + "' " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  const std::string env = environment.empty() ? "" : "env " + environment + " ";
+  const std::string cmd =
+      env + "'" + IVM_BINARY + "' " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

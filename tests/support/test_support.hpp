@@ -14,6 +14,8 @@ struct RunResult {
 
 // Runs the built ivmotion binary with `args` (a shell-quoted argument string).
 RunResult run_ivmotion(const std::string& args);
+// The same with VAR=VALUE settings (shell-quoted) in its environment.
+RunResult run_ivmotion(const std::string& args, const std::string& environment);
 
 // Writes `text` to a fresh file in a per-test temporary directory; returns its path.
 std::string write_temp(const std::string& name, const std::string& text);
