@@ -149,8 +149,13 @@ void verify_batch(std::vector<Block>& batch, std::vector<BlockOutcome>& outcomes
   std::mutex failure_mutex;
   auto work = [&](std::array<ShapeModel, gcode::kShapes>& shapes) {
     try {
-      for (std::size_t k; (k = next.fetch_add(1)) < batch.size();)
+      for (std::size_t k; (k = next.fetch_add(1)) < batch.size();) {
+        if (options.interrupt && options.interrupt->load()) {
+          outcomes[k].interrupted = true;  // Ctrl-C: the rest of the batch is not verified
+          continue;
+        }
         outcomes[k] = verify_block(shapes[static_cast<std::size_t>(gcode::shape_of(batch[k].piece))], batch[k], options);
+      }
     } catch (...) {
       const std::lock_guard<std::mutex> lock(failure_mutex);
       if (!failure) failure = std::current_exception();
@@ -191,6 +196,14 @@ std::vector<std::pair<std::string, std::string>> gcode_inputs(const std::string&
   auto inputs = source_inputs(machine_files, "the machine file");
   inputs.emplace_back("the program", program);
   return inputs;
+}
+
+void refuse_empty_program(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // the reader says why it cannot open it
+  for (char c; in.get(c);)
+    if (c != ' ' && c != '\t' && c != '\r' && c != '\n') return;
+  throw BadOption(path + " is empty: no G-code to verify");
 }
 
 std::size_t check_program(const std::string& path, const gcode::Options& options,
@@ -239,6 +252,7 @@ int run_gcode(const GcodeCommand& command) {
   if (command.optimize) return run_gcode_optimize(command);
   check_output_path(command.json_path);  // before the run, not after
   if (!command.plot_path.empty()) check_plot_path(command.plot_path);
+  refuse_empty_program(command.program_path);
   const Machine machine = load_machine(command.machine_path, command.only);
   check_distinct_outputs({{"--json", command.json_path}, {"--plot", command.plot_path}},
                          command_inputs(command, machine_includes(machine)));
@@ -304,10 +318,17 @@ int run_gcode(const GcodeCommand& command) {
       }
       if (batch.empty()) break;
       verify_batch(batch, outcomes, workers, options);
-      for (std::size_t k = 0; k < batch.size(); ++k) report_block(batch[k], outcomes[k], tally, json, command, machine);
+      // The blocks in program order up to the first one Ctrl-C cut short;
+      // that one and the rest are "not verified", not hundreds of lines of
+      // "undecided".
+      std::size_t reported = 0;
+      while (reported < batch.size() && !outcomes[reported].interrupted) {
+        report_block(batch[reported], outcomes[reported], tally, json, command, machine);
+        ++reported;
+      }
       std::fflush(stdout);
-      done += batch.size();
-      interrupted = WatchInterrupts::flag()->load();
+      done += reported;
+      interrupted = reported < batch.size() || WatchInterrupts::flag()->load();
       progress.show(size.blocks ? static_cast<double>(done) / static_cast<double>(size.blocks) : 1.0, seconds(),
                     fmt::format("{} of {} blocks", done, size.blocks));
     }

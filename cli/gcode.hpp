@@ -77,6 +77,10 @@ std::optional<gcode::FrontendOptions> frontend_of(const GcodeCommand& command);
 // The program read whole, as run_gcode does before anything else: throws
 // GcodeError for bad G-code (or a block whose numbers overflow). Returns its
 // number of blocks.
+// A program file with nothing but blanks is bad input (BadOption): there is
+// nothing to verify, and a safe verdict would mislead.
+void refuse_empty_program(const std::string& path);
+
 std::size_t check_program(const std::string& path, const gcode::Options& options,
                           const std::optional<gcode::FrontendOptions>& frontend = std::nullopt);
 

@@ -18,6 +18,7 @@
 #include "gcode/block_spec.hpp"
 #include "gcode/emit.hpp"
 #include "optimizer/optimizer.hpp"
+#include "parser/law.hpp"
 #include "parser/spec.hpp"
 
 #include <fmt/core.h>
@@ -28,6 +29,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
+#include <string_view>
 #include <optional>
 #include <sstream>
 
@@ -48,19 +51,29 @@ std::string label(const gcode::Piece& p) {
   return fmt::format("line {} ({})", p.line, s);
 }
 
-// The lines of a block's law table: the header, then one line per row, its
-// time moved from the block's own time to the program's (t0 + T; rounded:
-// the program's clock is for the table, the emitter and reports).
-std::vector<std::string> table_lines(const std::string& csv, double t0) {
-  std::vector<std::string> lines;
-  std::istringstream in(csv);
-  for (std::string l; std::getline(in, l);) {
-    const std::size_t comma = l.find(',');
-    if (!lines.empty() && comma != std::string::npos)
-      l = fmt::format("{}", t0 + std::strtod(l.substr(0, comma).c_str(), nullptr)) + l.substr(comma);
-    lines.push_back(l);
+// Appends a block's law (with its notes) to the program's, its times moved
+// from the block's own time to the program's (t0 + T, rounded: the
+// program's clock is for the table, the emitter and reports). The block's
+// closing row is the next block's first (same time and value; that one
+// carries the step's bounds), so it is left out unless `closing`. A row
+// that the program's clock cannot tell from the previous one (a step of
+// nanoseconds after hours of program) replaces it: times must increase.
+void append_block_law(Law& program, const Law& block, double t0, bool closing) {
+  if (program.names.empty()) {
+    program.time_name = block.time_name;
+    program.names = block.names;
+    program.note_names = block.note_names;
   }
-  return lines;
+  const std::size_t rows = closing ? block.rows() : block.rows() - 1;
+  for (std::size_t r = 0; r < rows; ++r) {
+    const Decimal t = shortest_decimal(t0 + block.times[r].nearest);
+    if (program.rows() >= 2 && !(t.nearest > program.times.back().nearest)) {
+      program.times.pop_back();
+      program.values.pop_back();
+      if (!program.notes.empty()) program.notes.pop_back();
+    }
+    program.add_row(t, block.values[r], r < block.notes.size() ? block.notes[r] : std::vector<std::string>{});
+  }
 }
 
 // A block with its spec (gspin free) and its law.
@@ -86,6 +99,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
   check_output_path(command.table_path);
   check_output_path(command.emit_path);
   check_output_path(command.json_path);
+  refuse_empty_program(command.program_path);
   const MachineFile machine = load_machine_file(command.machine_path);
   check_distinct_outputs({{"--table", command.table_path}, {"--emit", command.emit_path}, {"--json", command.json_path}},
                          command_inputs(command, machine.sources));
@@ -98,7 +112,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
     // A program --emit cannot write back (O-words, parameters, G88) is
     // refused now, not after the whole optimisation.
     std::ostream discard(nullptr);  // writes nothing
-    gcode::emit_with_spin(command.program_path, reader_options, gcode::SpinLaw{}, discard);
+    gcode::emit_with_spin(command.program_path, reader_options, Law{}, discard);
   } catch (const gcode::GcodeError& e) {
     std::fprintf(stderr, "%s\n", e.format().c_str());
     return kBadInput;
@@ -124,6 +138,22 @@ int run_gcode_optimize(const GcodeCommand& command) {
   const WatchInterrupts watch;
 
   const auto started = std::chrono::steady_clock::now();
+  // Progress over the program: the steps of the blocks done, and within a
+  // block the share of its optimisation's phases (the admissible sets are
+  // most of the work; the law's certification and bounds the rest).
+  std::optional<ProgressLine> progress_line(std::in_place, "gcode --optimize");
+  std::mutex progress_mutex;
+  double steps_done = 0, block_steps = 0;
+  std::size_t blocks_done = 0;
+  auto show_progress = [&](double within_block) {
+    const std::lock_guard<std::mutex> lock(progress_mutex);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (progress_line) progress_line->show((steps_done + block_steps * within_block) / std::max(1.0, steps), s,
+                       fmt::format("{} of {} blocks", blocks_done, pieces.size()));
+  };
+  base.progress = [&](const char* phase, double f) {
+    show_progress(std::string_view(phase) == "admissible sets" ? 0.7 * f : 0.7 + 0.3 * f);
+  };
   // One optimisation of a block's spec, its law's ends pinned or free.
   auto run = [&](const Solved& b, const std::optional<std::string>& start, const std::optional<std::string>& end) {
     opt::OptimizeOptions o = base;
@@ -141,7 +171,12 @@ int run_gcode_optimize(const GcodeCommand& command) {
   for (const gcode::Piece& p : pieces) {
     const double t0 = clock;
     clock += p.duration;
+    ++blocks_done;
     if (!(p.duration > 0)) continue;  // no time: the spin it is reached with
+    {
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      block_steps = std::max(1.0, std::ceil(p.duration / dt));
+    }
     Solved b{&p, t0, clock, std::make_shared<Problem>(compile_spec(
                                  gcode::block_spec(p, machine.path, gcode::Spin::free),
                                  fmt::format("{}:{} (block spec)", command.program_path, p.line))),
@@ -149,7 +184,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
     // The first block starts where the machine is: at the program's own
     // orientation, spin 0 (the emitted program's first move starts from
     // there); the others where the previous law ended.
-    b.start = solved.empty() ? std::string("0") : solved.back().report.values.back()[0];
+    b.start = solved.empty() ? std::string("0") : solved.back().report.law.values.back()[0].text;
     b.report = run(b, b.start, std::nullopt);
     if (b.report.outcome != opt::OptimizeReport::Outcome::Law && !solved.empty()) {
       // The previous law ends where this block cannot start. One step back:
@@ -158,10 +193,10 @@ int run_gcode_optimize(const GcodeCommand& command) {
       opt::OptimizeReport free = run(b, std::nullopt, std::nullopt);
       if (free.outcome == opt::OptimizeReport::Outcome::Law) {
         Solved& prev = solved.back();
-        opt::OptimizeReport back = run(prev, prev.start, free.values.front()[0]);
+        opt::OptimizeReport back = run(prev, prev.start, free.law.values.front()[0].text);
         if (back.outcome == opt::OptimizeReport::Outcome::Law) {
           prev.report = std::move(back);
-          b.start = free.values.front()[0];
+          b.start = free.law.values.front()[0].text;
           b.report = std::move(free);
         }
       } else {
@@ -188,29 +223,29 @@ int run_gcode_optimize(const GcodeCommand& command) {
       break;
     }
     solved.push_back(std::move(b));
+    {
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      steps_done += block_steps;
+      block_steps = 0;
+    }
+    show_progress(0);
+  }
+  {
+    const std::lock_guard<std::mutex> lock(progress_mutex);
+    progress_line.reset();  // the line ends before the report
   }
   // The table: each block's rows but its closing one, which is the next
-  // block's first row (same time and value; that one carries the step's
-  // bounds); the last block's closing row ends it.
-  std::vector<std::string> table;
+  // block's first row; the last block's closing row ends it.
+  Law law;
   double peak = -INFINITY;
   nlohmann::json blocks = nlohmann::json::array();
   for (std::size_t k = 0; k < solved.size(); ++k) {
     const Solved& b = solved[k];
     const bool last = k + 1 == solved.size();
-    const std::vector<std::string> lines = table_lines(opt::law_table(*b.problem, b.report), b.t0);
-    if (table.empty()) table.push_back(lines[0]);
-    // A row that the program's clock cannot tell from the previous one (a
-    // step of nanoseconds after hours of program) replaces it: the table's
-    // times must increase.
-    for (std::size_t r = 1; r < (last ? lines.size() : lines.size() - 1); ++r) {
-      if (table.size() >= 2 && !(std::strtod(lines[r].c_str(), nullptr) > std::strtod(table.back().c_str(), nullptr)))
-        table.pop_back();
-      table.push_back(lines[r]);
-    }
+    append_block_law(law, opt::law_with_bounds(b.report), b.t0, last);
     peak = std::max(peak, b.report.peak_law);
     nlohmann::json jb = {{"line", b.piece->line}, {"source", b.piece->source}, {"time", {b.t0, b.t1}},
-                         {"outcome", "law"}, {"rows", b.report.times.size()}};
+                         {"outcome", "law"}, {"rows", b.report.law.rows()}};
     jb["peak_objective"] = std::isfinite(b.report.peak_law) ? nlohmann::json(b.report.peak_law) : nlohmann::json(nullptr);
     blocks.push_back(std::move(jb));
   }
@@ -221,16 +256,8 @@ int run_gcode_optimize(const GcodeCommand& command) {
                                  command.program_path, command.machine_path, pieces.size(), num(program_time));
   nlohmann::json j = {{"program", command.program_path}, {"machine", command.machine_path}, {"blocks", blocks}};
   OutputFailures failed;
-  if (code == kSafe && !table.empty()) {
-    gcode::SpinLaw law;
-    for (std::size_t k = 1; k < table.size(); ++k) {
-      const std::string& row = table[k];
-      const std::size_t c1 = row.find(','), c2 = row.find(',', c1 + 1);
-      law.t.push_back(std::strtod(row.substr(0, c1).c_str(), nullptr));
-      law.phi.push_back(std::strtod(row.substr(c1 + 1, c2 - c1 - 1).c_str(), nullptr));
-    }
-    std::string csv;
-    for (const std::string& l : table) csv += l + "\n";
+  if (code == kSafe && law.rows() > 0) {
+    const std::string csv = write_law_csv(law);
     std::ostringstream program;
     gcode::EmitStats stats;
     try {
@@ -241,13 +268,13 @@ int run_gcode_optimize(const GcodeCommand& command) {
     }
     failed.attempt([&] { write_output(command.table_path, csv); });
     failed.attempt([&] { write_output(command.emit_path, program.str()); });
-    text += fmt::format("law: {} rows over {} blocks, every block's law certified ({})\n", law.t.size(), solved.size(),
+    text += fmt::format("law: {} rows over {} blocks, every block's law certified ({})\n", law.rows(), solved.size(),
                         command.table_path);
     if (std::isfinite(peak)) text += fmt::format("peak of the machine's objective: <= {}\n", format_upper(peak, 10));
     text += fmt::format("emitted: {} ({} motion blocks written for {}); verify it with: ivmotion gcode {} --machine {}\n",
                         command.emit_path, stats.sub_blocks, stats.blocks, command.emit_path, command.machine_path);
     j["outcome"] = "law";
-    j["rows"] = law.t.size();
+    j["rows"] = law.rows();
     j["peak_objective"] = std::isfinite(peak) ? nlohmann::json(peak) : nlohmann::json(nullptr);
     j["table"] = command.table_path;
     j["emitted"] = command.emit_path;

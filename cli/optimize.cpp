@@ -4,6 +4,7 @@
 #include "cli/output.hpp"
 #include "cli/plot.hpp"
 #include "cli/verify.hpp"
+#include "parser/law.hpp"
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -123,9 +124,9 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
       j["outcome"] = "law";
       code = kSafe;
       nlohmann::json rows = nlohmann::json::array();
-      for (std::size_t k = 0; k < r.times.size(); ++k) {
-        nlohmann::json row = {{"T", r.times[k]}};
-        for (std::size_t i = 0; i < free_vars.size(); ++i) row[problem.vars[free_vars[i]].name] = r.values[k][i];
+      for (std::size_t k = 0; k < r.law.rows(); ++k) {
+        nlohmann::json row = {{"T", r.law.times[k].text}};
+        for (std::size_t i = 0; i < free_vars.size(); ++i) row[problem.vars[free_vars[i]].name] = r.law.values[k][i].text;
         if (k < r.steps.size()) {
           const opt::StepResult& s = r.steps[k];
           row["objective_bound"] = bound_json(s.objective_upper);
@@ -143,7 +144,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
       }
       j["law"] = rows;
       j["peak_objective"] = bound_json(r.peak_law);
-      text += fmt::format("law: {} rows, every segment of the interpolated law verified", r.times.size());
+      text += fmt::format("law: {} rows, every segment of the interpolated law verified", r.law.rows());
       if (!command.table_path.empty()) text += " (" + command.table_path + ")";
       text += "\n";
       if (problem.objective) {
@@ -184,7 +185,10 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
     case opt::OptimizeReport::Outcome::Undecided:
       j["outcome"] = "undecided";
       code = kUnknown;
-      text += fmt::format("undecided for {} in {}: {}\n", t_name, time_range(r.where), r.reason);
+      // Interrupted: no time range to name (it would print [nan, nan]).
+      text += r.where.is_empty() ? fmt::format("undecided: {}\n", r.reason)
+                                 : fmt::format("undecided for {} in {}: {}\n", t_name, time_range(r.where), r.reason);
+      if (!command.table_path.empty()) text += "no table written\n";
       if (!r.where.is_empty()) j["where"] = {r.where.lo(), r.where.hi()};
       j["reason"] = r.reason;
       break;
@@ -195,7 +199,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
 
   OutputFailures failed;
   if (r.outcome == opt::OptimizeReport::Outcome::Law && !command.table_path.empty())
-    failed.attempt([&] { write_output(command.table_path, opt::law_table(problem, r)); });
+    failed.attempt([&] { write_output(command.table_path, write_law_csv(opt::law_with_bounds(r))); });
   if (r.outcome == opt::OptimizeReport::Outcome::Law && !command.plot_path.empty())
     failed.attempt([&] { write_optimize_plot(problem, r, command.plot_path); });
   write_report(command.json_path, j.dump(2) + "\n", text, failed);

@@ -81,6 +81,17 @@ void check_output_path(const std::string& path) {
   // access() also sees a read-only file system, for root too.
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     cannot_write(path, "directory '" + dir.string() + "' is not writable (" + std::strerror(errno) + ")");
+  // Some directories pass both tests but take no new file (/proc, /sys):
+  // the file is written beside its target and renamed, so try that now
+  // rather than after the run.
+  std::string probe = (dir / ".ivmotion-probe-XXXXXX").string();
+  const int fd = ::mkstemp(probe.data());
+  if (fd < 0) {
+    const int err = errno;
+    cannot_write(path, "directory '" + dir.string() + "' takes no new file (" + std::strerror(err) + ")");
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 namespace {

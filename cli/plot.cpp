@@ -8,6 +8,7 @@
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,6 +16,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -375,10 +377,33 @@ void render(const PrivateDir& dir, std::string script, const HoldSignals& hold, 
 
 }  // namespace
 
+namespace {
+
+// Is `program` an executable file in a directory of PATH (as posix_spawnp
+// looks for it)?
+bool on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path && *path ? path : "/usr/local/bin:/usr/bin:/bin";
+  for (std::size_t start = 0; start <= dirs.size();) {
+    const std::size_t end = std::min(dirs.find(':', start), dirs.size());
+    const std::string dir = end > start ? dirs.substr(start, end - start) : ".";
+    const std::string file = dir + "/" + program;
+    struct stat st {};
+    if (::stat(file.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(file.c_str(), X_OK) == 0) return true;
+    start = end + 1;
+  }
+  return false;
+}
+
+}  // namespace
+
 void check_plot_path(const std::string& path) {
   if (!ends_with(path, ".svg") && !ends_with(path, ".png"))
     throw BadOption("cannot write '" + path + "': a plot file name must end in .svg or .png");
   check_output_path(path);
+  // Before the run, not after it: a plot needs gnuplot.
+  if (!on_path("gnuplot"))
+    throw BadOption("cannot draw '" + path + "': gnuplot is not installed (apt-get install gnuplot-nox)");
 }
 
 void write_plot(const Problem& p, const VerifyReport& report, const std::string& path) {
@@ -483,19 +508,12 @@ namespace ivm::cli {
 
 namespace {
 
-// The law's rows as numbers.
-struct LawRows {
-  std::vector<double> t;
-  std::vector<std::vector<double>> x;  // per row, per free variable
-  std::vector<double> at(double when) const {
-    const auto it = std::upper_bound(t.begin(), t.end(), when);
-    const std::size_t k = it == t.begin() ? 0 : std::min<std::size_t>(static_cast<std::size_t>(it - t.begin()) - 1, t.size() - 2);
-    const double f = t[k + 1] > t[k] ? std::clamp((when - t[k]) / (t[k + 1] - t[k]), 0.0, 1.0) : 0.0;
-    std::vector<double> out(x[k].size());
-    for (std::size_t j = 0; j < out.size(); ++j) out[j] = x[k][j] + (x[k + 1][j] - x[k][j]) * f;
-    return out;
-  }
-};
+// The law's values at `when`, one per column.
+std::vector<double> law_at(const Law& law, double when) {
+  std::vector<double> out(law.names.size());
+  for (std::size_t j = 0; j < out.size(); ++j) out[j] = law.at(j, when);
+  return out;
+}
 
 // The objective at one point (double evaluation, uncertain values at their
 // midpoints): what the figure draws between the certified bounds.
@@ -527,15 +545,9 @@ std::string axis_label(const std::string& name, const std::string& unit) {
 }  // namespace
 
 void write_optimize_plot(const Problem& p, const opt::OptimizeReport& r, const std::string& path) {
-  if (r.outcome != opt::OptimizeReport::Outcome::Law || r.times.size() < 2) return;
+  if (r.outcome != opt::OptimizeReport::Outcome::Law || r.law.rows() < 2) return;
   const std::vector<std::size_t>& free_vars = r.free_vars;
-  LawRows law;
-  for (std::size_t k = 0; k < r.times.size(); ++k) {
-    law.t.push_back(std::strtod(r.times[k].c_str(), nullptr));
-    std::vector<double> row;
-    for (const std::string& v : r.values[k]) row.push_back(std::strtod(v.c_str(), nullptr));
-    law.x.push_back(std::move(row));
-  }
+  const Law& law = r.law;
   const Interval time = p.vars[p.time_var].outer;
   const Variable& tv = p.vars[p.time_var];
   const bool svg = ends_with(path, ".svg");
@@ -566,7 +578,7 @@ void write_optimize_plot(const Problem& p, const opt::OptimizeReport& r, const s
     std::string law_curve;
     for (int s = 0; s <= kSamples; ++s) {
       const double t = time.lo() + time.width() * s / kSamples;
-      const double v = objective_at(p, free_vars, t, law.at(t), point, ws);
+      const double v = objective_at(p, free_vars, t, law_at(law, t), point, ws);
       if (std::isfinite(v)) top = std::max(top, v), bottom = std::min(bottom, v);
       law_curve += fmt::format("{} {}\n", num(t), std::isfinite(v) ? num(v) : "NaN");
     }
@@ -629,7 +641,8 @@ void write_optimize_plot(const Problem& p, const opt::OptimizeReport& r, const s
                              num(s.time.hi()), num(b[j].lo()), num(b[j].hi()));
         lo = std::min(lo, b[j].lo()), hi = std::max(hi, b[j].hi());
       }
-    for (std::size_t k = 0; k < law.t.size(); ++k) curve += fmt::format("{} {}\n", num(law.t[k]), num(law.x[k][j]));
+    for (std::size_t k = 0; k < law.rows(); ++k)
+      curve += fmt::format("{} {}\n", num(law.times[k].nearest), num(law.values[k][j].nearest));
     const std::string bname = fmt::format("band{}", j), lname = fmt::format("rows{}", j);
     write_private(file(bname), boxes.empty() ? std::string("NaN NaN NaN NaN NaN NaN\n") : boxes, path);
     write_private(file(lname), curve, path);

@@ -220,7 +220,7 @@ void apply_fixes(Problem& problem, const std::vector<std::string>& fixes) {
 int run_verify(Problem& problem, const VerifyCommand& command) {
   apply_fixes(problem, command.fixes);
   if (!command.only.empty()) select_constraints(problem, command.only);
-  std::vector<VariableLaw> laws;
+  BoundLaw laws;
   if (!command.law_path.empty()) {
     std::vector<std::string> fixed;
     for (const std::string& f : command.fixes) fixed.push_back(f.substr(0, f.find('=')));
@@ -256,14 +256,14 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
                                  in_unit(problem.vars[problem.time_var].unit));
   if (!laws.empty()) {
     std::string names;
-    nlohmann::json jl = {{"file", command.law_path}, {"segments", law_segments(laws)}};
-    for (const VariableLaw& law : laws) {
-      names += (names.empty() ? "" : ", ") + problem.vars[law.var].name;
-      jl["variables"].push_back(problem.vars[law.var].name);
+    nlohmann::json jl = {{"file", command.law_path}, {"segments", laws.segments()}};
+    for (const std::size_t v : laws.vars) {
+      names += (names.empty() ? "" : ", ") + problem.vars[v].name;
+      jl["variables"].push_back(problem.vars[v].name);
     }
     j["law"] = jl;
-    text += fmt::format("{} {} the law of {} ({} segments)\n", names, laws.size() == 1 ? "follows" : "follow",
-                        command.law_path, law_segments(laws));
+    text += fmt::format("{} {} the law of {} ({} segments)\n", names, laws.vars.size() == 1 ? "follows" : "follow",
+                        command.law_path, laws.segments());
   }
   std::size_t width = 14;  // the name column holds the longest name
   for (const auto& r : report.constraints) width = std::max(width, r.name.size());

@@ -2,30 +2,91 @@
 
 #include "core/derivative.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
+#include <cstdlib>
+#include <stdexcept>
 
 namespace ivm {
 
-namespace {
-
-// The slope of segment j, enclosed (guarded).
-Interval slope(const VariableLaw& law, std::size_t j) {
-  RoundingUpward up;
-  const LawKnot &a = law.knots[j], &b = law.knots[j + 1];
-  return (b.value - a.value) / (b.t - a.t);
+std::optional<Decimal> decimal_number(std::string_view text) {
+  if (!decimal::valid(text)) return std::nullopt;
+  Decimal d{std::string(text), enclose_decimal(text)};
+  if (d.enclosure.is_empty() || !d.enclosure.is_bounded()) return std::nullopt;
+  RoundingNearest n;
+  d.nearest = std::strtod(d.text.c_str(), nullptr);
+  return d;
 }
 
-// Does the law run straight through its row j (0 < j < last), that is, are
-// rows j-1, j, j+1 collinear? Decided exactly on the rows' decimals:
-// (v_j+1 - v_j)(t_j - t_j-1) = (v_j - v_j-1)(t_j+1 - t_j). Such a row is no
-// kink: no bend term, so no jump of the slope there. Without the decimals
-// (or past the exact arithmetic's size), not proven: a kink.
-bool straight_through(const VariableLaw& law, std::size_t j) {
-  const LawKnot &a = law.knots[j - 1], &b = law.knots[j], &c = law.knots[j + 1];
-  for (const LawKnot* k : {&a, &b, &c})
-    if (k->t_text.empty() || k->value_text.empty()) return false;
-  const auto dv1 = decimal::sub(b.value_text, a.value_text), dv2 = decimal::sub(c.value_text, b.value_text);
-  const auto dt1 = decimal::sub(b.t_text, a.t_text), dt2 = decimal::sub(c.t_text, b.t_text);
+Decimal shortest_decimal(double x) {
+  // fmt's default form of a double is the shortest that reads back as it.
+  const std::optional<Decimal> d = decimal_number(fmt::format("{}", x));
+  if (!d) throw std::invalid_argument("shortest_decimal: not a finite number");
+  return *d;
+}
+
+std::optional<std::size_t> Law::column(std::string_view name) const {
+  for (std::size_t c = 0; c < names.size(); ++c)
+    if (names[c] == name) return c;
+  return std::nullopt;
+}
+
+void Law::add_row(Decimal time, std::vector<Decimal> row, std::vector<std::string> row_notes) {
+  if (row.size() != names.size()) throw std::invalid_argument("Law::add_row: one value per column");
+  times.push_back(std::move(time));
+  values.push_back(std::move(row));
+  if (!row_notes.empty()) {
+    notes.resize(times.size() - 1);  // rows without notes before this one get empty ones
+    for (auto& n : notes) n.resize(note_names.size());
+    row_notes.resize(note_names.size());
+    notes.push_back(std::move(row_notes));
+  } else if (!notes.empty()) {
+    notes.emplace_back(note_names.size());
+  }
+}
+
+double Law::at(std::size_t c, double t) const {
+  if (times.empty()) return 0;
+  if (t <= times.front().nearest) return values.front()[c].nearest;
+  if (t >= times.back().nearest) return values.back()[c].nearest;
+  // The segment [i-1, i] holding t: the first row after it.
+  const auto after = std::upper_bound(times.begin(), times.end(), t,
+                                      [](double x, const Decimal& row) { return x < row.nearest; });
+  const std::size_t i = static_cast<std::size_t>(after - times.begin());
+  const double t0 = times[i - 1].nearest, t1 = times[i].nearest;
+  const double v0 = values[i - 1][c].nearest, v1 = values[i][c].nearest;
+  return v0 + (t - t0) / (t1 - t0) * (v1 - v0);
+}
+
+Interval Law::slope(std::size_t c, std::size_t k) const {
+  RoundingUpward up;
+  return (values[k + 1][c].enclosure - values[k][c].enclosure) / (times[k + 1].enclosure - times[k].enclosure);
+}
+
+Interval Law::enclose(std::size_t c, const Interval& t) const {
+  RoundingUpward up;
+  Interval r = Interval::empty();
+  for (std::size_t j = 0; j + 1 < times.size(); ++j) {
+    const Interval part = intersect(t, Interval(times[j].enclosure.lo(), times[j + 1].enclosure.hi()));
+    if (part.is_empty()) continue;
+    r = hull(r, values[j][c].enclosure + slope(c, j) * (part - times[j].enclosure));
+  }
+  return r;
+}
+
+namespace {
+
+// Does column c of the law run straight through its row j (0 < j < last),
+// that is, are rows j-1, j, j+1 collinear? Decided exactly on the rows'
+// decimals: (v_j+1 - v_j)(t_j - t_j-1) = (v_j - v_j-1)(t_j+1 - t_j). Such a
+// row is no kink: no bend term, so no jump of the slope there. Past the
+// exact arithmetic's size, not proven: a kink.
+bool straight_through(const Law& law, std::size_t c, std::size_t j) {
+  const std::string &ta = law.times[j - 1].text, &tb = law.times[j].text, &tc = law.times[j + 1].text;
+  const std::string &va = law.values[j - 1][c].text, &vb = law.values[j][c].text, &vc = law.values[j + 1][c].text;
+  const auto dv1 = decimal::sub(vb, va), dv2 = decimal::sub(vc, vb);
+  const auto dt1 = decimal::sub(tb, ta), dt2 = decimal::sub(tc, tb);
   if (!dv1 || !dv2 || !dt1 || !dt2) return false;
   const auto left = decimal::mul(*dv2, *dt1), right = decimal::mul(*dv1, *dt2);
   if (!left || !right) return false;
@@ -33,24 +94,25 @@ bool straight_through(const VariableLaw& law, std::size_t j) {
   return cmp && *cmp == 0;
 }
 
-// The law of `law` on segment k as a node of `b`, of the time node `T`.
+// The law of column c of `law` on segment k as a node of `b`, of the time node `T`.
 // A bend whose row lies at or before the start of the time range `range`
 // (or at or after its end) bends nowhere inside it: its term is left out,
 // which is exact there (min(0, T - t_k) = 0 for every T >= t_k), and no
 // jump of the speed is seen at the range's end, where only its inside counts.
-NodeId segment_expression(DagBuilder& b, const VariableLaw& law, std::size_t k, NodeId T, const Interval& range) {
-  const std::size_t n = law.knots.size();
-  const Interval s = slope(law, k);
+NodeId segment_expression(DagBuilder& b, const Law& law, std::size_t c, std::size_t k, NodeId T,
+                          const Interval& range) {
+  const std::size_t n = law.rows();
+  const Interval s = law.slope(c, k);
   const NodeId zero = b.constant(Interval(0.0));
-  auto since = [&](std::size_t j) { return b.binary(Op::Sub, T, b.constant(law.knots[j].t)); };  // T - t_j
-  NodeId e = b.binary(Op::Add, b.constant(law.knots[k].value), b.binary(Op::Mul, b.constant(s), since(k)));
+  auto since = [&](std::size_t j) { return b.binary(Op::Sub, T, b.constant(law.times[j].enclosure)); };  // T - t_j
+  NodeId e = b.binary(Op::Add, b.constant(law.values[k][c].enclosure), b.binary(Op::Mul, b.constant(s), since(k)));
   RoundingUpward up;
-  if (k > 0 && !straight_through(law, k) && !(law.knots[k].t.hi() <= range.lo())) {
-    const Interval bend = slope(law, k - 1) - s;
+  if (k > 0 && !straight_through(law, c, k) && !(law.times[k].enclosure.hi() <= range.lo())) {
+    const Interval bend = law.slope(c, k - 1) - s;
     e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Min, zero, since(k))));
   }
-  if (k + 2 < n && !straight_through(law, k + 1) && !(law.knots[k + 1].t.lo() >= range.hi())) {
-    const Interval bend = slope(law, k + 1) - s;
+  if (k + 2 < n && !straight_through(law, c, k + 1) && !(law.times[k + 1].enclosure.lo() >= range.hi())) {
+    const Interval bend = law.slope(c, k + 1) - s;
     e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Max, zero, since(k + 1))));
   }
   return e;
@@ -88,17 +150,18 @@ std::vector<NodeId> copy_replacing(const Dag& dag, DagBuilder& b, const std::vec
   return map;
 }
 
-// The whole law of `law` as a node of `b`, of the time node `T`.
-NodeId whole_expression(DagBuilder& b, const VariableLaw& law, NodeId T) {
+// The whole law of column c of `law` as a node of `b`, of the time node `T`.
+NodeId whole_expression(DagBuilder& b, const Law& law, std::size_t c, NodeId T) {
   const NodeId zero = b.constant(Interval(0.0));
-  auto since = [&](std::size_t j) { return b.binary(Op::Sub, T, b.constant(law.knots[j].t)); };
-  NodeId e = b.binary(Op::Add, b.constant(law.knots[0].value), b.binary(Op::Mul, b.constant(slope(law, 0)), since(0)));
-  for (std::size_t i = 1; i + 1 < law.knots.size(); ++i) {
-    if (straight_through(law, i)) continue;
+  auto since = [&](std::size_t j) { return b.binary(Op::Sub, T, b.constant(law.times[j].enclosure)); };
+  NodeId e = b.binary(Op::Add, b.constant(law.values[0][c].enclosure),
+                      b.binary(Op::Mul, b.constant(law.slope(c, 0)), since(0)));
+  for (std::size_t i = 1; i + 1 < law.rows(); ++i) {
+    if (straight_through(law, c, i)) continue;
     Interval bend;
     {
       RoundingUpward up;
-      bend = slope(law, i) - slope(law, i - 1);
+      bend = law.slope(c, i) - law.slope(c, i - 1);
     }
     e = b.binary(Op::Add, e, b.binary(Op::Mul, b.constant(bend), b.binary(Op::Max, zero, since(i))));
   }
@@ -150,31 +213,28 @@ void replace_rates(const Problem& problem, DagBuilder& b, std::vector<NodeId>& r
 
 }  // namespace
 
-std::size_t law_segments(const std::vector<VariableLaw>& laws) {
-  return laws.empty() ? 0 : laws.front().knots.size() - 1;
-}
-
-LawSegment law_segment(const Problem& problem, const std::vector<VariableLaw>& laws, std::size_t k) {
+LawSegment law_segment(const Problem& problem, const BoundLaw& bound, std::size_t k) {
   LawSegment out;
+  const Law& law = bound.law;
   const Interval range = problem.vars[problem.time_var].outer;
   // A segment that touches the time range only at its start (or end), at a
   // row, has nothing of its own to verify: the next (previous) segment
   // covers that instant, seen from inside the range.
-  const std::vector<LawKnot>& knots = laws.front().knots;
   const bool wide = range.lo() < range.hi();
-  if (wide && ((k + 2 < knots.size() && knots[k + 1].t.hi() <= range.lo()) || (k > 0 && knots[k].t.lo() >= range.hi()))) {
+  if (wide && ((k + 2 < law.rows() && law.times[k + 1].enclosure.hi() <= range.lo()) ||
+               (k > 0 && law.times[k].enclosure.lo() >= range.hi()))) {
     out.problem = problem;
     out.empty = true;
     return out;
   }
   out.problem = rebuilt(problem, [&](DagBuilder& b, NodeId T) {
     std::vector<NodeId> replace(problem.dag.num_vars(), kNoNode);
-    for (const VariableLaw& law : laws) replace[law.var] = segment_expression(b, law, k, T, range);
+    for (std::size_t c = 0; c < bound.vars.size(); ++c) replace[bound.vars[c]] = segment_expression(b, law, c, k, T, range);
     replace_rates(problem, b, replace);
     return replace;
   });
   // The segment's time range.
-  const Interval seg(laws.front().knots[k].t.lo(), laws.front().knots[k + 1].t.hi());
+  const Interval seg(law.times[k].enclosure.lo(), law.times[k + 1].enclosure.hi());
   Variable& time = out.problem.vars[out.problem.time_var];
   if (out.problem.whole_time_outer.is_empty()) {
     out.problem.whole_time_outer = time.outer;
@@ -192,25 +252,13 @@ LawSegment law_segment(const Problem& problem, const std::vector<VariableLaw>& l
   return out;
 }
 
-Problem law_problem(const Problem& problem, const std::vector<VariableLaw>& laws) {
+Problem law_problem(const Problem& problem, const BoundLaw& bound) {
   return rebuilt(problem, [&](DagBuilder& b, NodeId T) {
     std::vector<NodeId> replace(problem.dag.num_vars(), kNoNode);
-    for (const VariableLaw& law : laws) replace[law.var] = whole_expression(b, law, T);
+    for (std::size_t c = 0; c < bound.vars.size(); ++c) replace[bound.vars[c]] = whole_expression(b, bound.law, c, T);
     replace_rates(problem, b, replace);
     return replace;
   });
-}
-
-Interval law_value(const VariableLaw& law, const Interval& t) {
-  RoundingUpward up;
-  Interval r = Interval::empty();
-  for (std::size_t j = 0; j + 1 < law.knots.size(); ++j) {
-    const LawKnot &a = law.knots[j], &b = law.knots[j + 1];
-    const Interval part = intersect(t, Interval(a.t.lo(), b.t.hi()));
-    if (part.is_empty()) continue;
-    r = hull(r, a.value + (b.value - a.value) / (b.t - a.t) * (part - a.t));
-  }
-  return r;
 }
 
 }  // namespace ivm

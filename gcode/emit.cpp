@@ -130,7 +130,7 @@ bool is_stop_code(const WrittenWord& w) {
 
 class Emitter {
  public:
-  Emitter(const SpinLaw& law, std::ostream& out, const std::string& file, double axis_tolerance)
+  Emitter(const Law& law, std::ostream& out, const std::string& file, double axis_tolerance)
       : law_(law), out_(out), file_(file), axis_tolerance_(axis_tolerance) {}
 
   // A line that is not a motion block.
@@ -241,9 +241,10 @@ class Emitter {
     const double d = p.duration;
     const double min_s = min_fraction(p);
     if (d > 0) {
-      const auto first = std::upper_bound(law_.t.begin(), law_.t.end(), t0);
-      for (auto it = first; it != law_.t.end() && *it < t0 + d; ++it) {
-        const double f = (*it - t0) / d;
+      const auto first = std::upper_bound(law_.times.begin(), law_.times.end(), t0,
+                                          [](double t, const Decimal& row) { return t < row.nearest; });
+      for (auto it = first; it != law_.times.end() && it->nearest < t0 + d; ++it) {
+        const double f = (it->nearest - t0) / d;
         if (f - (s.empty() ? 0.0 : s.back()) >= min_s && 1 - f >= min_s) s.push_back(f);
       }
     }
@@ -254,7 +255,7 @@ class Emitter {
   // The A B C of the platform at fraction s of p, spun by the law at time
   // t, on the branch nearest `previous`.
   Rotary spun_from(const Piece& p, double s, double t, const Rotary& previous) const {
-    return genhex_angles(multiply(genhex_rotation(rotary_at(p, s)), rot_z(law_.at(t))), previous);
+    return genhex_angles(multiply(genhex_rotation(rotary_at(p, s)), rot_z(law_.rows() ? law_.at(0, t) : 0.0)), previous);
   }
   Rotary spun(const Piece& p, double s, double t) {
     angles_ = spun_from(p, s, t, angles_ ? *angles_ : rotary_at(p, s));
@@ -430,7 +431,7 @@ class Emitter {
     return s;
   }
 
-  const SpinLaw& law_;
+  const Law& law_;
   std::ostream& out_;
   const std::string& file_;
   double axis_tolerance_;  // degrees; 0: no check
@@ -445,15 +446,6 @@ class Emitter {
 };
 
 }  // namespace
-
-double SpinLaw::at(double time) const {
-  if (t.empty()) return 0;
-  if (time <= t.front()) return phi.front();
-  if (time >= t.back()) return phi.back();
-  const std::size_t i = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), time) - t.begin());
-  const double w = (time - t[i - 1]) / (t[i] - t[i - 1]);
-  return phi[i - 1] + w * (phi[i] - phi[i - 1]);
-}
 
 Matrix3 rot_z(double a) {
   const double c = std::cos(a), s = std::sin(a);
@@ -496,7 +488,7 @@ Rotary genhex_angles(const Matrix3& r, const Rotary& prev) {
   return distance(other) < distance(one) ? other : one;
 }
 
-EmitStats emit_with_spin(const std::string& program_path, const Options& options, const SpinLaw& law,
+EmitStats emit_with_spin(const std::string& program_path, const Options& options, const Law& law,
                          std::ostream& out, double axis_tolerance) {
   std::ifstream for_reader(program_path, std::ios::binary), for_lines(program_path, std::ios::binary);
   if (!for_reader || !for_lines) throw GcodeError(program_path, 0, "cannot open the program");

@@ -6,6 +6,7 @@
 // by phi about the tool axis, the tool tip's path unchanged.
 #pragma once
 
+#include "core/law.hpp"
 #include "gcode/reader.hpp"
 
 #include <array>
@@ -15,14 +16,6 @@
 
 namespace ivm::gcode {
 
-// The spin phi(t) about the tool axis: program time t (s) -> radians,
-// piecewise linear through the rows (t strictly increasing), constant before
-// the first row and after the last.
-struct SpinLaw {
-  std::vector<double> t;
-  std::vector<double> phi;
-  double at(double time) const;
-};
 
 // Rotation matrices, row-major, for R = Rz(C) Ry(B) Rx(A) (angles in degrees).
 using Matrix3 = std::array<std::array<double, 3>, 3>;
@@ -43,7 +36,10 @@ struct EmitStats {
 };
 
 // Reads the program at `program_path` (with the machine's `options`, as
-// ivmotion gcode reads it) and writes it to `out` with the spin law applied:
+// ivmotion gcode reads it) and writes it to `out` with the spin law applied
+// (`spin`: program time in s -> the spin about the tool axis in radians, its
+// first column; constant before its first row and after its last; no rows:
+// no spin):
 // every line that is not a motion block as it is; a motion line as its words
 // that are not the motion's (modal codes, M, S, T, comments) on a line of
 // their own, then its sub-blocks, in the program's own frame and units.
@@ -55,7 +51,7 @@ struct EmitStats {
 // Throws GcodeError (bad program, a law that does not cover the program, a
 // block whose tool axis cannot be kept).
 constexpr double kDefaultAxisTolerance = 0.01;  // degrees
-EmitStats emit_with_spin(const std::string& program_path, const Options& options, const SpinLaw& law,
+EmitStats emit_with_spin(const std::string& program_path, const Options& options, const Law& spin,
                          std::ostream& out, double axis_tolerance = kDefaultAxisTolerance);
 
 }  // namespace ivm::gcode

@@ -381,15 +381,18 @@ void refine_rows(const Problem& p, const ObjectiveModel& om, const std::vector<s
 
 // ---- texts of the table --------------------------------------------------------------
 
-std::string decimal_of(double x) { return fmt::format("{:.17g}", x); }
-
 // The row times as decimals: the spec's exact ends where known, so that the
-// table covers the time range; interior knots printed to 17 digits.
-std::vector<std::string> time_texts(const Problem& p, const std::vector<StepResult>& steps) {
+// table covers the time range; interior rows the shortest decimal that reads
+// back as the step's end (0.24, not 0.23999999999999999: the law is the
+// one the decimals spell, whatever they are).
+std::vector<Decimal> time_rows(const Problem& p, const std::vector<StepResult>& steps) {
   const Variable& t = p.vars[p.time_var];
-  std::vector<std::string> out{t.lo_exact.empty() ? *decimal::of_double(t.outer.lo()) : t.lo_exact};
-  for (std::size_t k = 0; k + 1 < steps.size(); ++k) out.push_back(decimal_of(steps[k].time.hi()));
-  out.push_back(t.hi_exact.empty() ? *decimal::of_double(t.outer.hi()) : t.hi_exact);
+  auto exact = [](const std::string& text, double x) {
+    return *decimal_number(text.empty() ? *decimal::of_double(x) : text);
+  };
+  std::vector<Decimal> out{exact(t.lo_exact, t.outer.lo())};
+  for (std::size_t k = 0; k + 1 < steps.size(); ++k) out.push_back(shortest_decimal(steps[k].time.hi()));
+  out.push_back(exact(t.hi_exact, t.outer.hi()));
   return out;
 }
 
@@ -561,9 +564,10 @@ double best_lower(const Problem& p, const ObjectiveModel& om, const std::vector<
 // critical corner, both chosen for the law's value at that instant; wanted
 // only as far as `target`, or to a share of the gap to it.
 double law_lower(const Problem& p, const ObjectiveModel& om, const std::vector<steps::ConstraintModel>& constraints,
-                 const std::vector<std::size_t>& free_vars, const std::vector<VariableLaw>& laws, Box point,
+                 const std::vector<std::size_t>& free_vars, const BoundLaw& laws, Box point,
                  double target, double tolerance, std::size_t max_boxes, Workspace& ws) {
-  for (const VariableLaw& law : laws) point[law.var] = Interval(law_value(law, point[p.time_var]).mid());
+  for (std::size_t c = 0; c < laws.vars.size(); ++c)
+    point[laws.vars[c]] = Interval(laws.law.enclose(c, point[p.time_var]).mid());
   const std::vector<TermCorner> corners = worst_corners(p, om, point, kNearShare, ws);
   const std::vector<ConstraintCorner> exclusions = constraint_corners(p, constraints, point, ws);
   return best_lower(p, om, constraints, free_vars, point, target, tolerance, max_boxes, corners, exclusions, true, ws);
@@ -603,7 +607,7 @@ Box lower_point(const Problem& p, const Interval& step, const Box& at) {
 template <class Stopped>
 void decide_to_alpha(const Problem& p, const ObjectiveModel& om,
                      const std::vector<steps::ConstraintModel>& constraints, const std::vector<std::size_t>& free_vars,
-                     unsigned threads, double alpha, const std::vector<VariableLaw>& laws,
+                     unsigned threads, double alpha, const BoundLaw& laws,
                      const std::vector<Box>& peak_at, std::vector<StepResult>& steps, const Stopped& stopped) {
   if (!p.objective || steps.empty()) return;
   double peak = -kInf, reached = -kInf;
@@ -815,7 +819,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
       throw std::invalid_argument(std::string("the law's ") + which + " needs one value per free variable");
     row.emplace();
     for (const std::string& text : texts) {
-      if (!decimal::valid(text))
+      if (!decimal_number(text))
         throw std::invalid_argument(std::string("the law's ") + which + " value '" + text + "' is not a decimal");
       row->push_back(std::strtod(text.c_str(), nullptr));
     }
@@ -928,7 +932,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   EdgeCosts costs =
       edge_costs(problem, om, report.free_vars, steps, boxes, options.max_rate, plan, threads);
   std::set<std::tuple<std::size_t, std::size_t, std::size_t>> banned;
-  const std::vector<std::string> times = time_texts(problem, steps);
+  const std::vector<Decimal> times = time_rows(problem, steps);
   for (int attempt = 0;; ++attempt) {
     Workspace ws(problem.dag);
     if (!plan_path(problem, om, report.free_vars, steps, costs, banned, plan, ws)) {
@@ -942,22 +946,22 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     for (std::size_t r = 0; r <= steps.size(); ++r) rows[r] = plan.cand[r][plan.chosen[r]];
     refine_rows(problem, om, report.free_vars, steps, boxes, options.max_rate, first_row.has_value(),
                 last_row.has_value(), threads, rows);
-    // The table's texts, read back as a law exactly as `verify --law` reads it.
-    std::string csv = problem.vars[problem.time_var].name;
-    for (std::size_t v : report.free_vars) csv += "," + problem.vars[v].name;
-    csv += "\n";
-    std::vector<std::vector<std::string>> values(steps.size() + 1);
+    // The law the table will spell: its decimals are what is certified.
+    BoundLaw laws;
+    laws.vars = report.free_vars;
+    laws.law.time_name = problem.vars[problem.time_var].name;
+    for (std::size_t v : report.free_vars) laws.law.names.push_back(problem.vars[v].name);
     for (std::size_t r = 0; r <= steps.size(); ++r) {
-      csv += times[r];
-      for (std::size_t j = 0; j < rows[r].size(); ++j) {
-        values[r].push_back(r == 0 && first_row               ? options.start[j]
-                            : r == steps.size() && last_row ? options.end[j]
-                                                            : value_text(rows[r][j], problem.vars[report.free_vars[j]].outer));
-        csv += "," + values[r].back();
-      }
-      csv += "\n";
+      std::vector<Decimal> row;
+      for (std::size_t j = 0; j < rows[r].size(); ++j)
+        row.push_back(*decimal_number(r == 0 && first_row             ? options.start[j]
+                                      : r == steps.size() && last_row ? options.end[j]
+                                                                      : value_text(rows[r][j], problem.vars[report.free_vars[j]].outer)));
+      laws.law.add_row(times[r], std::move(row));
     }
-    const std::vector<VariableLaw> laws = bind_law(problem, parse_law_table(csv, "law"));
+    for (std::size_t r = 1; r < laws.law.rows(); ++r)
+      if (!(laws.law.times[r - 1].enclosure.hi() < laws.law.times[r].enclosure.lo()))
+        throw std::logic_error("optimize: two rows of the law closer than a rounding");
     double estimate_peak = 0;
     for (std::size_t k = 0; k < steps.size(); ++k)
       estimate_peak = std::max(
@@ -1052,8 +1056,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
         report.reason = "interrupted";
         return finish(OptimizeReport::Outcome::Undecided);
       }
-      report.times = times;
-      report.values = std::move(values);
+      report.law = std::move(laws.law);
       break;
     }
     ++report.replans;
@@ -1152,10 +1155,9 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   return finish(OptimizeReport::Outcome::Law);
 }
 
-std::string law_table(const Problem& problem, const OptimizeReport& report) {
-  std::string csv = problem.vars[problem.time_var].name;
-  for (std::size_t v : report.free_vars) csv += "," + problem.vars[v].name;
-  csv += ",objective_bound,best_lower_bound,admissible\n";
+Law law_with_bounds(const OptimizeReport& report) {
+  Law law = report.law;
+  law.note_names = {"objective_bound", "best_lower_bound", "admissible"};
   auto ranges = [&](const StepResult& s) {
     std::string out;
     for (const Box& b : s.admissible) {
@@ -1163,20 +1165,14 @@ std::string law_table(const Problem& problem, const OptimizeReport& report) {
       for (const Interval& x : b) one += (one.empty() ? "" : " x ") + format_interval(x, 10);
       out += (out.empty() ? "" : " ") + one;
     }
-    return "\"" + out + "\"";
+    return out;
   };
-  for (std::size_t r = 0; r < report.times.size(); ++r) {
-    csv += report.times[r];
-    for (const std::string& v : report.values[r]) csv += "," + v;
-    if (r < report.steps.size()) {
-      const StepResult& s = report.steps[r];
-      csv += "," + format_upper(s.objective_upper, 10) + "," + format_lower(s.best_lower, 10) + "," + ranges(s);
-    } else {
-      csv += ",,,";
-    }
-    csv += "\n";
+  law.notes.assign(law.rows(), std::vector<std::string>(law.note_names.size()));
+  for (std::size_t r = 0; r < law.rows() && r < report.steps.size(); ++r) {
+    const StepResult& s = report.steps[r];
+    law.notes[r] = {format_upper(s.objective_upper, 10), format_lower(s.best_lower, 10), ranges(s)};
   }
-  return csv;
+  return law;
 }
 
 }  // namespace ivm::opt

@@ -16,6 +16,7 @@
 //    best worst case any law can have there.
 #pragma once
 
+#include "core/law.hpp"
 #include "optimizer/admissible.hpp"
 #include "verifier/verifier.hpp"
 
@@ -62,8 +63,7 @@ struct OptimizeReport {
   enum class Outcome { Law, Infeasible, Undecided };
   Outcome outcome = Outcome::Undecided;
   std::vector<std::size_t> free_vars;
-  std::vector<std::string> times;                // the table's T column (decimal text)
-  std::vector<std::vector<std::string>> values;  // per row, per free variable (decimal text)
+  Law law;                           // Law: the certified law, a column per free variable
   std::vector<StepResult> steps;                 // per segment (rows - 1)
   // Infeasible / Undecided: where, and why.
   Interval where = Interval::empty();
@@ -89,9 +89,10 @@ struct OptimizeReport {
 
 OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options);
 
-// The law as a table (SPEC.md section 3): T, the free variables, then per
-// row the certified objective bound and proven lower bound of its step and
-// the admissible ranges of the step (the last row's step fields are empty).
-std::string law_table(const Problem& problem, const OptimizeReport& report);
+// The law with the table's notes (the law table's format, docs/optimizer.md):
+// per row the certified objective bound and proven lower bound of its step
+// and the admissible ranges of the step (the last row's notes are empty).
+// Written with write_law_csv (parser/law.hpp).
+Law law_with_bounds(const OptimizeReport& report);
 
 }  // namespace ivm::opt

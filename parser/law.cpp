@@ -128,29 +128,56 @@ LawTable read_law_table(const std::string& path) {
   return parse_law_table(read_input_file(path), path);
 }
 
-std::vector<VariableLaw> bind_law(const Problem& problem, const LawTable& table, const std::vector<std::string>& fixed) {
+BoundLaw bind_law(const Problem& problem, const LawTable& table, const std::vector<std::string>& fixed) {
   const Variable& time = problem.vars[problem.time_var];
   if (table.header[0].text != time.name)
     fail(table, table.header[0].where,
          "the first column must be the time '" + time.name + "', not '" + table.header[0].text + "'");
   auto number = [&](const LawTable::Field& f) {
-    if (!decimal::valid(f.text)) fail(table, f.where, "'" + f.text + "' is not a finite decimal number");
-    const Interval x = enclose_decimal(f.text);
-    if (x.is_empty() || !x.is_bounded()) fail(table, f.where, "'" + f.text + "' is not a finite decimal number");
-    return x;
+    const std::optional<Decimal> x = decimal_number(f.text);
+    if (!x) fail(table, f.where, "'" + f.text + "' is not a finite decimal number");
+    return *x;
   };
+  BoundLaw out;
+  Law& law = out.law;
+  law.time_name = time.name;
+  // The columns of the free variables that follow the law.
+  std::vector<std::size_t> cols;
+  for (std::size_t v = 0; v < problem.vars.size(); ++v) {
+    const Variable& var = problem.vars[v];
+    if (var.kind != VarKind::Free || std::find(fixed.begin(), fixed.end(), var.name) != fixed.end()) continue;
+    std::size_t col = 0;
+    for (std::size_t c = 1; c < table.header.size(); ++c)
+      if (table.header[c].text == var.name) col = c;
+    if (col == 0)
+      fail(table, table.header.back().where,
+           "no column for the free variable '" + var.name + "' (give it a column, or fix it with --fix)");
+    law.names.push_back(var.name);
+    out.vars.push_back(v);
+    cols.push_back(col);
+  }
   // The time column: exact decimals, strictly increasing.
-  std::vector<Interval> t;
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const LawTable::Field& f = table.rows[r][0];
-    t.push_back(number(f));
+    Decimal t = number(f);
     if (r > 0 && compare_exact(table.rows[r - 1][0].text, f.text) >= 0)
       fail(table, f.where, "times must increase strictly: " + f.text + " after " + table.rows[r - 1][0].text);
+    std::vector<Decimal> row;
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      const LawTable::Field& g = table.rows[r][cols[c]];
+      Decimal x = number(g);
+      const Variable& var = problem.vars[out.vars[c]];
+      if (x.enclosure.lo() > var.outer.hi() || x.enclosure.hi() < var.outer.lo())
+        fail(table, g.where, "'" + g.text + "' lies outside the domain of '" + var.name + "' " +
+                                 format_interval(var.outer, 10));
+      row.push_back(std::move(x));
+    }
+    law.add_row(std::move(t), std::move(row));
   }
   if (table.rows.size() < 2) fail(table, table.rows[0][0].where, "a law needs at least two rows");
-  // Knots closer than a rounding cannot be told apart by the segments.
-  for (std::size_t r = 1; r < t.size(); ++r)
-    if (!(t[r - 1].hi() < t[r].lo()))
+  // Rows closer than a rounding cannot be told apart by the segments.
+  for (std::size_t r = 1; r < law.rows(); ++r)
+    if (!(law.times[r - 1].enclosure.hi() < law.times[r].enclosure.lo()))
       fail(table, table.rows[r][0].where, "times " + table.rows[r - 1][0].text + " and " + table.rows[r][0].text +
                                               " are closer than the precision of a double");
   // The table's span must cover the spec's time range [lo, hi].
@@ -164,36 +191,44 @@ std::vector<VariableLaw> bind_law(const Problem& problem, const LawTable& table,
   const Interval t_hi = time.hi_bound.is_empty() ? Interval(time.outer.hi()) : time.hi_bound;
   const LawTable::Field& first = table.rows.front()[0];
   const LawTable::Field& last = table.rows.back()[0];
-  if (!before_or_at(first.text, t.front(), time.lo_exact, t_lo))
+  if (!before_or_at(first.text, law.times.front().enclosure, time.lo_exact, t_lo))
     fail(table, first.where, "the table starts at " + first.text + ", after the start of the time range of '" +
                                  time.name + "' (" + format_lower(time.outer.lo(), 10) + ")");
-  if (!before_or_at(time.hi_exact, t_hi, last.text, t.back()))
+  if (!before_or_at(time.hi_exact, t_hi, last.text, law.times.back().enclosure))
     fail(table, last.where, "the table ends at " + last.text + ", before the end of the time range of '" +
                                 time.name + "' (" + format_upper(time.outer.hi(), 10) + ")");
+  return out;
+}
 
-  std::vector<VariableLaw> laws;
-  for (std::size_t v = 0; v < problem.vars.size(); ++v) {
-    const Variable& var = problem.vars[v];
-    if (var.kind != VarKind::Free || std::find(fixed.begin(), fixed.end(), var.name) != fixed.end()) continue;
-    std::size_t col = 0;
-    for (std::size_t c = 1; c < table.header.size(); ++c)
-      if (table.header[c].text == var.name) col = c;
-    if (col == 0)
-      fail(table, table.header.back().where,
-           "no column for the free variable '" + var.name + "' (give it a column, or fix it with --fix)");
-    VariableLaw law;
-    law.var = v;
-    for (std::size_t r = 0; r < table.rows.size(); ++r) {
-      const LawTable::Field& f = table.rows[r][col];
-      const Interval x = number(f);
-      if (x.lo() > var.outer.hi() || x.hi() < var.outer.lo())
-        fail(table, f.where, "'" + f.text + "' lies outside the domain of '" + var.name + "' " +
-                                 format_interval(var.outer, 10));
-      law.knots.push_back({t[r], x, table.rows[r][0].text, f.text});
-    }
-    laws.push_back(std::move(law));
+namespace {
+
+// A field as CSV writes it: quoted when it holds a comma, a quote or blanks
+// at its ends (read back as they were).
+std::string csv_field(const std::string& text) {
+  const bool plain = text.find_first_of(",\"") == std::string::npos &&
+                     (text.empty() || (!blank(text.front()) && !blank(text.back())));
+  if (plain) return text;
+  std::string q = "\"";
+  for (char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+std::string write_law_csv(const Law& law) {
+  std::string out = csv_field(law.time_name);
+  for (const std::string& n : law.names) out += "," + csv_field(n);
+  for (const std::string& n : law.note_names) out += "," + csv_field(n);
+  out += "\n";
+  for (std::size_t r = 0; r < law.rows(); ++r) {
+    out += law.times[r].text;
+    for (const Decimal& v : law.values[r]) out += "," + v.text;
+    if (!law.note_names.empty())
+      for (std::size_t n = 0; n < law.note_names.size(); ++n)
+        out += "," + (r < law.notes.size() ? csv_field(law.notes[r][n]) : std::string());
+    out += "\n";
   }
-  return laws;
+  return out;
 }
 
 }  // namespace ivm

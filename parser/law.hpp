@@ -1,5 +1,6 @@
-// Law tables: the CSV files that give free variables as functions of time
-// (`verify --law`, and what `optimize` writes). The header names the columns:
+// The CSV codec of laws (core/law.hpp): the files that give free variables
+// as functions of time (`verify --law` reads them; `optimize` and
+// `gcode --optimize` write them). The header names the columns:
 // the time first, then any columns; those that name a free variable of the
 // spec give its value at each row's time, linear interpolation between rows.
 // Other columns (the optimiser's bounds and admissible ranges) are kept as
@@ -39,7 +40,11 @@ LawTable read_law_table(const std::string& path);
 // or value is not a finite decimal number; times do not strictly increase;
 // the table's span does not cover the spec's time range; a value lies outside
 // its variable's domain.
-std::vector<VariableLaw> bind_law(const Problem& problem, const LawTable& table,
-                                  const std::vector<std::string>& fixed = {});
+BoundLaw bind_law(const Problem& problem, const LawTable& table, const std::vector<std::string>& fixed = {});
+
+// `law` as CSV: the header (time, columns, notes), then a line per row, each
+// number as its decimal text, notes quoted where they hold a comma or a
+// quote. What bind_law reads back as the same law.
+std::string write_law_csv(const Law& law);
 
 }  // namespace ivm

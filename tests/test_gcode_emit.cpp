@@ -109,7 +109,17 @@ struct Timeline {
   }
 };
 
-std::string emit(const std::string& program, const SpinLaw& law) {
+// A spin law of program time through rows given as doubles (each one the
+// decimal that reads back as it).
+ivm::Law spin_law(const std::vector<double>& t, const std::vector<double>& phi) {
+  ivm::Law law;
+  law.time_name = "T";
+  law.names = {"gspin"};
+  for (std::size_t k = 0; k < t.size(); ++k) law.add_row(ivm::shortest_decimal(t[k]), {ivm::shortest_decimal(phi[k])});
+  return law;
+}
+
+std::string emit(const std::string& program, const ivm::Law& law) {
   const std::string path = ivm::test::write_temp("emit_in.ngc", program);
   std::ostringstream out;
   emit_with_spin(path, machine(), law, out);
@@ -149,13 +159,13 @@ Matrix3 product(const Matrix3& a, const Matrix3& b) {
 
 // A law with rows every 0.37 s (so that most blocks are split, some several
 // times), spinning back and forth by up to about 1.6 rad.
-SpinLaw wavy_law(double until) {
-  SpinLaw law;
+ivm::Law wavy_law(double until) {
+  std::vector<double> ts, phi;
   for (double t = 0; t < until + 1; t += 0.37) {
-    law.t.push_back(t);
-    law.phi.push_back(0.9 * std::sin(0.8 * t) + 0.05 * t);
+    ts.push_back(t);
+    phi.push_back(0.9 * std::sin(0.8 * t) + 0.05 * t);
   }
-  return law;
+  return spin_law(ts, phi);
 }
 
 void expect_same_path(const Timeline& in, const Timeline& out) {
@@ -178,7 +188,7 @@ void expect_same_path(const Timeline& in, const Timeline& out) {
 TEST(GcodeEmit, ZeroLawGivesTheSamePieces) {
   const std::string path = ivm::test::write_temp("emit_zero.ngc", kProgram);
   const std::vector<Piece> in = read_file(path, machine());
-  const SpinLaw zero{{0, 1000}, {0, 0}};
+  const ivm::Law zero = spin_law({0, 1000}, {0, 0});
   const std::vector<Piece> out = read_back(emit(kProgram, zero));
   // Without a split every block is one block again (the dwell too).
   ASSERT_EQ(out.size(), in.size());
@@ -201,7 +211,7 @@ TEST(GcodeEmit, ZeroLawGivesTheSamePieces) {
 TEST(GcodeEmit, SpinLawKeepsThePathAndSpinsThePlatform) {
   const std::string path = ivm::test::write_temp("emit_law.ngc", kProgram);
   const Timeline in(read_file(path, machine()));
-  const SpinLaw law = wavy_law(in.total);
+  const ivm::Law law = wavy_law(in.total);
   const std::string text = emit(kProgram, law);
   const Timeline out(read_back(text));
   EXPECT_GT(out.pieces.size(), in.pieces.size() + 20) << text;
@@ -214,10 +224,10 @@ TEST(GcodeEmit, SpinLawKeepsThePathAndSpinsThePlatform) {
     const Piece& p = out.pieces[j];
     const double t = out.start[j] + p.duration;
     if (p.duration == 0) continue;
-    const Matrix3 want = product(rotation(in.rotary(t)), spin(law.at(t)));
+    const Matrix3 want = product(rotation(in.rotary(t)), spin(law.at(0, t)));
     EXPECT_LE(matrix_gap(rotation(p.rotary_end), want), 1e-8) << "line " << p.line << " at t = " << t;
-    for (double row : law.t)
-      if (std::fabs(row - t) < 1e-9) ++rows_hit;
+    for (const ivm::Decimal& row : law.times)
+      if (std::fabs(row.nearest - t) < 1e-9) ++rows_hit;
   }
   EXPECT_GT(rows_hit, 30u);
   // Continuous angles: no jump of half a turn between consecutive blocks.
@@ -263,7 +273,7 @@ M2
 TEST(GcodeEmit, InchesAndAbsoluteCentres) {
   const std::string path = ivm::test::write_temp("emit_inch.ngc", kInchProgram);
   const Timeline in(read_file(path, machine()));
-  const SpinLaw law = wavy_law(in.total);
+  const ivm::Law law = wavy_law(in.total);
   const std::string text = emit(kInchProgram, law);
   const Timeline out(read_back(text));
   EXPECT_GT(out.pieces.size(), in.pieces.size() + 5) << text;
@@ -282,7 +292,7 @@ TEST(GcodeEmit, Rs274AcceptsTheEmittedProgram) {
   const std::string path = ivm::test::write_temp("emit_rs.ngc", kProgram);
   const Timeline in(read_file(path, machine()));
   for (const char* program : {kProgram, kInchProgram})
-    for (const SpinLaw& law : {SpinLaw{{0, 1000}, {0, 0}}, wavy_law(in.total)}) {
+    for (const ivm::Law& law : {spin_law({0, 1000}, {0, 0}), wavy_law(in.total)}) {
       const std::string out = ivm::test::write_temp("emit_rs_out.ngc", emit(program, law));
       const ivm::test::Rs274Output run = ivm::test::run_rs274_program(out, kRs274Tools, kRs274Parameters);
       EXPECT_TRUE(run.ok) << run.error << "\n" << ivm::test::read_file(out);
@@ -296,9 +306,7 @@ TEST(GcodeEmit, Rs274AcceptsTheEmittedProgram) {
 TEST(GcodeEmit, ALongCommentMovesToItsOwnLine) {
   const std::string comment = "(" + std::string(218, 'x') + ")";
   const std::string program = "G21 G90 G94\nG0 X10 Y0 Z120\nG1 X20 Y3.333 Z121.1 F1200 " + comment + "\nM30\n";
-  SpinLaw law;
-  law.t = {0, 0.3, 0.6, 0.9};
-  law.phi = {0, 0.1, 0.2, 0.25};
+  const ivm::Law law = spin_law({0, 0.3, 0.6, 0.9}, {0, 0.1, 0.2, 0.25});
   const std::string written = emit(program, law);
   std::istringstream lines(written);
   std::string line;
@@ -314,11 +322,12 @@ TEST(GcodeEmit, ALongCommentMovesToItsOwnLine) {
 // from a cosine that has lost its digits: none under 1e-5 rad. The slow arc of 2.5e-6 rad lasts
 // 3 s, crossing ten law rows, and is written whole.
 TEST(GcodeEmit, NoSubArcUnderTenTimesLinuxcncsCircleFuzz) {
-  SpinLaw law;
+  std::vector<double> ts, phi;
   for (int k = 0; k <= 40; ++k) {
-    law.t.push_back(0.3 * k);
-    law.phi.push_back(0.01 * k);
+    ts.push_back(0.3 * k);
+    phi.push_back(0.01 * k);
   }
+  const ivm::Law law = spin_law(ts, phi);
   const std::string written = emit("G21 G90 G94\nG0 X40 Y0 Z120\nG3 X40 Y0.0001 I-40 J0 F0.002\nM30\n", law);
   std::istringstream lines(written);
   std::string line;
@@ -544,7 +553,7 @@ TEST(GcodeEmit, CannedCyclesAndG28AreWrittenAsTheirMotions) {
   const std::string path = ivm::test::write_temp("emit_cycles.ngc", kCycleProgram);
   const Timeline in(read_file(path, machine()));
   ASSERT_GT(in.pieces.size(), 40u);
-  for (const SpinLaw& law : {SpinLaw{{0, 1000}, {0, 0}}, wavy_law(in.total)}) {
+  for (const ivm::Law& law : {spin_law({0, 1000}, {0, 0}), wavy_law(in.total)}) {
     const std::string text = emit(kCycleProgram, law);
     SCOPED_TRACE(text);
     const Timeline out(read_back(text));
@@ -584,7 +593,7 @@ TEST(GcodeEmit, ProgramsWithControlFlowParametersOrG88AreRefusedAtTheirLine) {
     const std::string path = ivm::test::write_temp("emit_refused.ngc", c.program);
     std::ostringstream out;
     try {
-      emit_with_spin(path, machine(), SpinLaw{}, out);
+      emit_with_spin(path, machine(), ivm::Law{}, out);
       ADD_FAILURE() << "written back";
     } catch (const GcodeError& e) {
       EXPECT_EQ(e.line(), c.line) << e.what();
@@ -619,13 +628,13 @@ double worst_axis_gap(const Timeline& in, const Timeline& out) {
 // A spin law of about 2 rad/s, rows every 0.37 s: between rows the A B C
 // the controller interpolates linearly leave the program's tool axis by up
 // to about a degree on a tilted tool, unless the blocks are split.
-SpinLaw fast_law(double until) {
-  SpinLaw law;
+ivm::Law fast_law(double until) {
+  std::vector<double> ts, phi;
   for (double t = 0; t < until + 1; t += 0.37) {
-    law.t.push_back(t);
-    law.phi.push_back(1.2 * std::sin(1.7 * t) + 0.4 * t);
+    ts.push_back(t);
+    phi.push_back(1.2 * std::sin(1.7 * t) + 0.4 * t);
   }
-  return law;
+  return spin_law(ts, phi);
 }
 
 TEST(GcodeEmit, TheToolAxisStaysWithinTheToleranceEverywhere) {
@@ -633,7 +642,7 @@ TEST(GcodeEmit, TheToolAxisStaysWithinTheToleranceEverywhere) {
   for (const std::string& program : {std::string(kProgram), fiveaxis}) {
     const std::string path = ivm::test::write_temp("emit_axis.ngc", program);
     const Timeline in(read_file(path, machine()));
-    const SpinLaw law = fast_law(in.total);
+    const ivm::Law law = fast_law(in.total);
     std::ostringstream unchecked;
     emit_with_spin(path, machine(), law, unchecked, 0);
     // Without the check the axis leaves the program's: what the check is for.

@@ -120,11 +120,13 @@ TEST(LawBinding, ErrorsAtTheirPlace) {
 TEST(LawBinding, KnotsAreTheDecimalsEnclosed) {
   const Problem p = compile_spec(kSpec, "s.ivm");
   const auto laws = bind_law(p, parse_law_table("T,psi,phi\n0,0.1,-1\n1,0.3,2\n", "law.csv"));
-  ASSERT_EQ(laws.size(), 2u);
-  EXPECT_EQ(p.vars[laws[0].var].name, "phi");  // in the spec's order
-  EXPECT_EQ(laws[1].knots[0].value, enclose_decimal("0.1"));
-  EXPECT_FALSE(laws[1].knots[0].value.is_degenerate());  // 0.1 is no double
-  EXPECT_EQ(laws[0].knots[1].t, Interval(1.0));
+  ASSERT_EQ(laws.vars.size(), 2u);
+  EXPECT_EQ(p.vars[laws.vars[0]].name, "phi");  // in the spec's order
+  EXPECT_EQ(laws.law.names[0], "phi");
+  EXPECT_EQ(laws.law.values[0][1].enclosure, enclose_decimal("0.1"));
+  EXPECT_EQ(laws.law.values[0][1].text, "0.1");
+  EXPECT_FALSE(laws.law.values[0][1].enclosure.is_degenerate());  // 0.1 is no double
+  EXPECT_EQ(laws.law.times[1].enclosure, Interval(1.0));
 }
 
 TEST(LawSegments, EachSegmentIsTheLawAroundItsKnots) {
@@ -134,9 +136,9 @@ TEST(LawSegments, EachSegmentIsTheLawAroundItsKnots) {
   std::string table = "T,phi,psi\n";
   for (const auto& [t, v] : knots) table += std::to_string(t) + "," + std::to_string(v) + ",0\n";
   const auto laws = bind_law(p, parse_law_table(table, "law.csv"));
-  ASSERT_EQ(law_segments(laws), 4u);
+  ASSERT_EQ(laws.segments(), 4u);
   test::Random rnd(3);
-  for (std::size_t k = 0; k < law_segments(laws); ++k) {
+  for (std::size_t k = 0; k < laws.segments(); ++k) {
     const LawSegment seg = law_segment(p, laws, k);
     ASSERT_FALSE(seg.empty);
     const Interval time = seg.problem.vars[seg.problem.time_var].outer;
@@ -162,8 +164,8 @@ TEST(LawSegments, EachSegmentIsTheLawAroundItsKnots) {
       EXPECT_TRUE(phi.lo() <= truth && truth <= phi.hi()) << "segment " << k << " t " << t << " " << truth << " "
                                                           << format_interval(phi);
       EXPECT_LT(phi.width(), 1e-12);
-      // law_value encloses it too.
-      const Interval lv = law_value(laws[0], Interval(t));
+      // Law::enclose encloses it too.
+      const Interval lv = laws.law.enclose(0, Interval(t));
       EXPECT_TRUE(lv.lo() <= truth && truth <= lv.hi()) << t;
     }
   }
@@ -188,4 +190,81 @@ TEST(LawSegments, ASegmentOutsideTheTimeRangeIsEmpty) {
   EXPECT_TRUE(law_segment(p, laws, 0).empty);
   EXPECT_FALSE(law_segment(p, laws, 1).empty);
   EXPECT_EQ(law_segment(p, laws, 1).problem.vars[0].outer, Interval(0.0, 0.5));
+}
+
+// ---- the Law value type and its CSV codec ------------------------------------
+
+TEST(LawValue, ShortestDecimalsReadBackAsTheirDoubleAndAreEnclosed) {
+  EXPECT_EQ(shortest_decimal(0.24).text, "0.24");
+  EXPECT_EQ(shortest_decimal(1e-5).text, "1e-05");
+  EXPECT_EQ(shortest_decimal(0.1 + 0.2).text, "0.30000000000000004");
+  test::Random rnd(7);
+  for (int i = 0; i < 2000; ++i) {
+    const double x = rnd.uniform(-1e3, 1e3) * std::pow(10.0, static_cast<int>(rnd.uniform(-12, 12)));
+    const Decimal d = shortest_decimal(x);
+    EXPECT_EQ(d.nearest, x) << d.text;
+    // The real number the text spells lies in the enclosure (MPFR, exact
+    // to 200 bits, rounded both ways).
+    mpfr_t lo, hi;
+    mpfr_inits2(200, lo, hi, static_cast<mpfr_ptr>(nullptr));
+    mpfr_set_str(lo, d.text.c_str(), 10, MPFR_RNDD);
+    mpfr_set_str(hi, d.text.c_str(), 10, MPFR_RNDU);
+    EXPECT_LE(d.enclosure.lo(), mpfr_get_d(lo, MPFR_RNDD)) << d.text;
+    EXPECT_GE(d.enclosure.hi(), mpfr_get_d(hi, MPFR_RNDU)) << d.text;
+    mpfr_clears(lo, hi, static_cast<mpfr_ptr>(nullptr));
+  }
+  EXPECT_FALSE(decimal_number("1e400"));
+  EXPECT_FALSE(decimal_number("nan"));
+  EXPECT_FALSE(decimal_number("0x1p3"));
+}
+
+TEST(LawValue, AtRunsTheRowsAndHoldsBeyondThem) {
+  Law law;
+  law.time_name = "T";
+  law.names = {"phi", "psi"};
+  law.add_row(*decimal_number("0"), {*decimal_number("1"), *decimal_number("0")});
+  law.add_row(*decimal_number("0.5"), {*decimal_number("2"), *decimal_number("-1")});
+  law.add_row(*decimal_number("2"), {*decimal_number("-1"), *decimal_number("0.5")});
+  EXPECT_EQ(law.segments(), 2u);
+  EXPECT_EQ(law.column("psi"), std::optional<std::size_t>(1));
+  EXPECT_FALSE(law.column("T"));
+  EXPECT_DOUBLE_EQ(law.at(0, -3), 1);
+  EXPECT_DOUBLE_EQ(law.at(0, 0.25), 1.5);
+  EXPECT_DOUBLE_EQ(law.at(0, 0.5), 2);
+  EXPECT_DOUBLE_EQ(law.at(0, 1.25), 0.5);
+  EXPECT_DOUBLE_EQ(law.at(1, 1.25), -0.25);
+  EXPECT_DOUBLE_EQ(law.at(1, 7), 0.5);
+  EXPECT_TRUE(law.slope(0, 1).contains(-2.0));
+  const Interval e = law.enclose(0, Interval(0.25, 1.25));
+  EXPECT_TRUE(e.lo() <= 0.5 && 2 <= e.hi());
+  EXPECT_THROW(law.add_row(*decimal_number("3"), {*decimal_number("1")}), std::invalid_argument);
+}
+
+TEST(LawCodec, WhatIsWrittenReadsBackAsTheSameLaw) {
+  const Problem p = compile_spec(kSpec, "s.ivm");
+  Law law;
+  law.time_name = "T";
+  law.names = {"phi", "psi"};
+  law.note_names = {"bound", "ranges"};
+  const char* times[] = {"0", "0.1", "0.30000000000000004", "1"};
+  const char* phis[] = {"-0.5", "1e-05", "3.25", "-4"};
+  for (int r = 0; r < 4; ++r)
+    law.add_row(*decimal_number(times[r]), {*decimal_number(phis[r]), *decimal_number("0.1")},
+                r < 3 ? std::vector<std::string>{"1.5", "[0, 1] say \"x\""} : std::vector<std::string>{});
+  const std::string csv = write_law_csv(law);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "T,phi,psi,bound,ranges");
+  EXPECT_NE(csv.find("0.1,1e-05,0.1,1.5,\"[0, 1] say \"\"x\"\"\"\n"), std::string::npos) << csv;
+  const LawTable table = parse_law_table(csv, "law.csv");
+  EXPECT_EQ(table.rows[0][4].text, "[0, 1] say \"x\"");
+  EXPECT_EQ(table.rows[3][3].text, "");
+  const BoundLaw back = bind_law(p, table);
+  ASSERT_EQ(back.law.rows(), 4u);
+  for (std::size_t r = 0; r < 4; ++r) {
+    EXPECT_EQ(back.law.times[r].text, law.times[r].text);
+    EXPECT_EQ(back.law.times[r].enclosure, law.times[r].enclosure);
+    for (std::size_t c = 0; c < 2; ++c) {
+      EXPECT_EQ(back.law.values[r][c].text, law.values[r][c].text);
+      EXPECT_EQ(back.law.values[r][c].enclosure, law.values[r][c].enclosure);
+    }
+  }
 }

@@ -11,6 +11,7 @@
 #include "support/mpfr_real.hpp"
 #include "support/test_support.hpp"
 
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -130,6 +131,17 @@ TEST(OptimizeE2E, TheLawIsSafeGoodAndCertified) {
   ASSERT_EQ(rows.size(), 21u);
   EXPECT_EQ(rows.front().t, 0.0);
   EXPECT_EQ(rows.back().t, 1.0);
+  // Each time written as the shortest decimal that reads back as its double
+  // (0.15, not 0.15000000000000002 or 0.14999999999999999).
+  {
+    std::istringstream in(read_file(table));
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      const std::string t = line.substr(0, line.find(','));
+      EXPECT_EQ(t, fmt::format("{}", std::stod(t))) << line;
+    }
+  }
   // Outside the optimiser: the band holds at the rows and between them, for
   // the extreme u, in 256-bit arithmetic on the table's decimals (no slack).
   const std::vector<RealRow> exact = read_real_law(table, 1);
@@ -514,14 +526,14 @@ TEST(OptimizeE2E, TheMillingLawIsWithinHalfAPercentOfTheBestContinuousLaw) {
   // the objective enclosed by interval evaluation at T and the law's
   // enclosure there (errors 0), so its lower end is below the true value.
   {
-    const std::vector<ivm::VariableLaw> laws = ivm::bind_law(p, ivm::read_law_table(table));
-    ASSERT_EQ(laws.size(), 1u);
+    const ivm::BoundLaw laws = ivm::bind_law(p, ivm::read_law_table(table));
+    ASSERT_EQ(laws.vars.size(), 1u);
     ivm::Box box(p.vars.size(), Interval(0.0));
     ivm::Workspace iws(p.dag);
     const double certified = j["peak_objective"].get<double>();
     for (int i = 0; i <= 10000; ++i) {
       box[p.time_var] = Interval(i / 10000.0);
-      box[phi] = ivm::law_value(laws[0], box[p.time_var]);
+      box[phi] = laws.law.enclose(0, box[p.time_var]);
       ivm::forward(p.dag, box, iws);
       const Interval f = iws.values[p.objective->expr];
       ASSERT_FALSE(f.is_empty());

@@ -28,16 +28,16 @@ VerifyReport not_run(const Problem& segment, const std::string& why) {
 }
 
 // The law variables' coordinates of a witness point: their law at its instant.
-void follow_laws(const std::vector<VariableLaw>& laws, std::size_t time_var, Box& point) {
-  for (const VariableLaw& law : laws) point[law.var] = law_value(law, point[time_var]);
+void follow_laws(const BoundLaw& law, std::size_t time_var, Box& point) {
+  for (std::size_t c = 0; c < law.vars.size(); ++c) point[law.vars[c]] = law.law.enclose(c, point[time_var]);
 }
 
 }  // namespace
 
-VerifyReport verify_law(const Problem& problem, const std::vector<VariableLaw>& laws, const VerifyOptions& options) {
+VerifyReport verify_law(const Problem& problem, const BoundLaw& laws, const VerifyOptions& options) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point start = Clock::now();
-  const std::size_t n = law_segments(laws);
+  const std::size_t n = laws.segments();
   std::vector<VerifyReport> parts;
   std::string stopped;
   // Each constraint's box budget is for the whole run, as for a question
@@ -91,8 +91,8 @@ VerifyReport verify_law(const Problem& problem, const std::vector<VariableLaw>& 
   for (std::size_t ci = 0; ci < out.constraints.size(); ++ci) {
     std::vector<std::uint32_t>& vars = out.constraints[ci].vars;
     const Constraint& c = problem.constraints[ci];
-    for (const VariableLaw& law : laws) {
-      const auto v = static_cast<std::uint32_t>(law.var);
+    for (const std::size_t var : laws.vars) {
+      const auto v = static_cast<std::uint32_t>(var);
       const bool uses = problem.dag.depends_on(c.expr, v) || (c.lo != kNoNode && problem.dag.depends_on(c.lo, v)) ||
                         (c.hi != kNoNode && problem.dag.depends_on(c.hi, v));
       if (uses && std::find(vars.begin(), vars.end(), v) == vars.end()) vars.push_back(v);

@@ -14,6 +14,6 @@ namespace ivm {
 // segments not run are reported unknown over their time ranges), the
 // progress spans all segments. A witness gives each law variable its law's
 // value at the witness instant; its constraint's `vars` list them.
-VerifyReport verify_law(const Problem& problem, const std::vector<VariableLaw>& laws, const VerifyOptions& options);
+VerifyReport verify_law(const Problem& problem, const BoundLaw& law, const VerifyOptions& options);
 
 }  // namespace ivm
