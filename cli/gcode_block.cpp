@@ -201,6 +201,7 @@ BlockOutcome verify_block(ShapeModel& m, const Block& b, const VerifyOptions& op
   const VerifyReport report = verify(p, options);
   BlockOutcome out;
   out.verdict = report.verdict;
+  out.interrupted = report.stopped && report.stop_reason == "interrupted" && report.verdict != Verdict::Violated;
   nlohmann::json cons = nlohmann::json::array();
   std::vector<Finding> findings;
   for (std::size_t i = 0; i < report.constraints.size(); ++i) {

@@ -27,6 +27,9 @@ struct Block {
 
 struct BlockOutcome {
   Verdict verdict = Verdict::Safe;
+  // Ctrl-C cut its verification short (and found no violation): the block
+  // is not verified, and not reported as undecided.
+  bool interrupted = false;
   std::vector<std::string> lines;  // the text report's lines, with the block's label
   nlohmann::json json;
 };

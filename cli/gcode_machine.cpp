@@ -69,8 +69,27 @@ gcode::WorkOffset work_offset(const Problem& p, const std::string& system, const
 
 }  // namespace
 
+// A spec file given as the machine: its `time` declaration, which a machine
+// file cannot have (the block template declares the time), said at its
+// place instead of the template's "the time parameter is already defined".
+void refuse_spec_as_machine(const std::string& path, const std::string& text) {
+  std::size_t line_no = 1;
+  for (std::size_t start = 0; start < text.size(); ++line_no) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    const std::size_t a = line.find_first_not_of(" \t");
+    if (a == std::string::npos || line.compare(a, 4, "time") != 0) continue;
+    if (a + 4 < line.size() && line[a + 4] != ' ' && line[a + 4] != '\t') continue;
+    throw SpecError(path, {static_cast<int>(line_no), static_cast<int>(a) + 1},
+                    "this is a trajectory spec (it declares the time), not a machine file: give --machine a file "
+                    "such as robots/linuxcnc_hexapod_machine.ivm (docs/gcode.md, \"Machine files\")",
+                    line);
+  }
+}
+
 Machine load_machine(const std::string& path, const std::vector<std::string>& only) {
-  read_input_file(path);  // a missing file is "PATH: error: ..." on its own
+  refuse_spec_as_machine(path, read_input_file(path));  // a missing file is "PATH: error: ..." on its own
   Machine m;
   m.path = fs::absolute(path).lexically_normal().string();
   if (m.path.find_first_of("\"\n") != std::string::npos)

@@ -9,7 +9,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <cstdio>
 #include <string>
 #include <string_view>
@@ -49,6 +51,36 @@ int usage_error(const CLI::App& app, const CLI::ParseError& e) {
                                           : "ivmotion " + picked.front()->get_name() + " --help' for the options";
   std::fprintf(stderr, "ivmotion: error: %s\nrun '%s\n", e.what(), help.c_str());
   return ivm::cli::kBadInput;
+}
+
+// The edit distance of a and b (insertions, deletions, substitutions and
+// swaps of neighbours): for a suggestion when a subcommand is misspelt.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
+
+// A first word that is no subcommand: named, with the nearest subcommand
+// when one is close (CLI11 says only "A subcommand is required").
+std::optional<std::string> unknown_subcommand(const CLI::App& app, std::string_view word) {
+  if (word.empty() || word.front() == '-') return std::nullopt;
+  std::string best;
+  std::size_t best_distance = 3;  // at most 2 edits away
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    if (sub->get_name() == word) return std::nullopt;
+    const std::size_t d = edit_distance(word, sub->get_name());
+    if (d < best_distance) best_distance = d, best = sub->get_name();
+  }
+  std::string message = "unknown subcommand '" + std::string(word) + "'";
+  message += best.empty() ? "; the subcommands are check, verify, optimize and gcode" : "; did you mean '" + best + "'?";
+  return message;
 }
 
 // The NAME of a --fix NAME=VALUE given more than once, or "" (a malformed
@@ -178,6 +210,11 @@ int main(int argc, char** argv) {
       ->check(kFinitePositive)
       ->needs(optimize_flag);
 
+  if (argc >= 2)
+    if (const std::optional<std::string> unknown = unknown_subcommand(app, argv[1])) {
+      std::fprintf(stderr, "ivmotion: error: %s\nrun 'ivmotion --help' for the subcommands\n", unknown->c_str());
+      return kBadInput;
+    }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -15,6 +15,7 @@
 using ivm::test::read_file;
 using ivm::test::run_ivmotion;
 using ivm::test::source_path;
+using ivm::test::temp_dir;
 using ivm::test::write_temp;
 using nlohmann::json;
 
@@ -230,4 +231,70 @@ TEST(PapercutsE2E, ReadmeLinksStayInTheRepository) {
     EXPECT_TRUE(std::filesystem::exists(source_path(file))) << target;
   }
   EXPECT_GE(links, 3);
+}
+
+// ---- command-line papercuts of round 4 ------------------------------------------
+
+TEST(PapercutsE2E, AMisspeltSubcommandIsNamedWithTheNearestOne) {
+  auto r = run_ivmotion("verfy x.ivm");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.err.rfind("ivmotion: error: unknown subcommand 'verfy'; did you mean 'verify'?", 0), 0u) << r.err;
+  r = run_ivmotion("gcod p.ngc --machine m.ivm");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_TRUE(has(r.err, "did you mean 'gcode'?")) << r.err;
+  r = run_ivmotion("frobnicate");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_TRUE(has(r.err, "unknown subcommand 'frobnicate'; the subcommands are check, verify, optimize and gcode"))
+      << r.err;
+  // A known subcommand still runs.
+  EXPECT_EQ(run_ivmotion("check '" + source_path("trajectories/seed_circle.ivm") + "'").exit_code, 0);
+}
+
+TEST(PapercutsE2E, ASpecGivenAsTheMachineIsSaidSo) {
+  const std::string program = write_temp("pc_prog.ngc", "G21 G90\nG0 X0 Y0 Z0\nM2\n");
+  const auto r = run_ivmotion("gcode '" + program + "' --machine '" + source_path("trajectories/seed_circle.ivm") + "'");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_TRUE(has(r.err, "seed_circle.ivm:18:1: error: this is a trajectory spec (it declares the time), not a machine file"))
+      << r.err;
+}
+
+TEST(PapercutsE2E, AnEmptyProgramIsBadInput) {
+  const std::string machine = source_path("robots/linuxcnc_hexapod_machine.ivm");
+  for (const std::string& text : {std::string(), std::string("\n  \n\t\r\n")}) {
+    const std::string program = write_temp("pc_empty.ngc", text);
+    auto r = run_ivmotion("gcode '" + program + "' --machine '" + machine + "'");
+    EXPECT_EQ(r.exit_code, 3) << r.out;
+    EXPECT_TRUE(has(r.err, "ivmotion: error: " + program + " is empty: no G-code to verify")) << r.err;
+    r = run_ivmotion("gcode '" + program + "' --machine '" + machine + "' --optimize --table '" + temp_dir() +
+                     "/pc_e.csv' --emit '" + temp_dir() + "/pc_e.ngc'");
+    EXPECT_EQ(r.exit_code, 3) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(temp_dir() + "/pc_e.csv"));
+  }
+  // A program of comments only is a program: nothing moves, safe.
+  const std::string comments = write_temp("pc_comments.ngc", "(nothing to do)\nM2\n");
+  EXPECT_EQ(run_ivmotion("gcode '" + comments + "' --machine '" + machine + "'").exit_code, 0);
+}
+
+TEST(PapercutsE2E, OutputsThatCannotBeWrittenAreRefusedBeforeTheRun) {
+  const std::string spec = source_path("trajectories/tilted_5axis_free.ivm");
+  // /proc passes stat and access() for root but takes no new file.
+  auto r = run_ivmotion("optimize '" + spec + "' --table /proc/ivm_law.csv");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_TRUE(has(r.err, "/proc/ivm_law.csv")) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;  // refused before the run: no report
+  r = run_ivmotion("verify '" + source_path("trajectories/seed_circle.ivm") + "' --json /proc/ivm.json");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+TEST(PapercutsE2E, AMissingGnuplotIsFoundBeforeTheRun) {
+  const std::string empty_dir = temp_dir() + "/no_gnuplot_here";
+  std::filesystem::create_directories(empty_dir);
+  const std::string plot = temp_dir() + "/pc_plot.svg";
+  auto r = run_ivmotion("verify '" + source_path("trajectories/seed_circle.ivm") + "' --plot '" + plot + "'",
+                        "PATH='" + empty_dir + "'");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_TRUE(has(r.err, "ivmotion: error: cannot draw '" + plot + "': gnuplot is not installed")) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(plot));
 }
