@@ -24,7 +24,9 @@ endif()
 set(IVM_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-restrict)
 
 if(IVM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 and line tables only: the sanitizers' reports keep their file:line,
+  # and the instrumented build compiles in about half the time of -O2 -g.
+  add_compile_options(-O1 -g1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(IVM_CHECK_ROUNDING=1)
 endif()

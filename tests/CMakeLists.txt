@@ -8,11 +8,30 @@ set(IVM_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 # The ITF1788 vectors are vendored under tests/data (Apache 2.0, see NOTICE).
 set(IVM_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
+# Test code is heavy to compile (GoogleTest, nlohmann/json, std::regex, each
+# instantiated per test program) and light to run: the library and the
+# command it calls do the work, built as the build type says. So the tests
+# are built at -O1, and at -O0 under the sanitizers (a third of the compile
+# time of -O2 there), and the headers they share are precompiled once.
+if(IVM_SANITIZE)
+  set(IVM_TEST_OPTIONS ${IVM_WARNINGS} -O0)
+else()
+  set(IVM_TEST_OPTIONS ${IVM_WARNINGS} -O1)
+endif()
+
 # The support code every test program shares, compiled once (not once per
 # test program: that doubled the test build's compile units).
 add_library(ivm_test_support STATIC support/test_support.cpp support/mpfr_reference.cpp support/rs274_oracle.cpp)
 target_include_directories(ivm_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(ivm_test_support PRIVATE ${IVM_WARNINGS})
+target_compile_options(ivm_test_support PRIVATE ${IVM_TEST_OPTIONS})
+# One precompiled header for every test program (REUSE_FROM below): the
+# third-party and standard headers most of them include (none of the
+# project's: included in every test file, their names would meet the
+# tests' own under `using namespace ivm`).
+target_precompile_headers(ivm_test_support PRIVATE
+  <gtest/gtest.h> <nlohmann/json.hpp> <fmt/core.h> <mpfr.h>
+  <algorithm> <cmath> <cstdio> <cstdlib> <filesystem> <fstream> <functional> <map> <random> <regex> <set>
+  <sstream> <string> <vector>)
 target_compile_definitions(ivm_test_support PUBLIC
   IVM_SOURCE_DIR="${IVM_SOURCE_DIR}"
   IVM_TEST_DATA="${IVM_TEST_DATA}"
@@ -26,8 +45,9 @@ file(GLOB IVM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.
 foreach(src ${IVM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_compile_options(${name} PRIVATE ${IVM_WARNINGS})
+  target_compile_options(${name} PRIVATE ${IVM_TEST_OPTIONS})
   target_link_libraries(${name} PRIVATE ivm_test_support)
+  target_precompile_headers(${name} REUSE_FROM ivm_test_support)
   add_dependencies(${name} ivmotion_cli)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endforeach()
@@ -43,6 +63,7 @@ add_test(NAME consumer_find_package
 # The verifier's parts, one test file per part, in one executable.
 file(GLOB IVM_VERIFIER_PART_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verifier/test_*.cpp)
 add_executable(test_verifier_parts ${IVM_VERIFIER_PART_TESTS})
-target_compile_options(test_verifier_parts PRIVATE ${IVM_WARNINGS})
+target_compile_options(test_verifier_parts PRIVATE ${IVM_TEST_OPTIONS})
 target_link_libraries(test_verifier_parts PRIVATE ivm_test_support)
+target_precompile_headers(test_verifier_parts REUSE_FROM ivm_test_support)
 add_test(NAME test_verifier_parts COMMAND test_verifier_parts WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
