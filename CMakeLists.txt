@@ -57,6 +57,7 @@ add_library(ivmotion_lib
   core/linalg.cpp
   core/problem.cpp
   core/law.cpp
+  core/simplify.cpp
   core/derivative.cpp
   parser/grammar.cpp
   parser/compiler.cpp

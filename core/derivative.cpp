@@ -5,53 +5,11 @@
 
 namespace ivm {
 
-bool Differentiator::is_value(NodeId n, double v) const {
-  const Node& x = b_.node(n);
-  return x.op == Op::Const && x.value.lo() == v && x.value.hi() == v;
-}
-
-NodeId Differentiator::cst(double v) { return b_.constant(Interval(v)); }
-
-// A term that is exactly 0 is the derivative of something that does not
-// depend on the variable: dropping it is exact (the domain of what it
-// multiplied is kept by the root guard, operator()).
-NodeId Differentiator::add(NodeId x, NodeId y) {
-  if (is_value(x, 0.0)) return y;
-  if (is_value(y, 0.0)) return x;
-  return b_.binary(Op::Add, x, y);
-}
-
-NodeId Differentiator::sub(NodeId x, NodeId y) {
-  if (is_value(y, 0.0)) return x;
-  if (is_value(x, 0.0)) return neg(y);
-  return b_.binary(Op::Sub, x, y);
-}
-
-NodeId Differentiator::mul(NodeId x, NodeId y) {
-  if (is_value(x, 0.0) || is_value(y, 0.0)) return cst(0.0);
-  if (is_value(x, 1.0)) return y;
-  if (is_value(y, 1.0)) return x;
-  if (is_value(x, -1.0)) return neg(y);
-  if (is_value(y, -1.0)) return neg(x);
-  return b_.binary(Op::Mul, x, y);
-}
-
-NodeId Differentiator::div(NodeId x, NodeId y) {
-  if (is_value(x, 0.0)) return cst(0.0);
-  if (is_value(y, 1.0)) return x;
-  return b_.binary(Op::Div, x, y);
-}
-
-NodeId Differentiator::neg(NodeId x) {
-  if (is_value(x, 0.0)) return x;
-  if (const Node& n = b_.node(x); n.op == Op::Neg) return n.a;
-  return b_.unary(Op::Neg, x);
-}
-
 NodeId Differentiator::guard(NodeId x, NodeId g) {
-  // Built without the simplifications above: 0 * atan(g) is exactly 0 where
-  // g is defined (atan is bounded), flags the domain and is empty where g is
-  // not; the builder folds it only when g is a constant certainly defined.
+  // Built without the simplifications (mul_domain_kept would drop the guard
+  // itself): 0 * atan(g) is exactly 0 where g is defined (atan is bounded),
+  // flags the domain and is empty where g is not; the builder folds it only
+  // when g is a constant certainly defined.
   return add(x, b_.binary(Op::Mul, cst(0.0), b_.unary(Op::Atan, g)));
 }
 

@@ -31,6 +31,7 @@
 #pragma once
 
 #include "core/dag.hpp"
+#include "core/simplify.hpp"
 
 #include <cstddef>
 #include <stdexcept>
@@ -50,14 +51,14 @@ class DerivativeError : public std::runtime_error {
 // its nodes never change). Iterative: no recursion over the Dag's depth.
 class Differentiator {
  public:
-  Differentiator(DagBuilder& b, std::size_t var) : b_(b), var_(var) {}
+  Differentiator(DagBuilder& b, std::size_t var) : b_(b), simplify_(b, Simplifier::Signs::Folded), var_(var) {}
   // With time derivatives of other variables: rates[v] is the variable that
   // is d v / d var (kNoRate: v is constant in `var`, derivative 0;
   // kUnknownRate: v varies in a way not modelled, derivative [-inf, +inf]).
   static constexpr std::size_t kNoRate = static_cast<std::size_t>(-1);
   static constexpr std::size_t kUnknownRate = static_cast<std::size_t>(-2);
   Differentiator(DagBuilder& b, std::size_t var, std::vector<std::size_t> rates)
-      : b_(b), var_(var), rates_(std::move(rates)) {
+      : b_(b), simplify_(b, Simplifier::Signs::Folded), var_(var), rates_(std::move(rates)) {
     for (std::size_t v = 0; v < rates_.size(); ++v)
       if (rates_[v] != kNoRate) varying_.push_back(v);
   }
@@ -65,15 +66,20 @@ class Differentiator {
   NodeId operator()(NodeId e);
   std::size_t var() const noexcept { return var_; }
 
-  // What the operators' derive() (core/operators.hpp) build with:
-  // constructors that drop terms known to be 0 and factors 1.
-  bool is_value(NodeId n, double v) const;
-  NodeId cst(double v);
-  NodeId add(NodeId x, NodeId y);
-  NodeId sub(NodeId x, NodeId y);
-  NodeId mul(NodeId x, NodeId y);
-  NodeId div(NodeId x, NodeId y);
-  NodeId neg(NodeId x);
+  // What the operators' derive() (core/operators.hpp) build with: the exact
+  // simplifications of core/simplify.hpp, which drop terms known to be 0 and
+  // factors 1, and fold the signs the chain rule makes. A product or quotient
+  // with an exact 0 is 0 whatever the other operand (the _domain_kept forms):
+  // a 0 term is the derivative of something that does not depend on the
+  // variable, and what it multiplied has its domain kept by the root guard
+  // of operator().
+  bool is_value(NodeId n, double v) const { return simplify_.is_value(n, v); }
+  NodeId cst(double v) { return simplify_.cst(v); }
+  NodeId add(NodeId x, NodeId y) { return simplify_.add(x, y); }
+  NodeId sub(NodeId x, NodeId y) { return simplify_.sub(x, y); }
+  NodeId mul(NodeId x, NodeId y) { return simplify_.mul_domain_kept(x, y); }
+  NodeId div(NodeId x, NodeId y) { return simplify_.div_domain_kept(x, y); }
+  NodeId neg(NodeId x) { return simplify_.neg(x); }
   NodeId unary(Op op, NodeId x) { return b_.unary(op, x); }
   NodeId binary(Op op, NodeId x, NodeId y) { return b_.binary(op, x, y); }
   NodeId pown(NodeId x, int k) { return b_.pown(x, k); }
@@ -90,6 +96,7 @@ class Differentiator {
   void kids(NodeId id, std::vector<NodeId>& out) const;
 
   DagBuilder& b_;
+  Simplifier simplify_;  // over b_
   std::size_t var_;
   std::vector<std::size_t> rates_;  // by variable; empty: none has a rate
   std::vector<std::size_t> varying_;  // the variables with a rate
