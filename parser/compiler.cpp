@@ -9,6 +9,7 @@
 #include "core/derivative.hpp"
 #include "core/interval_eigen.hpp"
 #include "core/linalg.hpp"
+#include "core/simplify.hpp"
 #include "parser/ast.hpp"
 #include "parser/spec.hpp"
 
@@ -149,36 +150,16 @@ class Compiler {
     return s;
   }
 
-  // Dag helpers with exact simplifications only.
-  bool is_exact(NodeId n, double v) const {
-    const Node& x = b_.node(n);
-    return x.op == Op::Const && x.value.lo() == v && x.value.hi() == v;
-  }
   bool is_const(NodeId n) const { return b_.node(n).op == Op::Const; }
-  NodeId cst(double v) { return b_.constant(Interval(v)); }
-  NodeId add(NodeId a, NodeId c) {
-    if (is_exact(a, 0.0)) return c;
-    if (is_exact(c, 0.0)) return a;
-    return b_.binary(Op::Add, a, c);
-  }
-  NodeId sub(NodeId a, NodeId c) {
-    if (is_exact(c, 0.0)) return a;
-    if (is_exact(a, 0.0)) return b_.unary(Op::Neg, c);
-    return b_.binary(Op::Sub, a, c);
-  }
-  bool finite_leaf(NodeId n) const {
-    const Node& x = b_.node(n);
-    return x.op == Op::Var || (x.op == Op::Const && x.value.is_bounded() && !x.value.is_empty());
-  }
-  NodeId mul(NodeId a, NodeId c) {
-    if (is_exact(a, 1.0)) return c;
-    if (is_exact(c, 1.0)) return a;
-    // 0 * x = 0 exactly when x is certainly a finite real (a variable or a
-    // finite constant); otherwise keep the node so that the domain of x is
-    // still checked at evaluation.
-    if ((is_exact(a, 0.0) && finite_leaf(c)) || (is_exact(c, 0.0) && finite_leaf(a))) return cst(0.0);
-    return b_.binary(Op::Mul, a, c);
-  }
+  // Nodes with the exact simplifications of core/simplify.hpp: the 0 terms
+  // and 1 factors of matrix products, rotations and cross products dropped.
+  // Products by the rule that checks the domain (0 * x is folded only when x
+  // is certainly finite): nothing else keeps the domain of a spec's
+  // expression.
+  NodeId cst(double v) { return simplify_.cst(v); }
+  NodeId add(NodeId a, NodeId c) { return simplify_.add(a, c); }
+  NodeId sub(NodeId a, NodeId c) { return simplify_.sub(a, c); }
+  NodeId mul(NodeId a, NodeId c) { return simplify_.mul(a, c); }
 
   // eval_expr, with the builder's node limit reported at this expression.
   Value eval(std::uint32_t id);
@@ -247,7 +228,8 @@ class Compiler {
   bool has_time_line_ = false;
   const ConstantScope* scope_ = nullptr;             // scope mode: the spec's names
   std::shared_ptr<ConstantScope> scope_out_;         // made by run()
-  DagBuilder b_;  // last but one: its initializer (count_vars) fills the members above
+  DagBuilder b_;  // its initializer (count_vars) fills the members above
+  Simplifier simplify_{b_, Simplifier::Signs::AsWritten};  // the spec's negations kept
   // diff(e, T): the derivatives built so far, shared by every diff of the spec.
   std::unique_ptr<Differentiator> diff_;
 };
@@ -883,8 +865,8 @@ void Compiler::add_constraint(const Stmt& s) {
     if (s.rform == RelForm::NotEqual) {
       c.kind = Constraint::Kind::NotZero;
       const NodeId a = comp(vals[0], i), z = comp(vals[1], i);
-      c.expr = is_exact(z, 0.0) ? a : sub(a, z);
-      if (is_exact(z, 0.0)) operand = 0;
+      c.expr = simplify_.is_value(z, 0.0) ? a : sub(a, z);
+      if (simplify_.is_value(z, 0.0)) operand = 0;
       else c.expr_text = difference_text(0, 1);
     } else if (s.rform == RelForm::In) {
       operand = 0;
