@@ -61,6 +61,12 @@ add_library(ivmotion_lib
   core/derivative.cpp
   parser/grammar.cpp
   parser/compiler.cpp
+  parser/constants.cpp
+  parser/expressions.cpp
+  parser/functions.cpp
+  parser/constraints.cpp
+  parser/units.cpp
+  parser/includes.cpp
   parser/source.cpp
   parser/law.cpp
   verifier/model.cpp

@@ -1,5 +1,5 @@
 // The syntax tree of a spec file, as produced by the grammar (parser/grammar.cpp)
-// and consumed by the compiler (parser/compiler.cpp).
+// and consumed by the compiler (parser/compiler.hpp).
 //
 // Expressions live in one flat arena (Ast::exprs) and refer to their children
 // by index, so that no tree is ever destroyed recursively. Operator chains

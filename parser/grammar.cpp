@@ -3,7 +3,7 @@
 // This is the only translation unit that includes X3 (it is heavy to
 // compile). It turns the text of one file into statements whose expressions
 // are stored in the flat arena of parser/ast.hpp; the compiler
-// (parser/compiler.cpp) gives them meaning.
+// (parser/compiler.hpp) gives them meaning.
 //
 // ---- Language summary and the project's extensions --------------------------
 //   file      := { section | include } [ "end" ]               (then end of file)
