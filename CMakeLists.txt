@@ -60,6 +60,7 @@ add_library(ivmotion_lib
   core/simplify.cpp
   core/derivative.cpp
   parser/grammar.cpp
+  parser/ast_builder.cpp
   parser/compiler.cpp
   parser/constants.cpp
   parser/expressions.cpp

@@ -2,8 +2,9 @@
 //
 // This is the only translation unit that includes X3 (it is heavy to
 // compile). It turns the text of one file into statements whose expressions
-// are stored in the flat arena of parser/ast.hpp; the compiler
-// (parser/compiler.hpp) gives them meaning.
+// are stored in the flat arena of parser/ast.hpp: its semantic actions hand
+// what their rules match to the AstBuilder (parser/ast_builder.hpp), which
+// needs no X3. The compiler (parser/compiler.hpp) gives them meaning.
 //
 // ---- Language summary and the project's extensions --------------------------
 //   file      := { section | include } [ "end" ]               (then end of file)
@@ -46,7 +47,7 @@
 // Extension: `unit "m"` at the end of a definition, declaration or constraint
 // (before the ';') is an informative unit for reports; no dimensional analysis.
 // The constant expression of `--fix NAME=EXPR` is parsed by parse_expression.
-#include "parser/ast.hpp"
+#include "parser/ast_builder.hpp"
 
 #include <boost/spirit/home/x3.hpp>
 
@@ -58,17 +59,6 @@ namespace ivm::spec {
 namespace {
 
 namespace x3 = boost::spirit::x3;
-using It = const char*;
-
-// An error detected inside a semantic action or a token scanner.
-struct GrammarError {
-  It where;
-  std::string what;
-};
-
-bool is_ident_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
-bool is_ident_char(char c) { return is_ident_start(c) || (c >= '0' && c <= '9'); }
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
 const char* const kReserved[] = {"constants", "uncertain", "time", "free",    "let",     "constraints",
                                  "objective", "end",       "include", "in", "minimize"};
@@ -278,308 +268,63 @@ struct blank_parser : x3::parser<blank_parser> {
 };
 blank_parser const blank{};
 
-// ---- parse state and semantic actions -------------------------------------------
-struct State {
-  Ast* ast = nullptr;
-  std::uint32_t file = 0;
-  It base = nullptr;
-  std::vector<std::uint32_t> stack;    // operands: expression ids
-  std::vector<std::uint32_t> markers;  // where a chain / call / list starts on `stack`
-  std::vector<char> ops;               // pending chain operators
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> call_names;
-  std::vector<IndexGroup> groups;      // index groups of the postfix in progress
-  bool has_exp = false;
-  long long exp = 0;
-  std::uint32_t exp_pos = 0;
-  StmtKind section = StmtKind::Constant;
-  const char* at_end = " before the end of the file";  // appended to a syntax error there
-  Stmt cur;
-  std::vector<Stmt> out;
-
-  std::string_view text() const { return ast->files[file].text; }
-  std::uint32_t off(It p) const { return static_cast<std::uint32_t>(p - base); }
-  template <class Range>
-  std::pair<std::uint32_t, std::uint32_t> span(const Range& r) const {
-    std::uint32_t b = skip_blanks(text(), off(r.begin()));
-    const std::uint32_t e = off(r.end());
-    return {b > e ? e : b, e};
-  }
-  Expr make(ExprKind k, std::pair<std::uint32_t, std::uint32_t> sp) const {
-    Expr x;
-    x.kind = k;
-    x.file = file;
-    x.begin = sp.first;
-    x.end = sp.second;
-    return x;
-  }
-  void push(const Expr& x) {
-    ast->exprs.push_back(x);
-    stack.push_back(static_cast<std::uint32_t>(ast->exprs.size() - 1));
-  }
-  // Moves the operands from `m` to the top of the stack into the kids array.
-  void take_kids(Expr& x, std::size_t m) {
-    x.first = static_cast<std::uint32_t>(ast->kids.size());
-    x.count = static_cast<std::uint32_t>(stack.size() - m);
-    ast->kids.insert(ast->kids.end(), stack.begin() + static_cast<std::ptrdiff_t>(m), stack.end());
-    ast->kid_ops.resize(ast->kids.size(), 0);
-    stack.resize(m);
-  }
-  std::uint32_t pop() {
-    const std::uint32_t v = stack.back();
-    stack.pop_back();
-    return v;
-  }
-  void finish_stmt(StmtKind kind, std::pair<std::uint32_t, std::uint32_t> sp, std::size_t operands) {
-    cur.kind = kind;
-    cur.file = file;
-    cur.begin = sp.first;
-    cur.end = sp.second;
-    // The statement span includes the ';' (and the unit): drop them.
-    if (cur.has_unit && cur.unit_keyword >= cur.begin && cur.unit_keyword < cur.end) cur.end = cur.unit_keyword;
-    else if (cur.end > cur.begin && text()[cur.end - 1] == ';') --cur.end;
-    while (cur.end > cur.begin && (text()[cur.end - 1] == ' ' || text()[cur.end - 1] == '\t' ||
-                                   text()[cur.end - 1] == '\n' || text()[cur.end - 1] == '\r'))
-      --cur.end;
-    cur.exprs.assign(stack.end() - static_cast<std::ptrdiff_t>(operands), stack.end());
-    stack.resize(stack.size() - operands);
-    out.push_back(std::move(cur));
-    cur = Stmt{};
-  }
-};
-struct state_tag;
+// ---- semantic actions: each hands what its rule matched to the AstBuilder ------
+struct builder_tag;
 
 template <class Ctx>
-State& st(Ctx& ctx) { return *x3::get<state_tag>(ctx); }
-
-// Span of an identifier that starts the matched range.
+AstBuilder& builder(Ctx& ctx) { return *x3::get<builder_tag>(ctx); }
 template <class Ctx>
-std::pair<std::uint32_t, std::uint32_t> leading_word(Ctx& ctx) {
-  State& s = st(ctx);
-  const std::uint32_t b = skip_blanks(s.text(), s.off(x3::_attr(ctx).begin()));
-  std::uint32_t e = b;
-  while (e < s.text().size() && is_ident_char(s.text()[e])) ++e;
-  return {b, e};
-}
+Match matched(Ctx& ctx) { return {x3::_attr(ctx).begin(), x3::_attr(ctx).end()}; }
 
-auto const a_number = [](auto& ctx) {
-  State& s = st(ctx);
-  s.push(s.make(ExprKind::Number, s.span(x3::_attr(ctx))));
-};
-auto const a_name = [](auto& ctx) {
-  State& s = st(ctx);
-  Expr x = s.make(ExprKind::Name, s.span(x3::_attr(ctx)));
-  x.name_begin = x.begin;
-  x.name_end = x.end;
-  s.push(x);
-};
-auto const a_mark = [](auto& ctx) { st(ctx).markers.push_back(static_cast<std::uint32_t>(st(ctx).stack.size())); };
-auto const a_call_begin = [](auto& ctx) {
-  State& s = st(ctx);
-  s.call_names.push_back(leading_word(ctx));
-  s.markers.push_back(static_cast<std::uint32_t>(s.stack.size()));
-};
-auto const a_call_end = [](auto& ctx) {
-  State& s = st(ctx);
-  Expr x = s.make(ExprKind::Call, s.span(x3::_attr(ctx)));
-  x.name_begin = s.call_names.back().first;
-  x.name_end = s.call_names.back().second;
-  s.call_names.pop_back();
-  const std::size_t m = s.markers.back();
-  s.markers.pop_back();
-  s.take_kids(x, m);
-  s.push(x);
-};
-auto const a_list_end = [](auto& ctx) {
-  State& s = st(ctx);
-  Expr x = s.make(ExprKind::List, s.span(x3::_attr(ctx)));
-  const std::size_t m = s.markers.back();
-  s.markers.pop_back();
-  s.take_kids(x, m);
-  s.push(x);
-};
-auto const a_group = [](auto& ctx) {
-  State& s = st(ctx);
-  const auto sp = s.span(x3::_attr(ctx));
-  IndexGroup g;
-  g.begin = sp.first;
-  g.end = sp.second;
-  std::uint32_t i = sp.first + 1;  // after '['
-  const std::string_view t = s.text();
-  auto read = [&](long long& v, std::uint32_t& pos) {
-    i = skip_blanks(t, i);
-    pos = i;
-    v = 0;
-    while (i < sp.second && is_digit(t[i])) {
-      if (v < 1000000000LL) v = v * 10 + (t[i] - '0');
-      ++i;
-    }
-    i = skip_blanks(t, i);
-  };
-  read(g.i, g.i_pos);
-  g.n = 1;
-  if (i < sp.second && t[i] == ',') {
-    ++i;
-    read(g.j, g.j_pos);
-    g.n = 2;
-  }
-  s.groups.push_back(g);
-};
-auto const a_postfix = [](auto& ctx) {
-  State& s = st(ctx);
-  if (s.groups.empty()) return;
-  Expr x = s.make(ExprKind::Index, s.span(x3::_attr(ctx)));
-  x.group_first = static_cast<std::uint32_t>(s.ast->groups.size());
-  x.group_count = static_cast<std::uint32_t>(s.groups.size());
-  s.ast->groups.insert(s.ast->groups.end(), s.groups.begin(), s.groups.end());
-  s.groups.clear();
-  const std::size_t m = s.stack.size() - 1;
-  s.take_kids(x, m);
-  s.push(x);
-};
-auto const a_exp = [](auto& ctx) {
-  State& s = st(ctx);
-  const auto sp = s.span(x3::_attr(ctx));
-  const std::string_view t = s.text();
-  // Signs, parentheses and blanks around the digits (scan_exponent).
-  bool neg = false;
-  long long v = 0;
-  for (std::uint32_t i = sp.first; i < sp.second; ++i) {
-    const char c = t[i];
-    if (c == '#') {
-      while (i + 1 < sp.second && t[i + 1] != '\n') ++i;
-    } else if (c == '-') {
-      neg = !neg;
-    } else if (is_digit(c)) {
-      v = v * 10 + (c - '0');
-      if (v > 1000000) throw GrammarError{s.base + sp.first, "exponent too large (at most 1000000 in magnitude)"};
-    }
-  }
-  s.has_exp = true;
-  s.exp = neg ? -v : v;
-  s.exp_pos = sp.first;
-};
+auto const a_number = [](auto& ctx) { builder(ctx).number(matched(ctx)); };
+auto const a_name = [](auto& ctx) { builder(ctx).name(matched(ctx)); };
+auto const a_mark = [](auto& ctx) { builder(ctx).mark(); };
+auto const a_call_begin = [](auto& ctx) { builder(ctx).call_begin(matched(ctx)); };
+auto const a_call_end = [](auto& ctx) { builder(ctx).call_end(matched(ctx)); };
+auto const a_list_end = [](auto& ctx) { builder(ctx).list_end(matched(ctx)); };
+auto const a_group = [](auto& ctx) { builder(ctx).index_group(matched(ctx)); };
+auto const a_postfix = [](auto& ctx) { builder(ctx).postfix(matched(ctx)); };
+auto const a_exp = [](auto& ctx) { builder(ctx).exponent(matched(ctx)); };
 auto const a_chained_power = [](auto& ctx) {
   throw GrammarError{x3::_attr(ctx).begin(), "chained '^' is ambiguous: add parentheses, e.g. (x^2)^3"};
 };
-auto const a_power = [](auto& ctx) {
-  State& s = st(ctx);
-  if (!s.has_exp) return;
-  Expr x = s.make(ExprKind::Power, s.span(x3::_attr(ctx)));
-  x.exponent = s.exp;
-  x.exponent_pos = s.exp_pos;
-  s.has_exp = false;
-  s.take_kids(x, s.stack.size() - 1);
-  s.push(x);
-};
-auto const a_unary = [](auto& ctx) {
-  State& s = st(ctx);
-  const auto sp = s.span(x3::_attr(ctx));
-  const std::string_view t = s.text();
-  std::uint32_t i = sp.first;
-  int neg = 0;
-  while (i < sp.second && (t[i] == '-' || t[i] == '+')) {
-    if (t[i] == '-') neg ^= 1;
-    i = skip_blanks(t, i + 1);
-  }
-  if (!neg) return;
-  Expr x = s.make(ExprKind::Neg, sp);
-  s.take_kids(x, s.stack.size() - 1);
-  s.push(x);
-};
-auto const a_chain_begin = [](auto& ctx) {
-  st(ctx).markers.push_back(static_cast<std::uint32_t>(st(ctx).stack.size() - 1));
-};
-auto const a_op_add = [](auto& ctx) { st(ctx).ops.push_back('+'); };
-auto const a_op_sub = [](auto& ctx) { st(ctx).ops.push_back('-'); };
-auto const a_op_mul = [](auto& ctx) { st(ctx).ops.push_back('*'); };
-auto const a_op_div = [](auto& ctx) { st(ctx).ops.push_back('/'); };
+auto const a_power = [](auto& ctx) { builder(ctx).power(matched(ctx)); };
+auto const a_unary = [](auto& ctx) { builder(ctx).unary(matched(ctx)); };
+auto const a_chain_begin = [](auto& ctx) { builder(ctx).chain_begin(); };
+auto const a_op_add = [](auto& ctx) { builder(ctx).chain_op('+'); };
+auto const a_op_sub = [](auto& ctx) { builder(ctx).chain_op('-'); };
+auto const a_op_mul = [](auto& ctx) { builder(ctx).chain_op('*'); };
+auto const a_op_div = [](auto& ctx) { builder(ctx).chain_op('/'); };
 template <ExprKind Kind>
 struct chain_end {
   template <class Ctx>
-  void operator()(Ctx& ctx) const {
-    State& s = st(ctx);
-    const std::size_t m = s.markers.back();
-    s.markers.pop_back();
-    const std::size_t n = s.stack.size() - m;
-    if (n == 1) return;
-    Expr x = s.make(Kind, s.span(x3::_attr(ctx)));
-    s.take_kids(x, m);
-    s.ast->kid_ops[x.first] = Kind == ExprKind::Sum ? '+' : '*';
-    for (std::size_t k = 1; k < n; ++k) s.ast->kid_ops[x.first + k] = s.ops[s.ops.size() - (n - 1) + (k - 1)];
-    s.ops.resize(s.ops.size() - (n - 1));
-    s.push(x);
-  }
+  void operator()(Ctx& ctx) const { builder(ctx).chain_end(Kind, matched(ctx)); }
 };
 
 // Statements.
 template <StmtKind Kind>
 struct set_section {
   template <class Ctx>
-  void operator()(Ctx& ctx) const { st(ctx).section = Kind; }
+  void operator()(Ctx& ctx) const { builder(ctx).section(Kind); }
 };
-auto const a_stmt_name = [](auto& ctx) {
-  State& s = st(ctx);
-  const auto w = leading_word(ctx);
-  s.cur.has_name = true;
-  s.cur.name_begin = w.first;
-  s.cur.name_end = w.second;
-};
-auto const a_label = [](auto& ctx) {
-  State& s = st(ctx);
-  const auto w = leading_word(ctx);
-  s.cur.has_name = true;
-  s.cur.name_begin = w.first;
-  s.cur.name_end = w.second;
-  s.cur.body_begin = skip_blanks(s.text(), s.off(x3::_attr(ctx).end()));
-};
-auto const a_unit_keyword = [](auto& ctx) {
-  State& s = st(ctx);
-  s.cur.unit_keyword = s.span(x3::_attr(ctx)).first;
-};
-auto const a_unit = [](auto& ctx) {
-  State& s = st(ctx);
-  const auto sp = s.span(x3::_attr(ctx));  // "..." with its quotes
-  s.cur.has_unit = true;
-  s.cur.unit_begin = sp.first + 1;
-  s.cur.unit_end = sp.second - 1;
-};
-auto const a_def = [](auto& ctx) { st(ctx).finish_stmt(st(ctx).section, st(ctx).span(x3::_attr(ctx)), 1); };
-auto const a_form_range = [](auto& ctx) { st(ctx).cur.dform = DomainForm::Range; };
-auto const a_form_tol = [](auto& ctx) { st(ctx).cur.dform = DomainForm::Tolerance; };
-auto const a_dom = [](auto& ctx) { st(ctx).finish_stmt(st(ctx).section, st(ctx).span(x3::_attr(ctx)), 2); };
+auto const a_stmt_name = [](auto& ctx) { builder(ctx).stmt_name(matched(ctx)); };
+auto const a_label = [](auto& ctx) { builder(ctx).label(matched(ctx)); };
+auto const a_unit_keyword = [](auto& ctx) { builder(ctx).unit_keyword(matched(ctx)); };
+auto const a_unit = [](auto& ctx) { builder(ctx).unit(matched(ctx)); };
+auto const a_def = [](auto& ctx) { builder(ctx).definition(matched(ctx)); };
+auto const a_form_range = [](auto& ctx) { builder(ctx).domain_form(DomainForm::Range); };
+auto const a_form_tol = [](auto& ctx) { builder(ctx).domain_form(DomainForm::Tolerance); };
+auto const a_dom = [](auto& ctx) { builder(ctx).declaration(matched(ctx)); };
 template <RelOp Op>
 struct relop_action {
   template <class Ctx>
-  void operator()(Ctx& ctx) const {
-    State& s = st(ctx);
-    s.cur.relops.push_back(Op);
-    s.cur.relop_pos.push_back(s.span(x3::_attr(ctx)).first);
-  }
+  void operator()(Ctx& ctx) const { builder(ctx).relop(Op, matched(ctx)); }
 };
-auto const a_rel_in = [](auto& ctx) { st(ctx).cur.rform = RelForm::In; };
-auto const a_rel_ne = [](auto& ctx) { st(ctx).cur.rform = RelForm::NotEqual; };
-auto const a_con = [](auto& ctx) {
-  State& s = st(ctx);
-  const auto sp = s.span(x3::_attr(ctx));
-  if (!s.cur.has_name) s.cur.body_begin = sp.first;
-  std::size_t n = 2;
-  if (s.cur.rform == RelForm::In) n = 3;
-  else if (s.cur.rform == RelForm::Compare) n = s.cur.relops.size() + 1;
-  s.finish_stmt(StmtKind::Constraint, sp, n);
-};
-auto const a_obj = [](auto& ctx) { st(ctx).finish_stmt(StmtKind::Objective, st(ctx).span(x3::_attr(ctx)), 1); };
-auto const a_include = [](auto& ctx) {
-  State& s = st(ctx);
-  const auto sp = s.span(x3::_attr(ctx));
-  // include "path" ;  -> the path between the quotes
-  const std::string_view t = s.text();
-  const std::size_t q1 = t.find('"', sp.first);
-  const std::size_t q2 = t.find('"', q1 + 1);
-  s.cur.has_name = true;
-  s.cur.name_begin = static_cast<std::uint32_t>(q1 + 1);
-  s.cur.name_end = static_cast<std::uint32_t>(q2);
-  s.finish_stmt(StmtKind::Include, sp, 0);
-};
+auto const a_rel_in = [](auto& ctx) { builder(ctx).relation_form(RelForm::In); };
+auto const a_rel_ne = [](auto& ctx) { builder(ctx).relation_form(RelForm::NotEqual); };
+auto const a_con = [](auto& ctx) { builder(ctx).constraint(matched(ctx)); };
+auto const a_obj = [](auto& ctx) { builder(ctx).objective(matched(ctx)); };
+auto const a_include = [](auto& ctx) { builder(ctx).include(matched(ctx)); };
 
 // ---- the grammar ------------------------------------------------------------------
 x3::rule<struct expr_id> const expr = "expression";
@@ -647,47 +392,42 @@ auto const spec_file = (*(section | include) >> -(kw("end") > end_of_file)) > to
 auto const expression_end = x3::rule<struct expression_end_id>{"an operator or the end of the expression"} = x3::eoi;
 auto const lone_expression = x3::eps > expr > expression_end;
 
-// Runs `parser` over the whole of ast.files[s.file]; syntax errors become
-// SpecErrors (fail).
+// Runs `parser` over the whole of ast.files[file]; syntax errors become
+// SpecErrors (fail). `at_end`: appended to a syntax error at the end of the
+// text.
 template <class Parser>
-void run_parser(Ast& ast, State& s, const Parser& parser) {
-  const std::uint32_t file = s.file;
-  s.ast = &ast;
+void run_parser(Ast& ast, std::uint32_t file, AstBuilder& b, const Parser& parser, const char* at_end) {
   const std::string& text = ast.files[file].text;
-  s.base = text.data();
   It first = text.data();
   It const last = text.data() + text.size();
   try {
-    const bool ok = x3::phrase_parse(first, last, x3::with<state_tag>(&s)[parser], blank);
-    if (!ok) fail(ast, file, skip_blanks(text, s.off(first)), "syntax error");
+    const bool ok = x3::phrase_parse(first, last, x3::with<builder_tag>(&b)[parser], blank);
+    if (!ok) fail(ast, file, skip_blanks(text, b.offset(first)), "syntax error");
   } catch (const x3::expectation_failure<It>& e) {
-    const std::uint32_t at = skip_blanks(text, s.off(e.where()));
+    const std::uint32_t at = skip_blanks(text, b.offset(e.where()));
     std::string which = e.which();
     // Unnamed compositions have no readable description.
     if (which.find("boost") != std::string::npos) which = "valid syntax";
     std::string what = "expected " + which;
-    if (at >= text.size()) what += s.at_end;
+    if (at >= text.size()) what += at_end;
     fail(ast, file, at, what);
   } catch (const GrammarError& e) {
-    fail(ast, file, s.off(e.where), e.what);
+    fail(ast, file, b.offset(e.where), e.what);
   }
 }
 
 }  // namespace
 
 std::vector<Stmt> parse_file(Ast& ast, std::uint32_t file) {
-  State s;
-  s.file = file;
-  run_parser(ast, s, spec_file);
-  return std::move(s.out);
+  AstBuilder b(ast, file);
+  run_parser(ast, file, b, spec_file, " before the end of the file");
+  return b.take_statements();
 }
 
 std::uint32_t parse_expression(Ast& ast, std::uint32_t file) {
-  State s;
-  s.file = file;
-  s.at_end = " before the end of the expression";
-  run_parser(ast, s, lone_expression);
-  return s.stack.back();
+  AstBuilder b(ast, file);
+  run_parser(ast, file, b, lone_expression, " before the end of the expression");
+  return b.last_expression();
 }
 
 }  // namespace ivm::spec
