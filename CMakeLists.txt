@@ -79,6 +79,11 @@ add_library(ivmotion_lib
   optimizer/optimizer.cpp
   gcode/line.cpp
   gcode/interpreter.cpp
+  gcode/interpreter_words.cpp
+  gcode/interpreter_modes.cpp
+  gcode/interpreter_frames.cpp
+  gcode/interpreter_offsets.cpp
+  gcode/interpreter_motion.cpp
   gcode/interpreter_flow.cpp
   gcode/cycles.cpp
   gcode/reader.cpp

@@ -5,9 +5,13 @@
 //
 // The program is read line by line from its stream; control flow seeks back
 // to the start of a remembered line (a loop, a subroutine), as LinuxCNC
-// does, so a program is never held whole, loops included. Three files:
-// interpreter.cpp (modes, frames, words, motions), interpreter_flow.cpp
-// (sources, O-words, subroutine calls), cycles.cpp (canned cycles).
+// does, so a program is never held whole, loops included. Its files:
+// interpreter.cpp (the start, parameters, a block's order of execution),
+// interpreter_words.cpp (words and their checks), interpreter_modes.cpp
+// (modes and tools), interpreter_frames.cpp (frames, a block's end point),
+// interpreter_offsets.cpp (G10, G92, G52, G28, G30), interpreter_motion.cpp
+// (lines, dwells, arcs), interpreter_flow.cpp (sources, O-words, subroutine
+// calls), cycles.cpp (canned cycles); interpreter_common.hpp what they share.
 #pragma once
 
 #include "gcode/line.hpp"
@@ -131,19 +135,22 @@ class Interpreter final : public ParameterView {
   // ---- the block (interpreter.cpp) ----
   void execute(const std::string& text, const Line& line);
   void magic_comments(const Line& line) const;
+  // Words (interpreter_words.cpp).
   Block classify(const Line& line) const;
   void add_g(Block& b, double value) const;
   void check_words(const Block& b) const;
+  // Modes and tools (interpreter_modes.cpp).
   void set_modes(const Block& b);
   void select_tool(const Block& b);
   void set_tool_length(const Block& b);
   double tool_length(int tool) const;
+  // Offsets (interpreter_offsets.cpp).
   void offsets(const Block& b);
   void g10(const Block& b);
   void g92(const Block& b);
   void home(const Block& b);
 
-  // Frames: program value = (machine - origin) / scale on X Y Z.
+  // Frames (interpreter_frames.cpp): program value = (machine - origin) / scale on X Y Z.
   Axes origin() const;
   Axes to_program(const Axes& machine_pos) const;
   Axes to_machine(const Axes& program_pos) const;
@@ -151,7 +158,7 @@ class Interpreter final : public ParameterView {
   Axes block_end(const Block& b, bool machine_coordinates) const;
   void polar(const Block& b, Axes& program_end) const;
 
-  // Motions: each pushes its pieces.
+  // Motions (interpreter_motion.cpp): each pushes its pieces.
   void motion(const Block& b, bool machine_coordinates);
   void straight(const Block& b, Kind kind, const Axes& end);
   void arc(const Block& b, Direction dir);
