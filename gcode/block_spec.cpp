@@ -1,5 +1,7 @@
 #include "gcode/block_spec.hpp"
 
+#include "gcode/plane.hpp"
+
 #include <fmt/core.h>
 
 #include <cmath>
@@ -19,12 +21,15 @@ const std::vector<std::string> kLineNames = {"x0", "y0", "z0", "x1", "y1", "z1",
 const std::vector<std::string> kArcNames = {"cu", "cv", "r0", "r1", "angle0", "turn", "w0", "w1",
                                             "a0", "b0", "c0", "a1", "b1", "c1"};
 
-// The program axes that play u, v, w in an arc's plane (reader.hpp, Plane).
-std::array<const char*, 3> plane_axes(Shape s) {
+// The program axes by index (0 X, 1 Y, 2 Z), as the spec names them.
+constexpr const char* kProgramAxes[3] = {"gx", "gy", "gz"};
+
+// The plane of an arc's shape (the inverse of shape_of).
+Plane plane_of(Shape s) {
   switch (s) {
-    case Shape::arc_zx: return {"gz", "gx", "gy"};
-    case Shape::arc_yz: return {"gy", "gz", "gx"};
-    default: return {"gx", "gy", "gz"};
+    case Shape::arc_zx: return Plane::zx;
+    case Shape::arc_yz: return Plane::yz;
+    default: return Plane::xy;
   }
 }
 
@@ -118,8 +123,9 @@ std::string formulas(Shape shape, const std::function<std::string(const std::str
     for (const char* axis : {"x", "y", "z"})
       s += fmt::format("  g{} = {} unit \"mm\";\n", axis, lerp(std::string(axis) + "0", std::string(axis) + "1"));
   } else {
-    const auto [u, w_first, w] = plane_axes(shape);
-    const char* vv = w_first;
+    // The program axes that play u, v, w in the arc's plane.
+    const auto [iu, iv, iw] = plane_axes(plane_of(shape)).axes;
+    const char *u = kProgramAxes[iu], *vv = kProgramAxes[iv], *w = kProgramAxes[iw];
     s += "  gcode_r = " + lerp("r0", "r1") + " unit \"mm\";\n";
     s += "  gcode_angle = " + v("angle0") + " + " + v("turn") + "*gcode_s unit \"rad\";\n";
     s += fmt::format("  {} = {} + gcode_r*cos(gcode_angle) unit \"mm\";\n", u, v("cu"));
@@ -188,9 +194,7 @@ std::vector<double> block_parameters(const Piece& p) {
   const double start[3] = {p.start.x, p.start.y, p.start.z};
   const double end[3] = {p.end.x, p.end.y, p.end.z};
   const double centre[3] = {p.centre.x, p.centre.y, p.centre.z};
-  const int iu = shape == Shape::arc_xy ? 0 : shape == Shape::arc_zx ? 2 : 1;
-  const int iv = shape == Shape::arc_xy ? 1 : shape == Shape::arc_zx ? 0 : 2;
-  const int iw = 3 - iu - iv;
+  const auto [iu, iv, iw] = plane_axes(p.plane).axes;
   const double sign = p.direction == Direction::ccw ? 1 : -1;
   const double angle0 = std::atan2(start[iv] - centre[iv], start[iu] - centre[iu]);
   return {centre[iu], centre[iv], p.radius, p.end_radius, angle0, sign * p.sweep,

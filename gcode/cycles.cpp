@@ -8,6 +8,8 @@
 // level and the bottom an increment from R.
 #include "gcode/interpreter.hpp"
 
+#include "gcode/plane.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -19,26 +21,6 @@ namespace {
 // back down at traverse rate (inches).
 constexpr double kPeckClearanceInch = 0.010;
 
-std::array<int, 3> cycle_axes(Plane p) {
-  switch (p) {
-    case Plane::xy: return {0, 1, 2};
-    case Plane::zx: return {2, 0, 1};
-    case Plane::yz: return {1, 2, 0};
-  }
-  return {0, 1, 2};
-}
-
-const char* plane_letters(Plane p) {
-  switch (p) {
-    case Plane::xy: return "XY";
-    case Plane::zx: return "XZ";
-    case Plane::yz: return "YZ";
-  }
-  return "";
-}
-
-constexpr char kAxisLetters[3] = {'X', 'Y', 'Z'};
-
 }  // namespace
 
 void Interpreter::cycle(const Block& b) {
@@ -48,8 +30,9 @@ void Interpreter::cycle(const Block& b) {
   if (inverse_time_) error("cannot use inverse time feed with canned cycles");
   if (f_word_ <= 0) error(name + " with no feed rate (F missing before the first feed move)");
   const bool continuing = cycle_continues_;
-  const auto [iu, iv, iw] = cycle_axes(plane_);
-  const char au = kAxisLetters[iu], av = kAxisLetters[iv], aw = kAxisLetters[iw];
+  const PlaneAxes& plane = plane_axes(plane_);
+  const auto [iu, iv, iw] = plane.axes;
+  const char au = axis_letter(iu), av = axis_letter(iv), aw = axis_letter(iw);
   for (const char rotary : {'A', 'B', 'C'})
     if (b.has(rotary)) error(std::string("cannot put an ") + rotary + " in a canned cycle");
   if ((code == 740 || code == 840) && plane_ != Plane::xy)
@@ -61,7 +44,7 @@ void Interpreter::cycle(const Block& b) {
   else if (continuing) r_word = cycle_r_;
   else error("R clearance plane unspecified in canned cycle " + name);
   if (!continuing && !b.has(aw))
-    error(std::string(1, aw) + " value unspecified in " + plane_letters(plane_) + " plane canned cycle " + name);
+    error(std::string(1, aw) + " value unspecified in " + plane.message_name + " plane canned cycle " + name);
   const double bottom_word = b.has(aw) ? b.get(aw) : cycle_z_;
   int repeats = 1;
   if (b.has('L')) {
@@ -113,7 +96,7 @@ void Interpreter::cycle(const Block& b) {
     pb = start.v[iv];
   }
   if (r < bottom)
-    error(std::string("R less than ") + aw + " in canned cycle " + name + " in the " + plane_letters(plane_) + " plane");
+    error(std::string("R less than ") + aw + " in canned cycle " + name + " in the " + plane.message_name + " plane");
 
   // A point of the cycle in program coordinates of the plane; coordinates
   // equal to the current ones keep their machine values exactly.

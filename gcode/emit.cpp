@@ -1,6 +1,8 @@
 // Writing a program back with a spin law (gcode/emit.hpp, docs/gcode.md).
 #include "gcode/emit.hpp"
 
+#include "gcode/plane.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -58,23 +60,12 @@ double unwrap_near(double angle, double reference) {
   return angle + 360 * std::round((reference - angle) / 360);
 }
 
-const char* plane_code(Plane p) {
-  switch (p) {
-    case Plane::xy: return "G17";
-    case Plane::zx: return "G18";
-    case Plane::yz: return "G19";
-  }
-  return "G17";
-}
-
-// The letters of an arc's centre offsets in its plane (the normal one omitted).
+// The letters of an arc's centre offsets in its plane (the normal one
+// omitted) with their axes, in the order I, J, K (gcode/plane.hpp).
 std::array<std::pair<char, int>, 2> centre_letters(Plane p) {
-  switch (p) {
-    case Plane::xy: return {{{'I', 0}, {'J', 1}}};
-    case Plane::zx: return {{{'I', 0}, {'K', 2}}};
-    case Plane::yz: return {{{'J', 1}, {'K', 2}}};
-  }
-  return {{{'I', 0}, {'J', 1}}};
+  const PlaneAxes& plane = plane_axes(p);
+  const int low = std::min(plane.first(), plane.second()), high = std::max(plane.first(), plane.second());
+  return {{{centre_letter(low), low}, {centre_letter(high), high}}};
 }
 
 // The modes of the program being written, as far as the sub-blocks depend on

@@ -9,6 +9,7 @@
 #include "gcode/interpreter.hpp"
 
 #include "gcode/interpreter_common.hpp"
+#include "gcode/plane.hpp"
 
 #include <cctype>
 #include <cmath>
@@ -107,7 +108,7 @@ std::optional<double> Interpreter::predefined(const std::string& name) const {
   if (name == "_vminor") return 9;
   if (name == "_line") return static_cast<double>(line_);
   if (name == "_motion_mode") return current_motion_code();
-  if (name == "_plane") return plane_ == Plane::xy ? 170 : plane_ == Plane::zx ? 180 : 190;
+  if (name == "_plane") return plane_axes(plane_).g_tenths;
   if (name == "_ccomp") return 400;
   if (name == "_metric") return inches_ ? 0 : 1;
   if (name == "_imperial") return inches_ ? 1 : 0;

@@ -5,8 +5,10 @@
 #include "gcode/interpreter.hpp"
 
 #include "gcode/interpreter_common.hpp"
+#include "gcode/plane.hpp"
 
 #include <cmath>
+#include <optional>
 
 namespace ivm::gcode::detail {
 
@@ -58,12 +60,7 @@ void Interpreter::set_modes(const Block& b) {
     if (m == 4) spindle_ = -1;
     if (m == 5) spindle_ = 0;
   }
-  switch (b.g[g_plane]) {
-    case 170: plane_ = Plane::xy; break;
-    case 180: plane_ = Plane::zx; break;
-    case 190: plane_ = Plane::yz; break;
-    default: break;
-  }
+  if (const std::optional<Plane> plane = plane_of_code(b.g[g_plane])) plane_ = *plane;
   if (b.g[g_units] == 200) inches_ = true;
   if (b.g[g_units] == 210) inches_ = false;
   set_tool_length(b);

@@ -4,6 +4,7 @@
 #include "gcode/interpreter.hpp"
 
 #include "gcode/interpreter_common.hpp"
+#include "gcode/plane.hpp"
 #include "gcode/timing.hpp"
 
 #include <algorithm>
@@ -29,37 +30,6 @@ constexpr ArcTolerances kMmArcs{0.00005 * kMmPerInch, 2 * 0.01 * std::numbers::s
 // interp_arc.cc: an R arc whose half chord is this close to |R| (relative)
 // is a semicircle.
 constexpr double kSemicircleTiny = 1e-12;
-
-
-// The plane's first, second and normal axis indices (0 x, 1 y, 2 z).
-std::array<int, 3> plane_axes(Plane p) {
-  switch (p) {
-    case Plane::xy: return {0, 1, 2};
-    case Plane::zx: return {2, 0, 1};
-    case Plane::yz: return {1, 2, 0};
-  }
-  return {0, 1, 2};
-}
-
-// The centre-offset letters of the plane's first and second axis, and the one
-// that is not allowed in it.
-std::array<char, 3> plane_offset_letters(Plane p) {
-  switch (p) {
-    case Plane::xy: return {'I', 'J', 'K'};
-    case Plane::zx: return {'K', 'I', 'J'};
-    case Plane::yz: return {'J', 'K', 'I'};
-  }
-  return {'I', 'J', 'K'};
-}
-
-const char* plane_code(Plane p) {
-  switch (p) {
-    case Plane::xy: return "G17";
-    case Plane::zx: return "G18";
-    case Plane::yz: return "G19";
-  }
-  return "";
-}
 
 }  // namespace
 
@@ -146,7 +116,9 @@ void Interpreter::arc(const Block& b, Direction dir) {
   const char* code = dir == Direction::cw ? "G2" : "G3";
   check_feed(b, code);
   const bool r_form = b.has('R');
-  const auto [l1, l2, lnot] = plane_offset_letters(plane_);
+  const auto [iu, iv, iw] = plane_axes(plane_).axes;
+  // The centre offsets along the plane's first and second axis; the normal's is refused.
+  const char l1 = centre_letter(iu), l2 = centre_letter(iv), lnot = centre_letter(iw);
   if (!r_form && !b.has(l1) && !b.has(l2) && !b.has(lnot)) error(std::string(code) + " with no R, I, J or K word");
   if (r_form && (b.has('I') || b.has('J') || b.has('K'))) error(std::string(code) + " with both R and I, J, K words");
   if (b.has(lnot)) error(std::string(1, lnot) + " word in an arc in the " + plane_code(plane_) + " plane");
@@ -160,7 +132,6 @@ void Interpreter::arc(const Block& b, Direction dir) {
     if (turns < 1) error(std::string("P word of ") + code + " must be 1 or more");
   }
   const ArcTolerances& tol = inches_ ? kInchArcs : kMmArcs;
-  const auto [iu, iv, iw] = plane_axes(plane_);
   const Axes start_p = current_program();
   const Axes end_m = block_end(b, false);
   const Axes end_p = pending_target_ ? pending_target_->program : to_program(end_m);

@@ -1,6 +1,7 @@
 // The LinuxCNC front end (gcode/linuxcnc_frontend.hpp, docs/gcode.md).
 #include "gcode/linuxcnc_frontend.hpp"
 
+#include "gcode/plane.hpp"
 #include "gcode/timing.hpp"
 
 #include <fcntl.h>
@@ -188,15 +189,6 @@ std::optional<long> n_number(const std::string& text) {
   while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) ++i;
   if (i == start || i - start > 9) return std::nullopt;
   return std::stol(text.substr(start, i - start));
-}
-
-std::array<int, 3> plane_axes(Plane p) {
-  switch (p) {
-    case Plane::xy: return {0, 1, 2};
-    case Plane::zx: return {2, 0, 1};
-    case Plane::yz: return {1, 2, 0};
-  }
-  return {0, 1, 2};
 }
 
 double axis(const Point3& p, int k) { return k == 0 ? p.x : k == 1 ? p.y : p.z; }
@@ -416,14 +408,14 @@ struct LinuxcncReader::State {
     std::string rate, plane;
     in >> units >> rate >> plane >> turn;
     if (turn == 0) throw std::runtime_error("an arc of no turn");
-    p.plane = plane == "zx" ? Plane::zx : plane == "yz" ? Plane::yz : Plane::xy;
+    p.plane = plane_named(plane).value_or(Plane::xy);
     p.direction = turn > 0 ? Direction::ccw : Direction::cw;
     p.turns = std::abs(turn);
     const std::vector<double> v = numbers(in, 9);
     p.end = {v[0], v[1], v[2]};
     p.centre = {v[3], v[4], v[5]};
     p.rotary_end = {v[6], v[7], v[8]};
-    const auto [iu, iv, iw] = plane_axes(p.plane);
+    const auto [iu, iv, iw] = plane_axes(p.plane).axes;
     const double su = axis(p.start, iu), sv = axis(p.start, iv), eu = axis(p.end, iu), ev = axis(p.end, iv);
     const double cu = axis(p.centre, iu), cv = axis(p.centre, iv);
     p.radius = std::hypot(su - cu, sv - cv);

@@ -5,6 +5,7 @@
 
 #include "gcode/interpreter.hpp"
 #include "gcode/line.hpp"
+#include "gcode/plane.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -18,16 +19,6 @@ std::string GcodeError::format() const {
 }
 
 namespace {
-
-// The plane's first, second and normal axis indices (0 x, 1 y, 2 z).
-std::array<int, 3> plane_axes(Plane p) {
-  switch (p) {
-    case Plane::xy: return {0, 1, 2};
-    case Plane::zx: return {2, 0, 1};
-    case Plane::yz: return {1, 2, 0};
-  }
-  return {0, 1, 2};
-}
 
 // A view of no parameter: a block to write back word for word reads none.
 class NoParameters final : public detail::ParameterView {
@@ -98,7 +89,7 @@ Rotary rotary_at(const Piece& p, double s) {
 Point3 position_at(const Piece& p, double s) {
   const auto lerp = [s](double a, double b) { return a + s * (b - a); };
   if (p.kind != Kind::arc) return {lerp(p.start.x, p.end.x), lerp(p.start.y, p.end.y), lerp(p.start.z, p.end.z)};
-  const auto [iu, iv, iw] = plane_axes(p.plane);
+  const auto [iu, iv, iw] = plane_axes(p.plane).axes;
   const double start[3] = {p.start.x, p.start.y, p.start.z};
   const double end[3] = {p.end.x, p.end.y, p.end.z};
   const double centre[3] = {p.centre.x, p.centre.y, p.centre.z};

@@ -40,7 +40,8 @@ enum class Kind {
 // G18 is Z-X (normal Y), G19 is Y-Z (normal X). In each, the first and the
 // second coordinate and the normal make a right-handed frame, so that
 // "counterclockwise seen from the positive normal axis" is the positive turn
-// in the plane's own coordinates, as in LinuxCNC.
+// in the plane's own coordinates, as in LinuxCNC. Each plane's axes, codes
+// and names: gcode/plane.hpp.
 enum class Plane { xy, zx, yz };
 
 enum class Direction { cw, ccw };  // G2, G3
