@@ -54,6 +54,12 @@ struct Axes {
   double v[6] = {0, 0, 0, 0, 0, 0};
 };
 
+// An arc's start (su, sv) and end (eu, ev) on its plane's first and second
+// axis, in program coordinates.
+struct ArcEnds {
+  double su = 0, sv = 0, eu = 0, ev = 0;
+};
+
 // Where a line comes from: a source (the program, or a subroutine file).
 struct Source {
   std::string file;
@@ -162,6 +168,11 @@ class Interpreter final : public ParameterView {
   void motion(const Block& b, bool machine_coordinates);
   void straight(const Block& b, Kind kind, const Axes& end);
   void arc(const Block& b, Direction dir);
+  // An arc's parts (`code`: G2 or G3, for messages): the turns of its P
+  // word, its centre in the plane from R or from its centre words l1, l2.
+  int arc_turns(const Block& b, const char* code) const;
+  std::array<double, 2> r_arc_centre(const Block& b, Direction dir, const char* code, const ArcEnds& ends) const;
+  std::array<double, 2> ijk_arc_centre(const Block& b, const char* code, char l1, char l2, const ArcEnds& ends) const;
   void dwell(double seconds);  // a G4 or a cycle's dwell
   void traverse_to(const Axes& machine_end);
   void feed_to(const Axes& machine_end);

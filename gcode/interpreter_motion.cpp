@@ -112,6 +112,64 @@ void Interpreter::feed_to(const Axes& end) {
   straight(none, Kind::feed_line, end);
 }
 
+// An arc's P word: its turns (1 without it), a whole number from 1.
+int Interpreter::arc_turns(const Block& b, const char* code) const {
+  if (!b.has('P')) return 1;
+  const double pv = b.get('P');
+  // A bound that keeps the count an int; no program turns a million times.
+  if (pv > 1e6) error(std::string("P word of ") + code + " asks for more than a million turns");
+  const int turns = static_cast<int>(std::lround(pv));
+  if (std::fabs(pv - turns) > 0.001) error(std::string("P word of ") + code + " is not an integer");
+  if (turns < 1) error(std::string("P word of ") + code + " must be 1 or more");
+  return turns;
+}
+
+// interp_arc.cc arc_data_r: the centre on the chord's bisector, on the
+// side that makes the short arc for R > 0, the long one for R < 0.
+std::array<double, 2> Interpreter::r_arc_centre(const Block& b, Direction dir, const char* code,
+                                                const ArcEnds& ends) const {
+  const ArcTolerances& tol = inches_ ? kInchArcs : kMmArcs;
+  const auto [su, sv, eu, ev] = ends;
+  const double radius = b.get('R');
+  if (eu == su && ev == sv) error(std::string(code) + " R arc whose end is its start (a full circle needs I, J, K)");
+  const double abs_r = std::fabs(radius);
+  const double mu = (su + eu) / 2, mv = (sv + ev) / 2;
+  double half = std::hypot(mu - eu, mv - ev);
+  if (half - abs_r > tol.radius)
+    error(std::string(code) + " R arc too small to reach its end: half chord " + std::to_string(half) + " > |R| " +
+          std::to_string(abs_r) + " beyond the tolerance");
+  if (half / abs_r > 1 - kSemicircleTiny) half = abs_r;
+  const bool right = (dir == Direction::cw) == (radius > 0);
+  const double theta = std::atan2(ev - sv, eu - su) + (right ? -std::numbers::pi / 2 : std::numbers::pi / 2);
+  const double offset = abs_r * std::cos(std::asin(half / abs_r));
+  return {mu + offset * std::cos(theta), mv + offset * std::sin(theta)};
+}
+
+// The centre from the words l1, l2 (offsets from the start, or the centre
+// itself in G90.1), checked as interp_arc.cc arc_data_ijk does: a radius
+// of at least the tolerance at both ends, and a spiral only within it.
+std::array<double, 2> Interpreter::ijk_arc_centre(const Block& b, const char* code, char l1, char l2,
+                                                  const ArcEnds& ends) const {
+  const ArcTolerances& tol = inches_ ? kInchArcs : kMmArcs;
+  const auto [su, sv, eu, ev] = ends;
+  const double ou = b.has(l1) ? b.get(l1) : 0, ov = b.has(l2) ? b.get(l2) : 0;
+  if (arc_centre_absolute_ && (!b.has(l1) || !b.has(l2)))
+    error(std::string(1, b.has(l1) ? l2 : l1) + " word missing in an absolute-centre arc (G90.1)");
+  const double cu = arc_centre_absolute_ ? ou : su + ou;
+  const double cv = arc_centre_absolute_ ? ov : sv + ov;
+  const double r1 = std::hypot(cu - su, cv - sv), r2 = std::hypot(cu - eu, cv - ev);
+  if (r1 < tol.radius || r2 < tol.radius) error(std::string(code) + " arc of zero radius");
+  // Far off in absolute terms, or off both absolutely and relatively.
+  const double abs_err = std::fabs(r1 - r2), rel_err = abs_err / std::max(r1, r2);
+  if (abs_err > 100 * tol.spiral_abs || (rel_err > tol.spiral_rel && abs_err > tol.spiral_abs)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "radius to the end of the arc (%.4f) differs from the radius to its start (%.4f)",
+                  r2, r1);
+    error(std::string(code) + " " + buf);
+  }
+  return {cu, cv};
+}
+
 void Interpreter::arc(const Block& b, Direction dir) {
   const char* code = dir == Direction::cw ? "G2" : "G3";
   check_feed(b, code);
@@ -122,56 +180,13 @@ void Interpreter::arc(const Block& b, Direction dir) {
   if (!r_form && !b.has(l1) && !b.has(l2) && !b.has(lnot)) error(std::string(code) + " with no R, I, J or K word");
   if (r_form && (b.has('I') || b.has('J') || b.has('K'))) error(std::string(code) + " with both R and I, J, K words");
   if (b.has(lnot)) error(std::string(1, lnot) + " word in an arc in the " + plane_code(plane_) + " plane");
-  int turns = 1;
-  if (b.has('P')) {
-    const double pv = b.get('P');
-    // A bound that keeps the count an int; no program turns a million times.
-    if (pv > 1e6) error(std::string("P word of ") + code + " asks for more than a million turns");
-    turns = static_cast<int>(std::lround(pv));
-    if (std::fabs(pv - turns) > 0.001) error(std::string("P word of ") + code + " is not an integer");
-    if (turns < 1) error(std::string("P word of ") + code + " must be 1 or more");
-  }
-  const ArcTolerances& tol = inches_ ? kInchArcs : kMmArcs;
+  const int turns = arc_turns(b, code);
   const Axes start_p = current_program();
   const Axes end_m = block_end(b, false);
   const Axes end_p = pending_target_ ? pending_target_->program : to_program(end_m);
-  const double su = start_p.v[iu], sv = start_p.v[iv], eu = end_p.v[iu], ev = end_p.v[iv];
-  double cu, cv;
-  if (r_form) {
-    // interp_arc.cc arc_data_r: the centre on the chord's bisector, on the
-    // side that makes the short arc for R > 0, the long one for R < 0.
-    const double radius = b.get('R');
-    if (eu == su && ev == sv) error(std::string(code) + " R arc whose end is its start (a full circle needs I, J, K)");
-    const double abs_r = std::fabs(radius);
-    const double mu = (su + eu) / 2, mv = (sv + ev) / 2;
-    double half = std::hypot(mu - eu, mv - ev);
-    if (half - abs_r > tol.radius)
-      error(std::string(code) + " R arc too small to reach its end: half chord " + std::to_string(half) + " > |R| " +
-            std::to_string(abs_r) + " beyond the tolerance");
-    if (half / abs_r > 1 - kSemicircleTiny) half = abs_r;
-    const bool right = (dir == Direction::cw) == (radius > 0);
-    const double theta = std::atan2(ev - sv, eu - su) + (right ? -std::numbers::pi / 2 : std::numbers::pi / 2);
-    const double offset = abs_r * std::cos(std::asin(half / abs_r));
-    cu = mu + offset * std::cos(theta);
-    cv = mv + offset * std::sin(theta);
-  } else {
-    const double ou = b.has(l1) ? b.get(l1) : 0, ov = b.has(l2) ? b.get(l2) : 0;
-    if (arc_centre_absolute_ && (!b.has(l1) || !b.has(l2)))
-      error(std::string(1, b.has(l1) ? l2 : l1) + " word missing in an absolute-centre arc (G90.1)");
-    cu = arc_centre_absolute_ ? ou : su + ou;
-    cv = arc_centre_absolute_ ? ov : sv + ov;
-    const double r1 = std::hypot(cu - su, cv - sv), r2 = std::hypot(cu - eu, cv - ev);
-    if (r1 < tol.radius || r2 < tol.radius) error(std::string(code) + " arc of zero radius");
-    // interp_arc.cc arc_data_ijk: far off in absolute terms, or off both
-    // absolutely and relatively.
-    const double abs_err = std::fabs(r1 - r2), rel_err = abs_err / std::max(r1, r2);
-    if (abs_err > 100 * tol.spiral_abs || (rel_err > tol.spiral_rel && abs_err > tol.spiral_abs)) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "radius to the end of the arc (%.4f) differs from the radius to its start (%.4f)",
-                    r2, r1);
-      error(std::string(code) + " " + buf);
-    }
-  }
+  const ArcEnds ends{start_p.v[iu], start_p.v[iv], end_p.v[iu], end_p.v[iv]};
+  const auto [su, sv, eu, ev] = ends;
+  const auto [cu, cv] = r_form ? r_arc_centre(b, dir, code, ends) : ijk_arc_centre(b, code, l1, l2, ends);
   Piece p;
   p.kind = Kind::arc;
   p.plane = plane_;
