@@ -5,9 +5,13 @@
 //
 // The program is read line by line from its stream; control flow seeks back
 // to the start of a remembered line (a loop, a subroutine), as LinuxCNC
-// does, so a program is never held whole, loops included. Three files:
-// interpreter.cpp (modes, frames, words, motions), interpreter_flow.cpp
-// (sources, O-words, subroutine calls), cycles.cpp (canned cycles).
+// does, so a program is never held whole, loops included. Its files:
+// interpreter.cpp (the start, parameters, a block's order of execution),
+// interpreter_words.cpp (words and their checks), interpreter_modes.cpp
+// (modes and tools), interpreter_frames.cpp (frames, a block's end point),
+// interpreter_offsets.cpp (G10, G92, G52, G28, G30), interpreter_motion.cpp
+// (lines, dwells, arcs), interpreter_flow.cpp (sources, O-words, subroutine
+// calls), cycles.cpp (canned cycles); interpreter_common.hpp what they share.
 #pragma once
 
 #include "gcode/line.hpp"
@@ -48,6 +52,12 @@ enum class Motion { none, traverse, feed, cw, ccw, cycle };
 // A position on the six axes: X Y Z in program units or mm, A B C in degrees.
 struct Axes {
   double v[6] = {0, 0, 0, 0, 0, 0};
+};
+
+// An arc's start (su, sv) and end (eu, ev) on its plane's first and second
+// axis, in program coordinates.
+struct ArcEnds {
+  double su = 0, sv = 0, eu = 0, ev = 0;
 };
 
 // Where a line comes from: a source (the program, or a subroutine file).
@@ -131,19 +141,22 @@ class Interpreter final : public ParameterView {
   // ---- the block (interpreter.cpp) ----
   void execute(const std::string& text, const Line& line);
   void magic_comments(const Line& line) const;
+  // Words (interpreter_words.cpp).
   Block classify(const Line& line) const;
   void add_g(Block& b, double value) const;
   void check_words(const Block& b) const;
+  // Modes and tools (interpreter_modes.cpp).
   void set_modes(const Block& b);
   void select_tool(const Block& b);
   void set_tool_length(const Block& b);
   double tool_length(int tool) const;
+  // Offsets (interpreter_offsets.cpp).
   void offsets(const Block& b);
   void g10(const Block& b);
   void g92(const Block& b);
   void home(const Block& b);
 
-  // Frames: program value = (machine - origin) / scale on X Y Z.
+  // Frames (interpreter_frames.cpp): program value = (machine - origin) / scale on X Y Z.
   Axes origin() const;
   Axes to_program(const Axes& machine_pos) const;
   Axes to_machine(const Axes& program_pos) const;
@@ -151,10 +164,15 @@ class Interpreter final : public ParameterView {
   Axes block_end(const Block& b, bool machine_coordinates) const;
   void polar(const Block& b, Axes& program_end) const;
 
-  // Motions: each pushes its pieces.
+  // Motions (interpreter_motion.cpp): each pushes its pieces.
   void motion(const Block& b, bool machine_coordinates);
   void straight(const Block& b, Kind kind, const Axes& end);
   void arc(const Block& b, Direction dir);
+  // An arc's parts (`code`: G2 or G3, for messages): the turns of its P
+  // word, its centre in the plane from R or from its centre words l1, l2.
+  int arc_turns(const Block& b, const char* code) const;
+  std::array<double, 2> r_arc_centre(const Block& b, Direction dir, const char* code, const ArcEnds& ends) const;
+  std::array<double, 2> ijk_arc_centre(const Block& b, const char* code, char l1, char l2, const ArcEnds& ends) const;
   void dwell(double seconds);  // a G4 or a cycle's dwell
   void traverse_to(const Axes& machine_end);
   void feed_to(const Axes& machine_end);
