@@ -59,9 +59,17 @@ add_library(ivmotion_lib
   core/linalg.cpp
   core/problem.cpp
   core/law.cpp
+  core/simplify.cpp
   core/derivative.cpp
   parser/grammar.cpp
+  parser/ast_builder.cpp
   parser/compiler.cpp
+  parser/constants.cpp
+  parser/expressions.cpp
+  parser/functions.cpp
+  parser/constraints.cpp
+  parser/units.cpp
+  parser/includes.cpp
   parser/source.cpp
   parser/law.cpp
   verifier/model.cpp
@@ -81,6 +89,11 @@ add_library(ivmotion_lib
   optimizer/optimizer.cpp
   gcode/line.cpp
   gcode/interpreter.cpp
+  gcode/interpreter_words.cpp
+  gcode/interpreter_modes.cpp
+  gcode/interpreter_frames.cpp
+  gcode/interpreter_offsets.cpp
+  gcode/interpreter_motion.cpp
   gcode/interpreter_flow.cpp
   gcode/cycles.cpp
   gcode/reader.cpp
