@@ -199,8 +199,10 @@ std::vector<std::pair<std::string, std::string>> gcode_inputs(const std::string&
 }
 
 void refuse_empty_program(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return;  // the reader says why it cannot read it
   std::ifstream in(path, std::ios::binary);
-  if (!in) return;  // the reader says why it cannot open it
+  if (!in) return;
   for (char c; in.get(c);)
     if (c != ' ' && c != '\t' && c != '\r' && c != '\n') return;
   throw BadOption(path + " is empty: no G-code to verify");

@@ -29,7 +29,7 @@ target_compile_options(ivm_test_support PRIVATE ${IVM_TEST_OPTIONS})
 # project's: included in every test file, their names would meet the
 # tests' own under `using namespace ivm`).
 target_precompile_headers(ivm_test_support PRIVATE
-  <gtest/gtest.h> <nlohmann/json.hpp> <fmt/core.h> <mpfr.h>
+  <gtest/gtest.h> <nlohmann/json.hpp> <mpfr.h>
   <algorithm> <cmath> <cstdio> <cstdlib> <filesystem> <fstream> <functional> <map> <random> <regex> <set>
   <sstream> <string> <vector>)
 target_compile_definitions(ivm_test_support PUBLIC
