@@ -10,6 +10,21 @@ namespace ivm::cli {
 
 std::string show(const Interval& x, int digits) { return format_interval(x, digits); }
 
+std::string show_domain(const Variable& v) {
+  if (v.outer.is_empty()) return show(v.outer);
+  // The decimal as the reports print numbers (1e-05, as printf does), when
+  // its 10 digits are the number itself; else the outward enclosure.
+  auto end = [](const std::string& exact, double x, bool lower) {
+    if (!exact.empty()) {
+      const std::string printed = fmt::format("{:.10g}", std::strtod(exact.c_str(), nullptr));
+      const auto same = decimal::compare(printed, exact);
+      if (same && *same == 0) return printed;
+    }
+    return lower ? format_lower(x, 10) : format_upper(x, 10);
+  };
+  return "[" + end(v.lo_exact, v.outer.lo(), true) + ", " + end(v.hi_exact, v.outer.hi(), false) + "]";
+}
+
 namespace {
 const char* kind_name(VarKind k) {
   switch (k) {
@@ -42,7 +57,7 @@ int run_check(const Problem& problem, const std::string& json_path) {
                                  problem.file, vars.size(), problem.constraints.size(),
                                  problem.dag.size(), problem.dag.requested());
   for (const auto& v : problem.vars)
-    if (!v.hidden()) text += fmt::format("  {:9} {} in {}{}\n", kind_name(v.kind), v.name, show(v.outer), in_unit(v.unit));
+    if (!v.hidden()) text += fmt::format("  {:9} {} in {}{}\n", kind_name(v.kind), v.name, show_domain(v), in_unit(v.unit));
 
   nlohmann::json cons = nlohmann::json::array();
   for (const auto& c : problem.constraints) {

@@ -252,7 +252,7 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
   j["file"] = problem.file;
   nlohmann::json cons = nlohmann::json::array();
   std::string text = fmt::format("{}: {} constraints over {} in {}{}\n", problem.file, problem.constraints.size(),
-                                 problem.vars[problem.time_var].name, show(problem.vars[problem.time_var].outer),
+                                 problem.vars[problem.time_var].name, show_domain(problem.vars[problem.time_var]),
                                  in_unit(problem.vars[problem.time_var].unit));
   if (!laws.empty()) {
     std::string names;

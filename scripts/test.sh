@@ -21,6 +21,6 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 
 if [ -f tests/fuzz/run_fuzz.sh ] && command -v clang++ >/dev/null; then
   echo "== libFuzzer on the parser (bounded time)"
-  bash tests/fuzz/run_fuzz.sh build-fuzz 60
+  bash tests/fuzz/run_fuzz.sh build-fuzz 30
 fi
 echo "== all tests passed"

@@ -10,6 +10,8 @@
 #include "core/interval.hpp"
 #include "support/mpfr_reference.hpp"
 
+#include "support/test_support.hpp"
+
 #include <gtest/gtest.h>
 #include <mpfr.h>
 
@@ -22,7 +24,7 @@ using namespace ivm;
 
 namespace {
 
-constexpr int kBoxes = 10000;
+constexpr int kBoxes = ivm::test::sampled(10000);
 constexpr mpfr_prec_t kPrec = 200;
 constexpr double kInf = Interval::inf();
 

@@ -447,6 +447,9 @@ TEST(OptimizeE2E, APlotPathThatCannotBeWrittenIsRefusedBeforeTheRun) {
 // that moves at most four grid values of phi per instant; and no worse
 // than any admissible fixed phi of the grid.
 TEST(OptimizeE2E, TheMillingLawIsWithinHalfAPercentOfTheBestContinuousLaw) {
+  // A measure of quality (55 s under AddressSanitizer): the Release build's.
+  // The same command runs under the sanitizers in TheMillingExample... above.
+  if (ivm::test::kSanitized) GTEST_SKIP() << "a quality measure: run by the Release build";
   const std::string spec = ivm::test::source_path("trajectories/milling_nategh_free.ivm");
   ivm::Problem p = ivm::compile_spec_file(spec);
   ASSERT_TRUE(p.objective);

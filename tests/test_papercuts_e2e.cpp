@@ -298,3 +298,21 @@ TEST(PapercutsE2E, AMissingGnuplotIsFoundBeforeTheRun) {
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_FALSE(std::filesystem::exists(plot));
 }
+
+// A safe constraint's range is what the expression takes, not its limit:
+// 0.35 + (T - 0.5)^2 + T (1 - T) is 0.6 for every T.
+TEST(PapercutsE2E, ASafeRangeIsNotClippedToTheLimit) {
+  const std::string spec = write_temp("pc_range.ivm", "time T in [0, 1];\nconstraints\n"
+                                                      "  c: 0.3 <= 0.35 + sqr(T - 0.5) + T*(1 - T) <= 0.9;\n");
+  const auto r = run_ivmotion("verify '" + spec + "' --json -");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  const json& c = by_name(j, "c");
+  const double lo = c["range"][0].get<double>(), hi = c["range"][1].get<double>();
+  EXPECT_LE(lo, 0.6);
+  EXPECT_GE(hi, 0.6);
+  EXPECT_LT(hi, 0.7) << c.dump();
+  EXPECT_GT(lo, 0.5) << c.dump();
+  const auto text = run_ivmotion("verify '" + spec + "'");
+  EXPECT_TRUE(has(text.out, "; margin ")) << text.out;
+}

@@ -12,6 +12,8 @@
 #include "core/projections.hpp"
 #include "support/mpfr_reference.hpp"
 
+#include "support/test_support.hpp"
+
 #include <gtest/gtest.h>
 #include <mpfr.h>
 
@@ -24,7 +26,7 @@ using namespace ivm;
 
 namespace {
 
-constexpr int kCases = 10000;
+constexpr int kCases = ivm::test::sampled(10000);
 constexpr double kInf = Interval::inf();
 using Ref = test::MpfrFunction;
 

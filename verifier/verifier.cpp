@@ -12,6 +12,7 @@
 // tuning constant.
 #include "verifier/verifier.hpp"
 
+#include "verifier/range.hpp"
 #include "verifier/report.hpp"
 #include "verifier/scheduler.hpp"
 #include "verifier/search.hpp"
@@ -151,6 +152,11 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
     ConstraintReport cr = steps::aggregate(problem.constraints[ci].name, parts, whole[ci], problem.time_var);
     cr.vars = plans[ci].model.vars;
     cr.max_boxes = plans[ci].max_boxes;
+    if (cr.verdict == Verdict::Safe) {
+      Workspace ws(problem.dag);
+      if (steps::reaches_a_bound(problem, plans[ci].model, domain, cr.range, ws))
+        cr.range = steps::tightened_range(problem, plans[ci].model, domain, cr.range, ws);
+    }
     any_violated |= cr.verdict == Verdict::Violated;
     any_unknown |= cr.verdict == Verdict::Unknown;
     report.boxes += cr.boxes;

@@ -6,6 +6,17 @@
 
 namespace ivm::test {
 
+// Built with AddressSanitizer (the CI's second build): property tests draw
+// a quarter of their random cases there (the instrumented code runs several
+// times slower; the Release build runs them all), and quality checks that
+// only measure how good an answer is are left to the Release build.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+constexpr int sampled(int cases) { return kSanitized ? cases / 4 : cases; }
+
 struct RunResult {
   int exit_code = -1;
   std::string out;  // stdout

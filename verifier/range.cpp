@@ -1,0 +1,37 @@
+#include "verifier/range.hpp"
+
+namespace ivm::steps {
+
+bool reaches_a_bound(const Problem& p, const ConstraintModel& m, const Box& domain, const Interval& range,
+                     Workspace& ws) {
+  if (range.is_empty() || m.c->kind != Constraint::Kind::Bounds) return false;
+  const Enclosure en = natural(p, m, domain, ws);
+  const bool upper = m.c->hi != kNoNode && !(range.hi() < en.hi.lo());
+  const bool lower = m.c->lo != kNoNode && !(range.lo() > en.lo.hi());
+  return upper || lower;
+}
+
+Interval tightened_range(const Problem& p, const ConstraintModel& m, const Box& domain, const Interval& range,
+                         Workspace& ws, int slices) {
+  const Interval time = domain[p.time_var];
+  if (range.is_empty() || time.is_empty() || !time.is_bounded() || slices < 1) return range;
+  Interval hull_of_slices = Interval::empty();
+  std::vector<Interval> g;
+  Box box = domain;
+  double lo = time.lo();
+  for (int k = 1; k <= slices; ++k) {
+    // Consecutive slices share their ends, the first starts at the range's
+    // start and the last ends at its end: together they cover it.
+    const double hi = k == slices ? time.hi() : time.lo() + (time.hi() - time.lo()) * k / slices;
+    box[p.time_var] = Interval(lo, std::max(lo, hi));
+    lo = std::max(lo, hi);
+    const Enclosure en = natural_with_gradient(p, m, box, ws, g);
+    if (!en.defined || en.expr.is_empty()) return range;
+    const Interval e = en.continuous ? mean_value(p, m, box, midpoint(box), g, en.expr, ws) : en.expr;
+    hull_of_slices = hull(hull_of_slices, e);
+  }
+  const Interval tight = intersect(range, hull_of_slices);
+  return tight.is_empty() ? range : tight;  // both enclose the same values: never empty unless rounding lies
+}
+
+}  // namespace ivm::steps
