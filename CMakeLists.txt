@@ -86,6 +86,13 @@ add_library(ivmotion_lib
   verifier/law.cpp
   optimizer/objective.cpp
   optimizer/admissible.cpp
+  optimizer/free_boxes.cpp
+  optimizer/steps.cpp
+  optimizer/candidates.cpp
+  optimizer/planner.cpp
+  optimizer/certify.cpp
+  optimizer/lower_bound.cpp
+  optimizer/fixed_value.cpp
   optimizer/optimizer.cpp
   gcode/line.cpp
   gcode/interpreter.cpp
