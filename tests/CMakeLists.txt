@@ -67,3 +67,11 @@ target_compile_options(test_verifier_parts PRIVATE ${IVM_TEST_OPTIONS})
 target_link_libraries(test_verifier_parts PRIVATE ivm_test_support)
 target_precompile_headers(test_verifier_parts REUSE_FROM ivm_test_support)
 add_test(NAME test_verifier_parts COMMAND test_verifier_parts WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# The optimiser's phases, one test file per phase, in one executable.
+file(GLOB IVM_OPTIMIZER_PART_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/optimizer/test_*.cpp)
+add_executable(test_optimizer_parts ${IVM_OPTIMIZER_PART_TESTS})
+target_compile_options(test_optimizer_parts PRIVATE ${IVM_TEST_OPTIONS})
+target_link_libraries(test_optimizer_parts PRIVATE ivm_test_support)
+target_precompile_headers(test_optimizer_parts REUSE_FROM ivm_test_support)
+add_test(NAME test_optimizer_parts COMMAND test_optimizer_parts WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
