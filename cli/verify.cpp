@@ -97,8 +97,8 @@ double safety_margin(const Constraint& c, const Interval& range, const Limits& l
   if (c.kind == Constraint::Kind::NotZero) {
     m = range.mig();
   } else {
-    if (c.hi != kNoNode) m = std::min(m, certified_excess(Side::Lower, range, l.hi));  // H - e
-    if (c.lo != kNoNode) m = std::min(m, certified_excess(Side::Upper, range, l.lo));  // e - L
+    if (c.hi != kNoNode) m = std::min(m, certified_margin(Side::Upper, range, l.hi));  // H - e
+    if (c.lo != kNoNode) m = std::min(m, certified_margin(Side::Lower, range, l.lo));  // e - L
   }
   return m > 0 && std::isfinite(m) ? m : std::nan("");
 }

@@ -6,7 +6,7 @@ namespace ivm {
 
 bool has_side(const Constraint& c, Side side) noexcept {
   if (c.kind != Constraint::Kind::Bounds) return false;
-  return (side == Side::Upper ? c.hi : c.lo) != kNoNode;
+  return bound_node(c, side) != kNoNode;
 }
 
 // Upper side: expr <= H (expr < H when strict). It holds over the box when
@@ -27,6 +27,13 @@ bool side_fails(const Constraint& c, Side side, const Interval& e, const Interva
   return c.lo_strict ? e.hi() <= bound.lo() : e.hi() < bound.lo();
 }
 
+std::optional<Side> failing_side(const Constraint& c, const Interval& e, const Interval& L,
+                                 const Interval& H) noexcept {
+  if (side_fails(c, Side::Upper, e, H)) return Side::Upper;
+  if (side_fails(c, Side::Lower, e, L)) return Side::Lower;
+  return std::nullopt;
+}
+
 Judgement judge(const Constraint& c, const Interval& e, const Interval& L, const Interval& H) noexcept {
   if (e.is_empty()) return Judgement::Undecided;
   if (c.kind == Constraint::Kind::NotZero) {
@@ -34,7 +41,7 @@ Judgement judge(const Constraint& c, const Interval& e, const Interval& L, const
     if (e.lo() == 0.0 && e.hi() == 0.0) return Judgement::Violated;
     return Judgement::Undecided;
   }
-  if (side_fails(c, Side::Upper, e, H) || side_fails(c, Side::Lower, e, L)) return Judgement::Violated;
+  if (failing_side(c, e, L, H)) return Judgement::Violated;
   if (side_holds(c, Side::Upper, e, H) && side_holds(c, Side::Lower, e, L)) return Judgement::Satisfied;
   return Judgement::Undecided;
 }
@@ -50,12 +57,16 @@ Interval negated_target(const Constraint& c, const Interval& e, const Interval& 
   return Interval::entire();
 }
 
-double certified_excess(Side side, const Interval& e, const Interval& bound) noexcept {
+Distance distance_beyond(Side side, const Interval& e, const Interval& bound) noexcept {
   RoundingUpward up;
-  // Interval subtraction rounds its lower end downward.
-  const Interval d = side == Side::Upper ? Interval(e.lo()) - Interval(bound.hi())
-                                         : Interval(bound.lo()) - Interval(e.hi());
-  return d.lo();
+  // Each end is one difference of two doubles, taken as degenerate intervals:
+  // interval subtraction rounds the lower end downward and the upper end
+  // upward. (Not e - bound as a whole: an undefined end, inf - inf, must not
+  // empty the other one.)
+  const bool upper = side == Side::Upper;
+  const Interval least = upper ? Interval(e.lo()) - Interval(bound.hi()) : Interval(bound.lo()) - Interval(e.hi());
+  const Interval most = upper ? Interval(e.hi()) - Interval(bound.lo()) : Interval(bound.hi()) - Interval(e.lo());
+  return {least.lo(), most.hi()};
 }
 
 }  // namespace ivm

@@ -88,12 +88,27 @@ enum class Judgement {
 // The side of a bound: +1 the upper one (expr <= hi), -1 the lower one.
 enum class Side { Lower = -1, Upper = +1 };
 
+// The bound of `side`: its node in the constraint (kNoNode when it has none),
+// and its enclosure among the two (L, H). Every step that picks a side's
+// bound asks these.
+inline NodeId bound_node(const Constraint& c, Side side) noexcept { return side == Side::Upper ? c.hi : c.lo; }
+inline const Interval& bound_of(Side side, const Interval& L, const Interval& H) noexcept {
+  return side == Side::Upper ? H : L;
+}
+// The direction in which the expression moves towards the bound of `side`:
+// +1 for the upper one, -1 for the lower one (gradient steps, worst corners).
+inline double direction(Side side) noexcept { return side == Side::Upper ? 1.0 : -1.0; }
+
 // Does the upper (lower) side certainly hold / certainly fail over the box?
 // A missing bound always holds and never fails. Empty enclosures decide
 // nothing (the caller deals with undefined expressions).
 bool side_holds(const Constraint& c, Side side, const Interval& e, const Interval& bound) noexcept;
 bool side_fails(const Constraint& c, Side side, const Interval& e, const Interval& bound) noexcept;
 bool has_side(const Constraint& c, Side side) noexcept;
+
+// The side that certainly fails over the box (the upper one first, as a
+// report names one bound); none when neither does, and for `!= 0`.
+std::optional<Side> failing_side(const Constraint& c, const Interval& e, const Interval& L, const Interval& H) noexcept;
 
 // Satisfied / violated / undecided for the whole constraint (both sides, or
 // `!= 0`).
@@ -105,10 +120,29 @@ Judgement judge(const Constraint& c, const Interval& e, const Interval& L, const
 // HC4 on this target removes only points where the constraint holds.
 Interval negated_target(const Constraint& c, const Interval& e, const Interval& L, const Interval& H) noexcept;
 
-// A certified lower bound (rounded downward) of how far `e` lies beyond the
-// bound of `side` it fails: e - H for the upper side, L - e for the lower.
-// Guarded.
-double certified_excess(Side side, const Interval& e, const Interval& bound) noexcept;
+// How far the values `e` lie beyond the bound of `side`, over every value of
+// `e` and of `bound`: x - b for the upper side, b - x for the lower one
+// (positive beyond the bound, negative inside it). `least` is rounded
+// downward, `most` upward, so both are certified. NaN where an end is
+// undefined (inf - inf). Guarded. The excess of a violation and the margin
+// of a safe constraint are its two ends; neither is written out elsewhere.
+struct Distance {
+  double least, most;
+};
+Distance distance_beyond(Side side, const Interval& e, const Interval& bound) noexcept;
+
+// A certified lower bound of how far `e` lies beyond the bound of `side` it
+// fails (distance_beyond's least end: e - H for the upper side, L - e for the
+// lower). Guarded.
+inline double certified_excess(Side side, const Interval& e, const Interval& bound) noexcept {
+  return distance_beyond(side, e, bound).least;
+}
+// A certified lower bound of how far `e` stays inside the bound of `side`
+// (minus distance_beyond's most end: H - e for the upper side, e - L for the
+// lower), rounded downward. Guarded.
+inline double certified_margin(Side side, const Interval& e, const Interval& bound) noexcept {
+  return -distance_beyond(side, e, bound).most;
+}
 
 struct Objective {
   NodeId expr = kNoNode;  // scalar to minimise

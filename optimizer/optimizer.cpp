@@ -428,8 +428,9 @@ std::vector<ConstraintCorner> constraint_corners(const Problem& p,
     if (m.c->kind != Constraint::Kind::Bounds) continue;
     const steps::Enclosure e = steps::natural_with_gradient(p, m, point, ws, g);
     if (!e.defined || g.size() != m.vars.size()) continue;
-    for (const double towards : {1.0, -1.0}) {  // the upper bound, then the lower one
-      if ((towards > 0 ? m.c->hi : m.c->lo) == kNoNode) continue;
+    for (const Side side : {Side::Upper, Side::Lower}) {
+      if (!has_side(*m.c, side)) continue;
+      const double towards = direction(side);
       ConstraintCorner x{&m, point};
       bool moved = false;
       for (std::size_t j = 0; j < m.vars.size(); ++j) {

@@ -1,6 +1,7 @@
 // The meaning of a constraint (core/problem.hpp, core/constraint.cpp):
-// side_holds, side_fails, has_side, judge, negated_target, certified_excess,
-// on hand-built Constraints. These functions read only the kind, which bounds
+// side_holds, side_fails, has_side, failing_side, judge, negated_target,
+// distance_beyond (certified_excess, certified_margin), on hand-built
+// Constraints. These functions read only the kind, which bounds
 // are present and their strictness, so the node ids are placeholders.
 //
 // Notation: e encloses the expression, L and H its lower and upper bounds over
@@ -487,5 +488,88 @@ TEST(ConstraintMeaning, CertifiedExcessIsTheRoundedDownRealExcess) {
     if (side_fails(lower_only(true), Side::Lower, e2, L)) {
       ASSERT_GE(lo, 0.0);
     }
+  }
+}
+
+// ---- failing_side, and a side's bound ----------------------------------------------
+
+TEST(ConstraintMeaning, FailingSideNamesTheSideThatFails) {
+  const Constraint both = bounds(true, true, false, false);
+  const Interval L(0.0), H(1.0);
+  EXPECT_EQ(failing_side(both, Interval(1.5, 2.0), L, H), Side::Upper);
+  EXPECT_EQ(failing_side(both, Interval(-2.0, -1.0), L, H), Side::Lower);
+  EXPECT_FALSE(failing_side(both, Interval(0.5), L, H));      // holds
+  EXPECT_FALSE(failing_side(both, Interval(0.5, 1.5), L, H));  // undecided
+  EXPECT_FALSE(failing_side(upper_only(), Interval(-2.0, -1.0), L, H));  // no lower bound to fail
+  EXPECT_EQ(failing_side(upper_only(true), Interval(1.0), L, H), Side::Upper);  // strict: e = H fails
+  EXPECT_FALSE(failing_side(upper_only(false), Interval(1.0), L, H));
+  // Both sides fail (bounds that cross): the upper one is named.
+  EXPECT_EQ(failing_side(both, Interval(0.5), Interval(1.0), Interval(0.0)), Side::Upper);
+  EXPECT_FALSE(failing_side(not_zero(), Interval(0.0), L, H));
+  // It is what judge calls violated.
+  for (const Interval& e : {Interval(1.5, 2.0), Interval(-2.0, -1.0), Interval(0.5), Interval(0.5, 1.5)})
+    EXPECT_EQ(failing_side(both, e, L, H).has_value(), judge(both, e, L, H) == Judgement::Violated);
+}
+
+TEST(ConstraintMeaning, TheBoundOfASide) {
+  const Constraint both = bounds(true, true, false, false);
+  EXPECT_EQ(bound_node(both, Side::Upper), kHi);
+  EXPECT_EQ(bound_node(both, Side::Lower), kLo);
+  EXPECT_EQ(bound_node(upper_only(), Side::Lower), kNoNode);
+  const Interval L(0.0), H(1.0);
+  EXPECT_EQ(&bound_of(Side::Upper, L, H), &H);
+  EXPECT_EQ(&bound_of(Side::Lower, L, H), &L);
+  EXPECT_EQ(direction(Side::Upper), 1.0);
+  EXPECT_EQ(direction(Side::Lower), -1.0);
+}
+
+// ---- distance_beyond: the excess and the margin ------------------------------------
+
+TEST(ConstraintMeaning, DistanceBeyondOnSimpleValues) {
+  const Distance up = distance_beyond(Side::Upper, Interval(3.0, 4.0), Interval(1.0, 2.0));
+  EXPECT_EQ(up.least, 1.0);  // 3 - 2
+  EXPECT_EQ(up.most, 3.0);   // 4 - 1
+  const Distance down = distance_beyond(Side::Lower, Interval(-1.0, 0.5), Interval(2.0, 3.0));
+  EXPECT_EQ(down.least, 1.5);  // 2 - 0.5
+  EXPECT_EQ(down.most, 4.0);   // 3 - (-1)
+  EXPECT_EQ(certified_excess(Side::Upper, Interval(3.0, 4.0), Interval(1.0, 2.0)), up.least);
+  EXPECT_EQ(certified_margin(Side::Upper, Interval(0.0, 0.5), Interval(1.0)), 0.5);   // H - e
+  EXPECT_EQ(certified_margin(Side::Lower, Interval(0.25, 1.0), Interval(0.0)), 0.25);  // e - L
+  EXPECT_LT(certified_margin(Side::Upper, Interval(0.0, 2.0), Interval(1.0)), 0.0);   // crosses it
+  // Unbounded: no margin at all; an undefined end (inf - inf) is NaN and
+  // leaves the other end as it is.
+  EXPECT_EQ(certified_margin(Side::Upper, Interval(0.0, 1.0), Interval::entire()), -kInf);
+  EXPECT_EQ(certified_margin(Side::Upper, Interval(0.0, kInf), Interval(1.0)), -kInf);
+  const Distance undefined = distance_beyond(Side::Upper, Interval(0.0, kInf), Interval(kInf));
+  EXPECT_TRUE(std::isnan(undefined.most));
+  EXPECT_EQ(undefined.least, -kInf);
+}
+
+// Property: the margin is the largest double not above the real margin over
+// the box (H.lo - e.hi, e.lo - L.hi), checked exactly with MPFR as the excess
+// is above; it is > 0 whenever a non-strict side holds with room to spare.
+TEST(ConstraintMeaning, CertifiedMarginIsTheRoundedDownRealMargin) {
+  test::Random rnd(2612);
+  auto random_double = [&rnd] {
+    const double m = rnd.uniform(0.5, 1.0) * (rnd.pick(2) ? 1 : -1);
+    return std::ldexp(m, rnd.pick(120) - 60);
+  };
+  for (int iter = 0; iter < 20000; ++iter) {
+    const double a = random_double(), b = random_double(), w1 = std::fabs(random_double()),
+                 w2 = std::fabs(random_double());
+    const Interval e(a, a + w1), bound(b - w2, b);
+    const double up = certified_margin(Side::Upper, e, bound);
+    ASSERT_TRUE(rounded_down_difference(up, bound.lo(), e.hi()));
+    if (e.hi() < bound.lo()) {
+      ASSERT_GT(up, 0.0);
+    }
+    const double lo = certified_margin(Side::Lower, e, bound);
+    ASSERT_TRUE(rounded_down_difference(lo, e.lo(), bound.hi()));
+    if (e.lo() > bound.hi()) {
+      ASSERT_GT(lo, 0.0);
+    }
+    // The two ends of one distance.
+    ASSERT_EQ(up, -distance_beyond(Side::Upper, e, bound).most);
+    ASSERT_EQ(certified_excess(Side::Upper, e, bound), distance_beyond(Side::Upper, e, bound).least);
   }
 }

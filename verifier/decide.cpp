@@ -81,7 +81,7 @@ class Decider {
     if (satisfied(en)) return true;
     if (constraint_.kind != Constraint::Kind::Bounds) return false;
     for (Side side : {Side::Upper, Side::Lower}) {
-      const Interval& bound = side == Side::Upper ? en.hi : en.lo;
+      const Interval& bound = bound_of(side, en.lo, en.hi);
       if (side_holds(constraint_, side, en.expr, bound)) continue;
       const Interval sharp = intersect(en.expr, monotone(p, model_, box, g, side, ws_));
       if (!sharp.is_empty()) en.expr = d_.current = sharp;

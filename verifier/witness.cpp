@@ -83,11 +83,10 @@ std::optional<Found> WitnessFinder::certify(const std::vector<double>& x, PointV
   f.witness = Witness{w, v.at.expr, v.undefined, maybe_undefined, std::nullopt, Interval()};
   if (v.undefined) {
     f.excess = Interval::inf();
-  } else if (constraint_.kind != Constraint::Kind::NotZero) {
-    const Side side = side_fails(constraint_, Side::Upper, v.at.expr, v.at.hi) ? Side::Upper : Side::Lower;
-    const Interval& bound = side == Side::Upper ? v.at.hi : v.at.lo;
-    f.broken = static_cast<int>(side);
-    f.excess = certified_excess(side, v.at.expr, bound);
+  } else if (const std::optional<Side> side = failing_side(constraint_, v.at.expr, v.at.lo, v.at.hi)) {
+    // The bound the point breaks (none for `!= 0`), and by how much.
+    f.broken = static_cast<int>(*side);
+    f.excess = certified_excess(*side, v.at.expr, bound_of(*side, v.at.lo, v.at.hi));
   }
   return f;
 }
@@ -95,7 +94,7 @@ std::optional<Found> WitnessFinder::certify(const std::vector<double>& x, PointV
 std::vector<double> WitnessFinder::corner(const Box& box, const std::vector<Interval>& g, Side side,
                                           bool move_time) const {
   std::vector<double> x = midpoint(box);
-  const double dir = side == Side::Upper ? 1.0 : -1.0;
+  const double dir = direction(side);
   for (std::size_t j = 0; j < model_.vars.size() && j < g.size(); ++j) {
     const std::uint32_t v = model_.vars[j];
     if (v == time_var() && !move_time) continue;
@@ -224,15 +223,15 @@ std::optional<Found> WitnessFinder::refined(const Box& box, const std::vector<In
       step.push_back(0.25 * (b.hi() - b.lo()));
     }
     if (moving.empty()) continue;
-    const NodeId bound_node = side == Side::Upper ? constraint_.hi : constraint_.lo;
+    const NodeId bound = bound_node(constraint_, side);
     // How far the point lies beyond the bound (positive: violated), in
     // doubles: only a guide for the search.
     const std::function<double(const double*)> objective = [&](const double* y) {
       for (std::size_t j = 0; j < moving.size(); ++j) full[moving[j]] = y[j];
       forward_point(problem_.dag, full, ws_, model_.cone);
       const double e = ws_.point[constraint_.expr];
-      const double bound = ws_.point[bound_node];
-      const double r = side == Side::Upper ? e - bound : bound - e;
+      const double b = ws_.point[bound];
+      const double r = side == Side::Upper ? e - b : b - e;
       return std::isfinite(r) ? r : -1e300;
     };
     const int evaluations =
