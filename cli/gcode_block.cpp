@@ -66,8 +66,8 @@ Finding violation(const Problem& p, const Constraint& c, const ConstraintReport&
   const std::string cu = in_unit(c.unit);
   if (r.witness && r.witness->undefined) {
     f.head = " undefined";
-  } else if (r.broken_bound != 0 && r.witness) {
-    const bool upper = r.broken_bound > 0;
+  } else if (r.broken_bound && r.witness) {
+    const bool upper = r.broken_bound == Side::Upper;
     Workspace ws(p.dag);
     forward(p.dag, r.witness->point, ws);
     const Interval bound = ws.values[upper ? c.hi : c.lo];
@@ -212,7 +212,7 @@ BlockOutcome verify_block(ShapeModel& m, const Block& b, const VerifyOptions& op
     if (r.verdict == Verdict::Violated) {
       findings.push_back(violation(p, c, r, b));
       if (r.broken_bound) {
-        jc["bound"] = r.broken_bound > 0 ? "upper" : "lower";
+        jc["bound"] = r.broken_bound == Side::Upper ? "upper" : "lower";
         jc["excess"] = r.excess;
       }
       jc["violated"] = block_ranges_json(b, r.violated);

@@ -156,7 +156,7 @@ std::string summary_line(const Problem& p, const Constraint& c, const Constraint
     else
       s += fmt::format(" is zero at {} = {}{}", t_name, num(t), tu);
   } else {
-    const bool upper = r.broken_bound > 0;
+    const bool upper = r.broken_bound == Side::Upper;
     Workspace ws(p.dag);
     forward(p.dag, w.point, ws);
     const Interval bound = ws.values[upper ? c.hi : c.lo];
@@ -283,7 +283,7 @@ int run_verify(Problem& problem, const VerifyCommand& command) {
         jc["witness_other_value"] = range_json(r.witness->other_value);
       }
       if (r.broken_bound) {
-        jc["bound"] = r.broken_bound > 0 ? "upper" : "lower";
+        jc["bound"] = r.broken_bound == Side::Upper ? "upper" : "lower";
         jc["excess"] = r.excess;
       }
       jc["violated"] = ranges_json(r.violated);

@@ -16,7 +16,7 @@ struct SliceResult {
   std::vector<TimeRange> violated, proven_violated, unknown;
   std::optional<Witness> witness;
   double excess = -Interval::inf();
-  int broken = 0;
+  std::optional<Side> broken;  // the bound the witness breaks (witness.hpp, Found)
   Interval range = Interval::empty();
   std::size_t boxes = 0;
   bool budget_exhausted = false;

@@ -76,9 +76,9 @@ struct ConstraintReport {
   Verdict verdict = Verdict::Safe;
   std::optional<Witness> witness;  // the worst one found
   // How far the witness lies beyond the bound it breaks (certified lower
-  // bound), and which bound: +1 upper, -1 lower, 0 for `!= 0` / undefined.
+  // bound), and which bound: none for `!= 0` and an undefined expression.
   double excess = 0;
-  int broken_bound = 0;
+  std::optional<Side> broken_bound;
   // Time ranges of the boxes that hold a certified witness: somewhere in each
   // there is a counterexample (the witness instants are inside them).
   std::vector<TimeRange> violated;

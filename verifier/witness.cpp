@@ -83,10 +83,10 @@ std::optional<Found> WitnessFinder::certify(const std::vector<double>& x, PointV
   f.witness = Witness{w, v.at.expr, v.undefined, maybe_undefined, std::nullopt, Interval()};
   if (v.undefined) {
     f.excess = Interval::inf();
-  } else if (const std::optional<Side> side = failing_side(constraint_, v.at.expr, v.at.lo, v.at.hi)) {
+  } else {
     // The bound the point breaks (none for `!= 0`), and by how much.
-    f.broken = static_cast<int>(*side);
-    f.excess = certified_excess(*side, v.at.expr, bound_of(*side, v.at.lo, v.at.hi));
+    f.broken = failing_side(constraint_, v.at.expr, v.at.lo, v.at.hi);
+    if (f.broken) f.excess = certified_excess(*f.broken, v.at.expr, bound_of(*f.broken, v.at.lo, v.at.hi));
   }
   return f;
 }
@@ -123,8 +123,8 @@ std::optional<Found> WitnessFinder::at_candidates(const Box& box, const std::vec
     for (std::size_t i = 0; i < candidates.size(); ++i)
       for (std::size_t j = i + 1; j < candidates.size(); ++j)
         if (value[i].sign * value[j].sign < 0 && both_inside(where[i], where[j], box))
-          return Found{Witness{where[i], value[i].at.expr, false, false, where[j], value[j].at.expr}, 0, 0.0,
-                       std::nullopt};
+          return Found{Witness{where[i], value[i].at.expr, false, false, where[j], value[j].at.expr},
+                       std::nullopt, 0.0, std::nullopt};
     return std::nullopt;
   }
   const bool upper_open = !side_holds(constraint_, Side::Upper, en.expr, en.hi);
@@ -175,7 +175,7 @@ std::optional<Found> WitnessFinder::sign_change_between(double a, double b, cons
   if (auto f = certify(xa, &va, &wa)) return f;
   if (auto f = certify(xb, &vb, &wb)) return f;
   if (va.sign * vb.sign < 0 && both_inside(wa, wb, region))
-    return Found{Witness{wa, va.at.expr, false, false, wb, vb.at.expr}, 0, 0.0, TimeRange{a, b}};
+    return Found{Witness{wa, va.at.expr, false, false, wb, vb.at.expr}, std::nullopt, 0.0, TimeRange{a, b}};
   return std::nullopt;
 }
 

@@ -31,7 +31,7 @@ PointValue evaluate_point(const Problem& p, const ConstraintModel& m, const Box&
 // A certified counterexample and what it says.
 struct Found {
   Witness witness;
-  int broken = 0;       // the bound it breaks: +1 upper, -1 lower, 0 for `!= 0` / undefined
+  std::optional<Side> broken;  // the bound it breaks; none for `!= 0` / undefined
   double excess = 0;    // certified distance beyond that bound (inf when undefined)
   // Instants where the constraint is known to fail: the point's instant, or
   // the time range between a sign change's two points (which holds a zero).

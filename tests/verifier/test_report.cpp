@@ -59,12 +59,12 @@ TEST(Report, VerdictFromTheParts) {
   SliceResult bad = safe;
   bad.witness = at(0.9);
   bad.excess = 0.25;
-  bad.broken = +1;
+  bad.broken = Side::Upper;
   bad.violated = {{0.875, 1.0}};
   const ConstraintReport v = of({&safe, &open, &bad});
   EXPECT_EQ(v.verdict, Verdict::Violated);  // a witness settles it, whatever is unknown
   EXPECT_EQ(v.excess, 0.25);
-  EXPECT_EQ(v.broken_bound, +1);
+  EXPECT_EQ(v.broken_bound, Side::Upper);
   ASSERT_EQ(v.violated.size(), 1u);
   EXPECT_EQ(v.violated[0].lo, 0.875);
 }

@@ -48,7 +48,7 @@ TEST(Search, MapsAnUpperBoundBrokenFromInsideToTheEnd) {
   Searcher k(s);
   const steps::SliceResult r = k.search(s.p().domain(), 100000);
   check_ranges(r, 0.7, 1.0);  // T + u > 0.8 for some u iff T > 0.7
-  EXPECT_EQ(r.broken, +1);
+  EXPECT_EQ(r.broken, Side::Upper);
   EXPECT_FALSE(r.budget_exhausted);
 }
 
@@ -57,7 +57,7 @@ TEST(Search, MapsALowerBoundBrokenFromTheStart) {
   Searcher k(s);
   const steps::SliceResult r = k.search(s.p().domain(), 100000);
   check_ranges(r, 0.0, 0.3);  // T - u < 0.2 for some u iff T < 0.3
-  EXPECT_EQ(r.broken, -1);
+  EXPECT_EQ(r.broken, Side::Lower);
 }
 
 TEST(Search, ProvesASafeRootWithinItsBudget) {

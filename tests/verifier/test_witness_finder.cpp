@@ -163,7 +163,7 @@ TEST(WitnessFinder, CertifyGivesTheBrokenSideAndACertifiedExcess) {
   Finder f(s);
   const auto above = f.find.certify({0.9});
   ASSERT_TRUE(above);
-  EXPECT_EQ(above->broken, +1);
+  EXPECT_EQ(above->broken, Side::Upper);
   EXPECT_GT(above->excess, 0.149);
   EXPECT_FALSE(Real(0.9) - Real(0.75) < Real(above->excess));  // a lower bound of the true excess
   ASSERT_TRUE(above->instants);
@@ -171,7 +171,7 @@ TEST(WitnessFinder, CertifyGivesTheBrokenSideAndACertifiedExcess) {
   EXPECT_EQ(above->instants->hi, 0.9);
   const auto below = f.find.certify({0.05});
   ASSERT_TRUE(below);
-  EXPECT_EQ(below->broken, -1);
+  EXPECT_EQ(below->broken, Side::Lower);
   EXPECT_GT(below->excess, 0.199);
   EXPECT_FALSE(Real(0.25) - Real(0.05) < Real(below->excess));
   EXPECT_FALSE(f.find.certify({0.5}));
@@ -213,13 +213,13 @@ TEST(WitnessFinder, CandidatesFindAToleranceCornerOnEitherSide) {
   Finder fu(up);
   const auto a = fu.candidates(up.box({{"T", Interval(0.9, 1.0)}}));
   ASSERT_TRUE(a);
-  EXPECT_EQ(a->broken, +1);
+  EXPECT_EQ(a->broken, Side::Upper);
   EXPECT_EQ(a->witness.point[up.var("u")], Interval(1.0));
   Spec lo(text, "lo");
   Finder fl(lo);
   const auto b = fl.candidates(lo.box({{"T", Interval(0.0, 0.01)}}));
   ASSERT_TRUE(b);
-  EXPECT_EQ(b->broken, -1);
+  EXPECT_EQ(b->broken, Side::Lower);
   EXPECT_EQ(b->witness.point[lo.var("u")], Interval(0.0));
 }
 
@@ -232,7 +232,7 @@ TEST(WitnessFinder, RefinedFindsAPeakThatNoCandidateHits) {
   ASSERT_TRUE(found);
   EXPECT_NEAR(found->witness.point[s.var("T")].mid(), 0.37, 0.01);
   EXPECT_NEAR(found->witness.point[s.var("u")].mid(), 0.61, 0.01);
-  EXPECT_EQ(found->broken, +1);
+  EXPECT_EQ(found->broken, Side::Upper);
 }
 
 TEST(WitnessFinder, SignChangeOverTheWholeRangeProvesAZero) {
