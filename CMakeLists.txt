@@ -82,6 +82,7 @@ add_library(ivmotion_lib
   verifier/search.cpp
   verifier/scheduler.cpp
   verifier/report.cpp
+  verifier/finding.cpp
   verifier/verifier.cpp
   verifier/law.cpp
   optimizer/objective.cpp

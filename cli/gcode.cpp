@@ -13,6 +13,7 @@
 #include "gcode/linuxcnc_files.hpp"
 #include "gcode/reader.hpp"
 #include "parser/spec.hpp"
+#include "verifier/finding.hpp"
 #include "verifier/verifier.hpp"
 
 #include <fmt/core.h>
@@ -90,9 +91,7 @@ struct Tally {
   // --emit-spec: the blocks of each line so far, by file (a loop runs a line
   // again, a cycle makes several blocks of it).
   std::map<std::pair<std::string, std::size_t>, std::size_t> on_line;
-  Verdict verdict() const {
-    return violated ? Verdict::Violated : unknown ? Verdict::Unknown : Verdict::Safe;
-  }
+  Verdict verdict() const { return verdict_of(violated > 0, unknown > 0); }
 };
 
 // One line of JSON. A comment of the program may hold bytes that are not
@@ -336,7 +335,8 @@ int run_gcode(const GcodeCommand& command) {
     }
   }
   const std::size_t unverified = size.blocks - done;
-  const Verdict verdict = unverified && tally.verdict() == Verdict::Safe ? Verdict::Unknown : tally.verdict();
+  // Blocks not verified are undecided (a violation found still settles it).
+  const Verdict verdict = verdict_of(tally.violated > 0, tally.unknown > 0 || unverified > 0);
   const double elapsed = seconds();
 
   const std::string text =

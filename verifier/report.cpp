@@ -1,5 +1,7 @@
 #include "verifier/report.hpp"
 
+#include "verifier/finding.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -65,9 +67,7 @@ ConstraintReport aggregate(const std::string& name, std::span<const SliceResult*
   merge_ranges(cr.violated);
   merge_ranges(cr.proven_violated);
   merge_ranges(cr.unknown);
-  if (cr.witness) cr.verdict = Verdict::Violated;
-  else if (!cr.unknown.empty()) cr.verdict = Verdict::Unknown;
-  else cr.verdict = Verdict::Safe;
+  cr.verdict = constraint_verdict(cr);
   return cr;
 }
 
@@ -106,16 +106,13 @@ VerifyReport merge_reports(const std::vector<VerifyReport>& parts, std::size_t t
       }
     }
   }
-  bool any_violated = false, any_unknown = false;
   for (ConstraintReport& m : out.constraints) {
     steps::merge_ranges(m.violated);
     steps::merge_ranges(m.proven_violated);
     steps::merge_ranges(m.unknown);
-    m.verdict = m.witness ? Verdict::Violated : !m.unknown.empty() ? Verdict::Unknown : Verdict::Safe;
-    any_violated |= m.verdict == Verdict::Violated;
-    any_unknown |= m.verdict == Verdict::Unknown;
+    m.verdict = constraint_verdict(m);
   }
-  out.verdict = any_violated ? Verdict::Violated : any_unknown ? Verdict::Unknown : Verdict::Safe;
+  out.verdict = run_verdict(out.constraints);
   return out;
 }
 

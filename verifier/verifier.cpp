@@ -12,6 +12,7 @@
 // tuning constant.
 #include "verifier/verifier.hpp"
 
+#include "verifier/finding.hpp"
 #include "verifier/report.hpp"
 #include "verifier/scheduler.hpp"
 #include "verifier/search.hpp"
@@ -140,7 +141,6 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   }
 
   VerifyReport report;
-  bool any_violated = false, any_unknown = false;
   for (std::size_t ci = 0; ci < plans.size(); ++ci) {
     // The constraint's results: its slices when the probe did not settle it,
     // and its probe.
@@ -151,12 +151,10 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
     ConstraintReport cr = steps::aggregate(problem.constraints[ci].name, parts, whole[ci], problem.time_var);
     cr.vars = plans[ci].model.vars;
     cr.max_boxes = plans[ci].max_boxes;
-    any_violated |= cr.verdict == Verdict::Violated;
-    any_unknown |= cr.verdict == Verdict::Unknown;
     report.boxes += cr.boxes;
     report.constraints.push_back(std::move(cr));
   }
-  report.verdict = any_violated ? Verdict::Violated : any_unknown ? Verdict::Unknown : Verdict::Safe;
+  report.verdict = run_verdict(report.constraints);
   report.stopped = run.stop.load();
   report.stop_reason = run.stop_reason;
   report.seconds = std::chrono::duration<double>(steps::Clock::now() - run.start).count();
