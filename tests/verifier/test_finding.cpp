@@ -1,10 +1,16 @@
-// The verdict rule (verifier/finding.hpp), for a constraint and for a run.
+// The finding of a constraint (verifier/finding.hpp): the verdict rule, the
+// margin of a safe constraint, and what make_findings reads off a run. (The
+// distance of a range from a bound, whose ends are the excess and the
+// margin: tests/test_constraint_meaning.cpp.)
 #include "parser/spec.hpp"
 #include "verifier/finding.hpp"
 #include "verifier/report.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 using namespace ivm;
@@ -12,6 +18,12 @@ using namespace ivm;
 namespace {
 
 Witness at(double t) { return Witness{{Interval(t)}, Interval(1.0), false, false, std::nullopt, Interval()}; }
+
+const Finding& named(const std::vector<Finding>& findings, const std::string& name) {
+  for (const Finding& f : findings)
+    if (f.name == name) return f;
+  throw std::runtime_error("no finding " + name);
+}
 
 }  // namespace
 
@@ -67,4 +79,96 @@ TEST(VerdictRule, TheVerifierAndTheMergeFollowIt) {
   const VerifyReport merged = merge_reports({r, r}, p.time_var);
   for (const ConstraintReport& c : merged.constraints) EXPECT_EQ(c.verdict, constraint_verdict(c)) << c.name;
   EXPECT_EQ(merged.verdict, run_verdict(merged.constraints));
+}
+
+// ---- the margin of a safe constraint ----------------------------------------------
+
+TEST(SafetyMargin, TheNearerSideCounts) {
+  const Limit lo{true, false, Interval(0.0)}, hi{true, false, Interval(1.0)}, none{};
+  using K = Constraint::Kind;
+  EXPECT_EQ(safety_margin(K::Bounds, Interval(0.25, 0.5), lo, hi), 0.25);
+  EXPECT_EQ(safety_margin(K::Bounds, Interval(0.5, 0.875), lo, hi), 0.125);
+  EXPECT_EQ(safety_margin(K::Bounds, Interval(0.5, 0.875), none, hi), 0.125);
+  EXPECT_EQ(safety_margin(K::Bounds, Interval(0.5, 0.875), lo, none), 0.5);
+  // Not positive, or nothing to measure: no margin.
+  EXPECT_TRUE(std::isnan(safety_margin(K::Bounds, Interval(0.0, 0.5), lo, hi)));
+  EXPECT_TRUE(std::isnan(safety_margin(K::Bounds, Interval::empty(), lo, hi)));
+  EXPECT_TRUE(std::isnan(safety_margin(K::Bounds, Interval(0.0, 0.5), none, none)));
+  // A bound that is not finite over the domain gives no finite margin.
+  EXPECT_TRUE(std::isnan(safety_margin(K::Bounds, Interval(0.0, 0.5), none, Limit{true, false, Interval::entire()})));
+  // `!= 0`: the distance from zero.
+  EXPECT_EQ(safety_margin(K::NotZero, Interval(-3.0, -2.0), none, none), 2.0);
+  EXPECT_TRUE(std::isnan(safety_margin(K::NotZero, Interval(-1.0, 1.0), none, none)));
+}
+
+// ---- what make_findings reads off a run -------------------------------------------
+
+TEST(MakeFindings, ABrokenBoundItsValueAndItsExcess) {
+  const Problem p = compile_spec(
+      "uncertain u in [0, 0.125];\nconstraints\n  up: T + u <= 0.8 unit \"m\";\n  down: T - u >= 0.2;\n"
+      "  ok: T >= -1;\n",
+      "findings.ivm");
+  const VerifyReport r = verify(p, {});
+  const std::vector<Finding> fs = make_findings(p, r);
+  ASSERT_EQ(fs.size(), 3u);
+
+  const Finding& up = named(fs, "up");
+  EXPECT_EQ(up.verdict, Verdict::Violated);
+  ASSERT_TRUE(up.witness);
+  EXPECT_EQ(up.broken, Side::Upper);
+  EXPECT_EQ(up.bound, enclose_decimal("0.8").hi());  // the end the excess is measured from
+  EXPECT_EQ(up.excess, r.constraints[0].excess);
+  EXPECT_GT(up.excess, 0.0);
+  EXPECT_EQ(up.unit, "m");
+  EXPECT_EQ(up.text, p.constraints[0].text);
+  EXPECT_EQ(up.expression, p.constraints[0].expr_text);
+  EXPECT_TRUE(up.upper.present);
+  EXPECT_FALSE(up.lower.present);
+  EXPECT_FALSE(up.violated.empty());
+  EXPECT_TRUE(std::isnan(up.margin));  // a margin is a safe constraint's
+
+  const Finding& down = named(fs, "down");
+  EXPECT_EQ(down.broken, Side::Lower);
+  EXPECT_EQ(down.bound, enclose_decimal("0.2").lo());
+  EXPECT_EQ(down.unit, "");
+
+  const Finding& ok = named(fs, "ok");
+  EXPECT_EQ(ok.verdict, Verdict::Safe);
+  EXPECT_FALSE(ok.witness);
+  EXPECT_FALSE(ok.broken);
+  EXPECT_TRUE(ok.lower.present);
+  EXPECT_FALSE(ok.lower.strict);
+  EXPECT_EQ(ok.lower.over_domain, Interval(-1.0));
+  EXPECT_EQ(ok.margin, certified_margin(Side::Lower, ok.range, Interval(-1.0)));
+  EXPECT_GE(ok.margin, 1.0);  // T >= 0 over the run
+}
+
+TEST(MakeFindings, ABoundThatDependsOnTheTimeIsTakenAtTheWitness) {
+  // Two-sided: the bounds stay as written (one-sided, `a <= b` with
+  // variables on both sides is compiled as a - b <= 0).
+  const Problem p = compile_spec("time T in [0, 1];\nconstraints\n  c: -1 <= T <= 0.5*T + 0.25;\n", "moving.ivm");
+  const std::vector<Finding> fs = make_findings(p, verify(p, {}));
+  ASSERT_EQ(fs.size(), 1u);
+  ASSERT_TRUE(fs[0].witness);
+  const double t = fs[0].witness->point[p.time_var].mid();
+  EXPECT_GT(t, 0.5);
+  EXPECT_GE(fs[0].bound, 0.5 * t + 0.25);
+  EXPECT_LE(fs[0].bound, std::nextafter(0.5 * t + 0.25, 2.0));
+  // The limit over the domain is the bound's enclosure over [0, 1].
+  EXPECT_EQ(fs[0].upper.over_domain, Interval(0.25, 0.75));
+}
+
+TEST(MakeFindings, NoSideForANotZeroOrAnUndefinedExpression) {
+  const Problem p = compile_spec("time T in [0, 1];\nconstraints\n  z: T - 0.5 != 0;\n  l: log(T - 0.5) <= 10;\n",
+                                 "sides.ivm");
+  const std::vector<Finding> fs = make_findings(p, verify(p, {}));
+  ASSERT_EQ(fs.size(), 2u);
+  for (const Finding& f : fs) {
+    EXPECT_EQ(f.verdict, Verdict::Violated) << f.name;
+    EXPECT_FALSE(f.broken) << f.name;
+    EXPECT_TRUE(std::isnan(f.bound)) << f.name;
+  }
+  ASSERT_TRUE(named(fs, "l").witness);
+  EXPECT_TRUE(named(fs, "l").witness->undefined);
+  EXPECT_EQ(named(fs, "z").kind, Constraint::Kind::NotZero);
 }
