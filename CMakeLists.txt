@@ -118,6 +118,16 @@ target_link_libraries(ivmotion_lib
 # NLopt's header only: the library is loaded on first use (verifier/refiner.hpp).
 target_include_directories(ivmotion_lib PRIVATE $<TARGET_PROPERTY:NLopt::nlopt,INTERFACE_INCLUDE_DIRECTORIES>)
 
+# ---- the writers of a finding ------------------------------------------------
+# The text and the JSON of what a run found of a constraint
+# (cli/finding_writer.hpp), for every subcommand: a library of their own so
+# that the unit tests (test_verifier_parts) link the very code the command
+# runs. Position-independent: it goes into the command and the tests alike.
+add_library(ivmotion_report STATIC cli/finding_text.cpp cli/finding_json.cpp)
+set_target_properties(ivmotion_report PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(ivmotion_report PRIVATE ${IVM_WARNINGS})
+target_link_libraries(ivmotion_report PUBLIC ivmotion_lib fmt::fmt-header-only nlohmann_json::nlohmann_json)
+
 # ---- the command ---------------------------------------------------------------
 add_executable(ivmotion_cli
   cli/main.cpp
@@ -134,7 +144,8 @@ add_executable(ivmotion_cli
 set_target_properties(ivmotion_cli PROPERTIES OUTPUT_NAME ivmotion)
 target_compile_options(ivmotion_cli PRIVATE ${IVM_WARNINGS})
 target_compile_definitions(ivmotion_cli PRIVATE IVM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(ivmotion_cli PRIVATE ivmotion_lib CLI11::CLI11 fmt::fmt-header-only nlohmann_json::nlohmann_json)
+target_link_libraries(ivmotion_cli PRIVATE ivmotion_lib ivmotion_report CLI11::CLI11 fmt::fmt-header-only
+                      nlohmann_json::nlohmann_json)
 # Start-up time: every shared library costs the dynamic loader relocations at
 # each run (about 1 ms for libstdc++ and libfmt together here, more than the
 # solving time of an easy question). fmt is used header-only and the C++

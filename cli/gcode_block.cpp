@@ -1,7 +1,7 @@
 #include "cli/gcode_block.hpp"
 
+#include "cli/finding_writer.hpp"
 #include "cli/json.hpp"
-#include "cli/units.hpp"
 #include "gcode/block_spec.hpp"
 
 #include <fmt/core.h>
@@ -15,8 +15,6 @@ namespace ivm::cli {
 namespace {
 
 using gcode::Piece;
-
-std::string num(double x) { return fmt::format("{:.10g}", x); }
 
 // Program time of the block's own instants, rounded outward (reports only).
 TimeRange program_time(const Block& b, const TimeRange& local) {
@@ -48,82 +46,6 @@ std::string share_of_block(const Block& b, const std::vector<TimeRange>& ranges)
   return s + " of the block";
 }
 
-// What the report says of one constraint that is not safe: grouped with
-// the block's others that fail alike (same bound, or both undefined, or
-// undecided over the same share), the group's line told once.
-struct Finding {
-  std::string name;
-  std::string key;     // what a group shares
-  std::string head;    // after the names: " over {its} upper bound 0.95 m" ({its} for its / their)
-  std::string detail;  // " by at least 0.0215 m"
-  std::string tail;    // " at 50% of the block; violated at every instant of ..."
-  double excess = 0;   // the group is told by its largest
-};
-
-Finding violation(const Problem& p, const Constraint& c, const ConstraintReport& r, const Block& b) {
-  Finding f;
-  f.name = r.name;
-  const std::string cu = in_unit(c.unit);
-  if (r.witness && r.witness->undefined) {
-    f.head = " undefined";
-  } else if (r.broken_bound && r.witness) {
-    const bool upper = r.broken_bound == Side::Upper;
-    Workspace ws(p.dag);
-    forward(p.dag, r.witness->point, ws);
-    const Interval bound = ws.values[upper ? c.hi : c.lo];
-    f.head = fmt::format(" {} {{its}} {} bound {}{}", upper ? "over" : "under", upper ? "upper" : "lower",
-                         num(upper ? bound.hi() : bound.lo()), cu);
-    f.detail = fmt::format(" by at least {}{}", format_lower(r.excess, 4), cu);
-    f.excess = r.excess;
-    // Where that excess is (the witness): the margin holds there, not over
-    // the whole range below.
-    const double t = r.witness->point[p.time_var].mid();
-    if (b.lasts()) f.tail = " at " + share_of_block(b, {TimeRange{t, t}});
-  } else {
-    f.head = " violated";
-  }
-  if (!b.lasts()) f.tail += " at the block's instant";
-  else if (!r.proven_violated.empty()) f.tail += "; violated at every instant of " + share_of_block(b, r.proven_violated);
-  else f.tail += "; violated somewhere in " + share_of_block(b, r.violated);
-  f.key = f.head + (f.detail.empty() ? f.tail : "");
-  return f;
-}
-
-Finding undecided(const ConstraintReport& r, const Block& b) {
-  Finding f;
-  f.name = r.name;
-  std::string where = "at the block's instant";
-  if (b.lasts()) where = r.unknown.empty() ? "(the run stopped)" : "for " + share_of_block(b, r.unknown);
-  f.head = " undecided " + where + (r.budget_exhausted ? " (box budget exhausted: raise --max-boxes)" : "");
-  f.key = f.head;
-  return f;
-}
-
-// One line per group, in the order the groups first appear.
-std::vector<std::string> grouped(const std::string& label, const std::vector<Finding>& findings) {
-  std::vector<std::string> keys;
-  std::map<std::string, std::vector<const Finding*>> groups;
-  for (const Finding& f : findings) {
-    if (!groups.count(f.key)) keys.push_back(f.key);
-    groups[f.key].push_back(&f);
-  }
-  std::vector<std::string> lines;
-  for (const std::string& key : keys) {
-    const std::vector<const Finding*>& g = groups[key];
-    std::string names;
-    for (const Finding* f : g) names += (names.empty() ? "" : ", ") + f->name;
-    const Finding& lead = **std::max_element(g.begin(), g.end(), [](const Finding* a, const Finding* b) {
-      return a->excess < b->excess;
-    });
-    std::string head = lead.head;
-    if (const std::size_t at = head.find("{its}"); at != std::string::npos)
-      head.replace(at, 5, g.size() > 1 ? "their" : "its");
-    const std::string which = g.size() > 1 && !lead.detail.empty() ? " (" + lead.name + ")" : "";
-    lines.push_back(label + ": " + names + head + lead.detail + which + lead.tail);
-  }
-  return lines;
-}
-
 // Time ranges of a block in the JSON, in program time; a block that lasts
 // no time is verified over a placeholder range (block_duration): its ranges
 // are its instant.
@@ -132,6 +54,85 @@ nlohmann::json block_ranges_json(const Block& b, const std::vector<TimeRange>& r
   std::vector<TimeRange> program;
   for (const TimeRange& r : ranges) program.push_back(program_time(b, r));
   return ranges_json(program);
+}
+
+// The block's clock: shares of the block in text, program time in JSON.
+Clock block_clock(const Block& b) {
+  return Clock{[&b](double t) { return share_of_block(b, {TimeRange{t, t}}); },
+               [&b](const std::vector<TimeRange>& r) { return share_of_block(b, r); },
+               [&b](const std::vector<TimeRange>& r) { return block_ranges_json(b, r); }};
+}
+
+// What the block's line says of one constraint that is not safe: grouped
+// with the block's others that fail alike (same bound, or both undefined,
+// or undecided over the same share), the group's line told once.
+struct Told {
+  const Finding* finding = nullptr;
+  std::string key;     // what a group shares
+  std::string head;    // after the names: " over its upper bound 0.95 m", " undefined", " undecided for ..."
+  bool bound = false;  // the head is a broken bound's: "their" bound for a group
+  std::string detail;  // " by at least 0.0215 m"
+  std::string tail;    // " at 50% of the block; violated at every instant of ..."
+  double excess = 0;   // the group is told by its largest
+};
+
+Told violation(const FindingText& text, const Finding& f, const Block& b) {
+  Told t;
+  t.finding = &f;
+  if (f.witness && f.witness->undefined) {
+    t.head = " undefined";
+  } else if (f.broken && f.witness) {
+    t.head = text.bound_broken(f, "its");
+    t.bound = true;
+    t.detail = text.excess(f);
+    t.excess = f.excess;
+    // Where that excess is (the witness): the margin holds there, not over
+    // the whole range below.
+    if (b.lasts()) t.tail = text.at_witness(f);
+  } else {
+    t.head = " violated";
+  }
+  if (!b.lasts()) t.tail += " at the block's instant";
+  else if (!f.proven_violated.empty()) t.tail += "; " + text.everywhere(f);
+  else t.tail += "; " + text.somewhere(f);
+  // Constraints over one bound are one group whatever their excess and
+  // instants (the lead's are told); the others only when told alike.
+  t.key = t.head + (t.detail.empty() ? t.tail : "");
+  return t;
+}
+
+Told undecided(const FindingText& text, const Finding& f, const Block& b) {
+  Told t;
+  t.finding = &f;
+  std::string what = "undecided at the block's instant";
+  if (b.lasts()) what = f.unknown.empty() ? "undecided (the run stopped)" : text.undecided(f);
+  // The group's constraints may have had different budgets: no count.
+  t.head = " " + what + text.budget_note(f, FindingText::Budget::Shared);
+  t.key = t.head;
+  return t;
+}
+
+// One line per group, in the order the groups first appear.
+std::vector<std::string> grouped(const std::string& label, const FindingText& text, const std::vector<Told>& told) {
+  std::vector<std::string> keys;
+  std::map<std::string, std::vector<const Told*>> groups;
+  for (const Told& t : told) {
+    if (!groups.count(t.key)) keys.push_back(t.key);
+    groups[t.key].push_back(&t);
+  }
+  std::vector<std::string> lines;
+  for (const std::string& key : keys) {
+    const std::vector<const Told*>& g = groups[key];
+    std::string names;
+    for (const Told* t : g) names += (names.empty() ? "" : ", ") + t->finding->name;
+    const Told& lead = **std::max_element(g.begin(), g.end(), [](const Told* a, const Told* b) {
+      return a->excess < b->excess;
+    });
+    const std::string head = lead.bound ? text.bound_broken(*lead.finding, g.size() > 1 ? "their" : "its") : lead.head;
+    const std::string which = g.size() > 1 && !lead.detail.empty() ? " (" + lead.finding->name + ")" : "";
+    lines.push_back(label + ": " + names + head + lead.detail + which + lead.tail);
+  }
+  return lines;
 }
 
 // The block's values in its shape's template: its numbers as exact doubles
@@ -202,28 +203,18 @@ BlockOutcome verify_block(ShapeModel& m, const Block& b, const VerifyOptions& op
   BlockOutcome out;
   out.verdict = report.verdict;
   out.interrupted = report.stopped && report.stop_reason == "interrupted" && report.verdict != Verdict::Violated;
+  const std::vector<Finding> findings = make_findings(p, report);
+  const Clock clock = block_clock(b);
+  const FindingText text(p, clock);
   nlohmann::json cons = nlohmann::json::array();
-  std::vector<Finding> findings;
-  for (std::size_t i = 0; i < report.constraints.size(); ++i) {
-    const ConstraintReport& r = report.constraints[i];
-    const Constraint& c = p.constraints[i];
-    nlohmann::json jc = {{"name", r.name}, {"verdict", verdict_name(r.verdict)}, {"range", range_json(r.range)},
-                         {"unit", unit_json(c.unit)}};
-    if (r.verdict == Verdict::Violated) {
-      findings.push_back(violation(p, c, r, b));
-      if (r.broken_bound) {
-        jc["bound"] = r.broken_bound == Side::Upper ? "upper" : "lower";
-        jc["excess"] = r.excess;
-      }
-      jc["violated"] = block_ranges_json(b, r.violated);
-      jc["proven_violated"] = block_ranges_json(b, r.proven_violated);
-    }
-    if (!r.unknown.empty()) jc["unknown"] = block_ranges_json(b, r.unknown);
-    if (r.verdict == Verdict::Unknown) findings.push_back(undecided(r, b));
-    cons.push_back(std::move(jc));
+  std::vector<Told> told;
+  for (const Finding& f : findings) {
+    cons.push_back(finding_json(p, f, clock, JsonDetail::Brief));
+    if (f.verdict == Verdict::Violated) told.push_back(violation(text, f, b));
+    if (f.verdict == Verdict::Unknown) told.push_back(undecided(text, f, b));
   }
   const Piece& pc = b.piece;
-  out.lines = grouped(block_label(pc), findings);
+  out.lines = grouped(block_label(pc), text, told);
   out.json = {{"line", pc.line}, {"source", pc.source}, {"kind", kind_name(pc.kind)}, {"time", {b.t0, b.t1()}},
               {"verdict", verdict_name(report.verdict)}, {"constraints", std::move(cons)}};
   out.json["n"] = pc.n ? nlohmann::json(*pc.n) : nlohmann::json(nullptr);

@@ -64,6 +64,7 @@ add_test(NAME consumer_find_package
 file(GLOB IVM_VERIFIER_PART_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verifier/test_*.cpp)
 add_executable(test_verifier_parts ${IVM_VERIFIER_PART_TESTS})
 target_compile_options(test_verifier_parts PRIVATE ${IVM_TEST_OPTIONS})
-target_link_libraries(test_verifier_parts PRIVATE ivm_test_support)
+# The writers of a finding are tested there too (test_finding_writer.cpp).
+target_link_libraries(test_verifier_parts PRIVATE ivm_test_support ivmotion_report)
 target_precompile_headers(test_verifier_parts REUSE_FROM ivm_test_support)
 add_test(NAME test_verifier_parts COMMAND test_verifier_parts WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
