@@ -13,6 +13,7 @@
 #include "verifier/verifier.hpp"
 
 #include "verifier/range.hpp"
+#include "verifier/finding.hpp"
 #include "verifier/report.hpp"
 #include "verifier/scheduler.hpp"
 #include "verifier/search.hpp"
@@ -141,7 +142,6 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   }
 
   VerifyReport report;
-  bool any_violated = false, any_unknown = false;
   for (std::size_t ci = 0; ci < plans.size(); ++ci) {
     // The constraint's results: its slices when the probe did not settle it,
     // and its probe.
@@ -157,12 +157,10 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
       if (steps::reaches_a_bound(problem, plans[ci].model, domain, cr.range, ws))
         cr.range = steps::tightened_range(problem, plans[ci].model, domain, cr.range, ws);
     }
-    any_violated |= cr.verdict == Verdict::Violated;
-    any_unknown |= cr.verdict == Verdict::Unknown;
     report.boxes += cr.boxes;
     report.constraints.push_back(std::move(cr));
   }
-  report.verdict = any_violated ? Verdict::Violated : any_unknown ? Verdict::Unknown : Verdict::Safe;
+  report.verdict = run_verdict(report.constraints);
   report.stopped = run.stop.load();
   report.stop_reason = run.stop_reason;
   report.seconds = std::chrono::duration<double>(steps::Clock::now() - run.start).count();
