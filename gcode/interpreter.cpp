@@ -27,6 +27,7 @@ Interpreter::Interpreter(std::istream& in, std::string file, Options options)
   Source main;
   main.file = std::move(file);
   main.in = &in;
+  main.pos = in.tellg();
   sources_.push_back(std::move(main));
   load_parameters();
 }

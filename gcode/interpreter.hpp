@@ -65,6 +65,11 @@ struct Source {
   std::string file;
   std::istream* in = nullptr;
   std::unique_ptr<std::ifstream> owned;  // a subroutine file
+  // Where the next unread byte is, counted here: tellg() is a system call
+  // (lseek) per line, a tenth of the time of a program's blocks. -1 when
+  // the stream cannot tell (then nothing can seek back either).
+  std::streampos pos = std::streampos(-1);
+  void moved_to(std::streampos p) { pos = p; }
 };
 
 // A remembered O-word line: a subroutine's `sub` line, a loop's or an if's

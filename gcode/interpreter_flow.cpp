@@ -54,9 +54,9 @@ bool defines_flow(OKind k) { return k == OKind::sub || k == OKind::endsub || k =
 // no line ends cannot make the reader hold it whole.
 bool Interpreter::read_next_line(std::string& text) {
   text.clear();
-  std::istream& in = *sources_[static_cast<std::size_t>(current_)].in;
-  line_pos_ = in.tellg();
-  std::streambuf* buf = in.rdbuf();
+  Source& src = sources_[static_cast<std::size_t>(current_)];
+  line_pos_ = src.pos;
+  std::streambuf* buf = src.in->rdbuf();
   if (!buf) return false;
   bool any = false;
   for (;;) {
@@ -65,6 +65,7 @@ bool Interpreter::read_next_line(std::string& text) {
       if (any) ++line_;
       return any;
     }
+    if (src.pos != std::streampos(-1)) src.pos += 1;
     any = true;
     if (c == '\n') break;
     if (text.size() >= kMaxLineBytes) {
@@ -155,6 +156,7 @@ void Interpreter::jump_to(const OLabel& at) {
   in.clear();
   in.seekg(at.pos);
   if (!in) error("cannot go back in the program to line " + std::to_string(at.line) + " (the stream cannot seek)");
+  sources_[static_cast<std::size_t>(current_)].moved_to(at.pos);
   line_ = at.line - 1;
 }
 
@@ -328,11 +330,10 @@ void Interpreter::control(const OStatement& o, const std::string&) {
 
 void Interpreter::call(const OStatement& o, const std::string& name) {
   if (frames_.size() >= kMaxCallLevels) error("too many nested subroutine calls (at most 10)");
-  std::istream& in = *sources_[static_cast<std::size_t>(current_)].in;
   Frame f;
   f.name = name;
   f.source = current_;
-  f.pos = in.tellg();
+  f.pos = sources_[static_cast<std::size_t>(current_)].pos;
   f.line = line_;
   f.call = {current_ == 0 ? std::string() : sources_[static_cast<std::size_t>(current_)].file, line_};
   for (int i = 0; i < 30; ++i) {
@@ -367,6 +368,7 @@ void Interpreter::open_subroutine_file(const std::string& name) {
         current_ = static_cast<int>(k);
         sources_[k].in->clear();
         sources_[k].in->seekg(0);
+        sources_[k].moved_to(0);
         line_ = 0;
         return;
       }
@@ -375,6 +377,7 @@ void Interpreter::open_subroutine_file(const std::string& name) {
     s.owned = std::make_unique<std::ifstream>(candidate, std::ios::binary);
     if (!*s.owned) error("cannot open the subroutine file " + s.file);
     s.in = s.owned.get();
+    s.pos = 0;
     sources_.push_back(std::move(s));
     current_ = static_cast<int>(sources_.size()) - 1;
     line_ = 0;
@@ -393,6 +396,7 @@ void Interpreter::do_return(const OStatement& o) {
   std::istream& in = *sources_[static_cast<std::size_t>(current_)].in;
   in.clear();
   in.seekg(f.pos);
+  sources_[static_cast<std::size_t>(current_)].moved_to(f.pos);
   line_ = f.line;
   sub_name_ = frames_.empty() ? std::string() : frames_.back().name;
 }

@@ -5,9 +5,20 @@ namespace ivm::steps {
 bool reaches_a_bound(const Problem& p, const ConstraintModel& m, const Box& domain, const Interval& range,
                      Workspace& ws) {
   if (range.is_empty() || m.c->kind != Constraint::Kind::Bounds) return false;
-  const Enclosure en = natural(p, m, domain, ws);
-  const bool upper = m.c->hi != kNoNode && !(range.hi() < en.hi.lo());
-  const bool lower = m.c->lo != kNoNode && !(range.lo() > en.lo.hi());
+  // Most bounds are constants: read them from the Dag rather than evaluate
+  // the constraint again (a block of a G-code program is often decided in
+  // one box, and this would double its work).
+  const Constraint& c = *m.c;
+  auto constant = [&](NodeId n) { return n != kNoNode && p.dag.node(n).op == Op::Const; };
+  Interval lo = constant(c.lo) ? p.dag.node(c.lo).value : Interval::entire();
+  Interval hi = constant(c.hi) ? p.dag.node(c.hi).value : Interval::entire();
+  if ((c.lo != kNoNode && !constant(c.lo)) || (c.hi != kNoNode && !constant(c.hi))) {
+    const Enclosure en = natural(p, m, domain, ws);
+    if (!constant(c.lo)) lo = en.lo;
+    if (!constant(c.hi)) hi = en.hi;
+  }
+  const bool upper = c.hi != kNoNode && !(range.hi() < hi.lo());
+  const bool lower = c.lo != kNoNode && !(range.lo() > lo.hi());
   return upper || lower;
 }
 

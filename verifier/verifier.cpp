@@ -132,13 +132,11 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   // Sign changes over the whole time range, for the `!=` constraints whose
   // searches found no witness.
   std::vector<SliceResult> whole(plans.size());
-  {
-    Workspace ws(problem.dag);
-    for (std::size_t ci = 0; ci < plans.size(); ++ci) {
-      bool found = probed[ci].witness.has_value();
-      for (std::size_t si = 0; si < slices.size(); ++si) found |= results[ci * slices.size() + si].witness.has_value();
-      if (!found) whole[ci] = steps::Search(run, plans[ci], ws).sign_change_over(domain);
-    }
+  Workspace ws(problem.dag);  // for the sign changes and the safe ranges
+  for (std::size_t ci = 0; ci < plans.size(); ++ci) {
+    bool found = probed[ci].witness.has_value();
+    for (std::size_t si = 0; si < slices.size(); ++si) found |= results[ci * slices.size() + si].witness.has_value();
+    if (!found) whole[ci] = steps::Search(run, plans[ci], ws).sign_change_over(domain);
   }
 
   VerifyReport report;
@@ -152,11 +150,8 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
     ConstraintReport cr = steps::aggregate(problem.constraints[ci].name, parts, whole[ci], problem.time_var);
     cr.vars = plans[ci].model.vars;
     cr.max_boxes = plans[ci].max_boxes;
-    if (cr.verdict == Verdict::Safe) {
-      Workspace ws(problem.dag);
-      if (steps::reaches_a_bound(problem, plans[ci].model, domain, cr.range, ws))
-        cr.range = steps::tightened_range(problem, plans[ci].model, domain, cr.range, ws);
-    }
+    if (cr.verdict == Verdict::Safe && steps::reaches_a_bound(problem, plans[ci].model, domain, cr.range, ws))
+      cr.range = steps::tightened_range(problem, plans[ci].model, domain, cr.range, ws);
     report.boxes += cr.boxes;
     report.constraints.push_back(std::move(cr));
   }
