@@ -67,11 +67,7 @@ void append_block_law(Law& program, const Law& block, double t0, bool closing) {
   const std::size_t rows = closing ? block.rows() : block.rows() - 1;
   for (std::size_t r = 0; r < rows; ++r) {
     const Decimal t = shortest_decimal(t0 + block.times[r].nearest);
-    if (program.rows() >= 2 && !(t.nearest > program.times.back().nearest)) {
-      program.times.pop_back();
-      program.values.pop_back();
-      if (!program.notes.empty()) program.notes.pop_back();
-    }
+    if (program.rows() >= 2 && !(t.nearest > program.times.back().nearest)) program.drop_last_row();
     program.add_row(t, block.values[r], r < block.notes.size() ? block.notes[r] : std::vector<std::string>{});
   }
 }

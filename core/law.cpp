@@ -46,6 +46,13 @@ void Law::add_row(Decimal time, std::vector<Decimal> row, std::vector<std::strin
   }
 }
 
+void Law::drop_last_row() {
+  if (times.empty()) return;
+  times.pop_back();
+  values.pop_back();
+  if (notes.size() > times.size()) notes.pop_back();
+}
+
 double Law::at(std::size_t c, double t) const {
   if (times.empty()) return 0;
   if (t <= times.front().nearest) return values.front()[c].nearest;

@@ -59,6 +59,8 @@ struct Law {
   std::optional<std::size_t> column(std::string_view name) const;
   // Appends a row (its values one per column, notes one per note or none).
   void add_row(Decimal time, std::vector<Decimal> row, std::vector<std::string> row_notes = {});
+  // Removes the last row (its notes too).
+  void drop_last_row();
   // The value of column `c` at time `t`, from the nearest doubles of the
   // rows; constant before the first row and after the last (for running
   // the law, not for proofs).

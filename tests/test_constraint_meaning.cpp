@@ -114,6 +114,15 @@ struct Exact {
   return ::testing::AssertionSuccess();
 }
 
+
+// A double of either sign between 2^-60 and 2^60, its magnitude drawn
+// uniformly in the exponent: the excess and margin properties run over
+// doubles of very different sizes.
+double signed_double_of_any_magnitude(test::Random& rnd) {
+  const double m = rnd.uniform(0.5, 1.0) * (rnd.pick(2) ? 1 : -1);
+  return std::ldexp(m, rnd.pick(120) - 60);
+}
+
 }  // namespace
 
 // ---- has_side ------------------------------------------------------------------
@@ -461,10 +470,7 @@ TEST(ConstraintMeaning, CertifiedExcessRoundsDownward) {
 // fails and >= 0 whenever a strict one does.
 TEST(ConstraintMeaning, CertifiedExcessIsTheRoundedDownRealExcess) {
   test::Random rnd(4242);
-  auto random_double = [&rnd] {
-    const double m = rnd.uniform(0.5, 1.0) * (rnd.pick(2) ? 1 : -1);
-    return std::ldexp(m, rnd.pick(120) - 60);
-  };
+  auto random_double = [&rnd] { return signed_double_of_any_magnitude(rnd); };
   for (int iter = 0; iter < 20000; ++iter) {
     const double a = random_double(), b = random_double(), w1 = std::fabs(random_double()),
                  w2 = std::fabs(random_double());
@@ -550,10 +556,7 @@ TEST(ConstraintMeaning, DistanceBeyondOnSimpleValues) {
 // is above; it is > 0 whenever a non-strict side holds with room to spare.
 TEST(ConstraintMeaning, CertifiedMarginIsTheRoundedDownRealMargin) {
   test::Random rnd(2612);
-  auto random_double = [&rnd] {
-    const double m = rnd.uniform(0.5, 1.0) * (rnd.pick(2) ? 1 : -1);
-    return std::ldexp(m, rnd.pick(120) - 60);
-  };
+  auto random_double = [&rnd] { return signed_double_of_any_magnitude(rnd); };
   for (int iter = 0; iter < 20000; ++iter) {
     const double a = random_double(), b = random_double(), w1 = std::fabs(random_double()),
                  w2 = std::fabs(random_double());

@@ -43,17 +43,7 @@ using ivm::test::MachineModel;
 using ivm::test::Random;
 using nlohmann::json;
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr std::size_t kDefaultQuestions = 50;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr std::size_t kDefaultQuestions = 50;
-#else
-constexpr std::size_t kDefaultQuestions = 200;
-#endif
-#else
-constexpr std::size_t kDefaultQuestions = 200;
-#endif
+constexpr std::size_t kDefaultQuestions = ivm::test::kSanitized ? 50 : 200;
 
 constexpr int kSamples = 400;  // per block, for the dense evaluation
 constexpr double kMmPerInch = 25.4;

@@ -64,18 +64,7 @@ using nlohmann::json;
 namespace {
 
 // Every run of the command is several times slower under AddressSanitizer.
-#if defined(__SANITIZE_ADDRESS__)
-#define IVM_FUZZ_LAW_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define IVM_FUZZ_LAW_ASAN 1
-#endif
-#endif
-#ifdef IVM_FUZZ_LAW_ASAN
-constexpr std::size_t kDefaultQuestions = 60;  // about 12 s
-#else
-constexpr std::size_t kDefaultQuestions = 400;  // about 10 s
-#endif
+constexpr std::size_t kDefaultQuestions = ivm::test::kSanitized ? 60 : 400;  // about 12 s / about 10 s
 
 std::string env_or(const char* name, const std::string& fallback) {
   const char* v = std::getenv(name);

@@ -63,17 +63,7 @@ namespace {
 using ivm::test::Random;
 using nlohmann::json;
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr std::size_t kDefaultQuestions = 20;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr std::size_t kDefaultQuestions = 20;
-#else
-constexpr std::size_t kDefaultQuestions = 200;
-#endif
-#else
-constexpr std::size_t kDefaultQuestions = 200;
-#endif
+constexpr std::size_t kDefaultQuestions = ivm::test::kSanitized ? 20 : 200;
 
 constexpr mpfr_prec_t kPrec = 200;
 

@@ -159,13 +159,19 @@ Matrix3 product(const Matrix3& a, const Matrix3& b) {
 
 // A law with rows every 0.37 s (so that most blocks are split, some several
 // times), spinning back and forth by up to about 1.6 rad.
-ivm::Law wavy_law(double until) {
+// A law with a row every 0.37 s from 0 to past `until`, phi = f(t).
+template <class F>
+ivm::Law rows_every_037_s(double until, F f) {
   std::vector<double> ts, phi;
   for (double t = 0; t < until + 1; t += 0.37) {
     ts.push_back(t);
-    phi.push_back(0.9 * std::sin(0.8 * t) + 0.05 * t);
+    phi.push_back(f(t));
   }
   return spin_law(ts, phi);
+}
+
+ivm::Law wavy_law(double until) {
+  return rows_every_037_s(until, [](double t) { return 0.9 * std::sin(0.8 * t) + 0.05 * t; });
 }
 
 void expect_same_path(const Timeline& in, const Timeline& out) {
@@ -629,12 +635,7 @@ double worst_axis_gap(const Timeline& in, const Timeline& out) {
 // the controller interpolates linearly leave the program's tool axis by up
 // to about a degree on a tilted tool, unless the blocks are split.
 ivm::Law fast_law(double until) {
-  std::vector<double> ts, phi;
-  for (double t = 0; t < until + 1; t += 0.37) {
-    ts.push_back(t);
-    phi.push_back(1.2 * std::sin(1.7 * t) + 0.4 * t);
-  }
-  return spin_law(ts, phi);
+  return rows_every_037_s(until, [](double t) { return 1.2 * std::sin(1.7 * t) + 0.4 * t; });
 }
 
 TEST(GcodeEmit, TheToolAxisStaysWithinTheToleranceEverywhere) {

@@ -522,11 +522,7 @@ TEST(SoundnessE2E, SingularMatrixAtTheEndOfTheRangeIsNotRegular) {
 // reserves terabytes of shadow address space at start-up, so it cannot run
 // under such a limit at all: there the runs go without it (the checks on how
 // they end still apply).
-#if defined(__SANITIZE_ADDRESS__)
-constexpr const char* kMemoryLimit = "";
-#else
-constexpr const char* kMemoryLimit = "ulimit -v 3000000; ";
-#endif
+constexpr const char* kMemoryLimit = ivm::test::kSanitized ? "" : "ulimit -v 3000000; ";
 
 ivm::test::RunResult run_limited(const std::string& args) {
   // The limit is set in the inner shell only; exec keeps the exit status (a

@@ -28,6 +28,7 @@
 // reproduces it by itself: IVM_DIFF_SEED=<that> IVM_DIFF_QUESTIONS=1.
 #include "parser/spec.hpp"
 #include "support/mpfr_reference.hpp"
+#include "support/test_support.hpp"
 #include "verifier/verifier.hpp"
 
 #include <gtest/gtest.h>
@@ -54,17 +55,7 @@ constexpr mpfr_prec_t kPrec = 200;
 // A fixed number of questions, so that what CI covers does not depend on the
 // machine's speed (about 35 s in Release here, fewer under the sanitizers,
 // which run some five times slower); longer runs on demand.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr std::size_t kDefaultQuestions = 600;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr std::size_t kDefaultQuestions = 600;
-#else
-constexpr std::size_t kDefaultQuestions = 3000;
-#endif
-#else
-constexpr std::size_t kDefaultQuestions = 3000;
-#endif
+constexpr std::size_t kDefaultQuestions = ivm::test::kSanitized ? 600 : 3000;
 
 struct Num {
   mpfr_t v;

@@ -10,8 +10,14 @@ namespace ivm::test {
 // a quarter of their random cases there (the instrumented code runs several
 // times slower; the Release build runs them all), and quality checks that
 // only measure how good an answer is are left to the Release build.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__)  // GCC
 inline constexpr bool kSanitized = true;
+#elif defined(__has_feature)       // clang
+#if __has_feature(address_sanitizer)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
 #else
 inline constexpr bool kSanitized = false;
 #endif
