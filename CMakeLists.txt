@@ -79,6 +79,7 @@ add_library(ivmotion_lib
   verifier/refiner.cpp
   verifier/bisector.cpp
   verifier/decide.cpp
+  search/run_control.cpp
   verifier/search.cpp
   verifier/scheduler.cpp
   verifier/report.cpp
@@ -170,7 +171,7 @@ install(TARGETS ivmotion_lib EXPORT ivmotionTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS ivmotion_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY core parser verifier optimizer gcode DESTINATION include/ivmotion FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY core parser search verifier optimizer gcode DESTINATION include/ivmotion FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT ivmotionTargets NAMESPACE ivmotion:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ivmotion)
 configure_package_config_file(cmake/ivmotionConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/ivmotionConfig.cmake

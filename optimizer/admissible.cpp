@@ -1,5 +1,6 @@
 #include "optimizer/admissible.hpp"
 
+#include "search/box_search.hpp"
 #include "verifier/bounders.hpp"
 #include "verifier/search.hpp"
 
@@ -100,44 +101,43 @@ Standing stand(steps::RunState& run, const steps::ConstraintPlan& plan, const Bo
 
 }  // namespace
 
-StepSet admissible_set(const Problem& p, const Interval& step, const AdmissibleOptions& options) {
-  StepSet out;
-  out.time = step;
-  const std::vector<std::size_t> free_vars = free_variables(p);
-  const VerifyOptions vo = search_options(step);
-  steps::RunState run(p, vo);
-  std::vector<steps::ConstraintPlan> plans;
-  for (const Constraint& c : p.constraints) plans.push_back(steps::make_plan(p, c, options.max_boxes, run.policy));
-  Workspace ws(p.dag);
+namespace {
 
-  Box root = p.domain();
-  root[p.time_var] = step;
-  // Boxes of the full variable space, with their depth: a wide box of free
-  // values is given few boxes to decide (it is usually split or excluded),
-  // a narrow one up to the whole budget.
-  std::vector<std::pair<Box, int>> stack;
-  stack.push_back({root, 0});
-  auto free_part = [&](const Box& b) {
-    Box f;
-    for (std::size_t v : free_vars) f.push_back(b[v]);
-    return f;
-  };
-  while (!stack.empty()) {
-    auto [box, depth] = std::move(stack.back());
-    stack.pop_back();
+// A box of the full variable space, with its depth: a wide box of free
+// values is given few boxes to decide (it is usually split or excluded), a
+// narrow one up to the whole budget.
+struct FreeCell {
+  Box box;
+  int depth = 0;
+};
+
+// Decides boxes of free values for admissible_set: each is admissible (every
+// constraint holds on it), excluded (one fails for all its free values) or,
+// when neither, split along its relatively widest free range down to the
+// resolution, where it stays undecided.
+class FreeBoxDecider {
+ public:
+  FreeBoxDecider(const Problem& p, const AdmissibleOptions& options, const std::vector<std::size_t>& free_vars,
+                 StepSet& out)
+      : p_(p), options_(options), free_vars_(free_vars), out_(out), vo_(search_options(out.time)), run_(p, vo_),
+        ws_(p.dag) {
+    for (const Constraint& c : p.constraints) plans_.push_back(steps::make_plan(p, c, options.max_boxes, run_.policy));
+  }
+
+  search::Step<FreeCell> decide(FreeCell cell) {
+    const Box& box = cell.box;
     bool all_hold = true;
     std::string excluded_by;
     double excluded_at = 0;
-    const std::size_t budget = std::min<std::size_t>(options.max_boxes, std::size_t{16} << std::min(depth, 30));
+    const std::size_t budget = std::min<std::size_t>(options_.max_boxes, std::size_t{16} << std::min(cell.depth, 30));
     // Searches only on boxes of free values narrow enough to be worth them.
     bool narrow = true;
-    for (std::size_t v : free_vars)
-      narrow &= box[v].width() <= p.vars[v].outer.width() * options.search_share;
-    for (const steps::ConstraintPlan& plan : plans) {
+    for (std::size_t v : free_vars_) narrow &= box[v].width() <= p_.vars[v].outer.width() * options_.search_share;
+    for (const steps::ConstraintPlan& plan : plans_) {
       // Once one constraint is open the box is split (or left undecided)
       // whatever the others say: they get only the cheap tests, which may
       // still exclude it.
-      const Standing s = stand(run, plan, box, budget, narrow && all_hold, free_vars, out.boxes, ws, excluded_at);
+      const Standing s = stand(run_, plan, box, budget, narrow && all_hold, free_vars_, out_.boxes, ws_, excluded_at);
       if (s == Standing::Excludes) {
         excluded_by = plan.model.c->name;
         break;
@@ -145,38 +145,74 @@ StepSet admissible_set(const Problem& p, const Interval& step, const AdmissibleO
       if (s == Standing::Open) all_hold = false;
     }
     if (!excluded_by.empty()) {
-      out.excluded.push_back(free_part(box));
-      out.excluded_by.push_back(excluded_by);
-      out.excluded_at.push_back(excluded_at);
-      continue;
+      out_.excluded.push_back(free_part(box));
+      out_.excluded_by.push_back(excluded_by);
+      out_.excluded_at.push_back(excluded_at);
+      return search::Step<FreeCell>::settled();
     }
     if (all_hold) {
-      out.admissible.push_back(free_part(box));
-      continue;
+      out_.admissible.push_back(free_part(box));
+      return search::Step<FreeCell>::settled();
     }
-    // Split the relatively widest free range, while it is wider than the resolution.
+    const int var = widest_free(box);
+    if (var < 0) {
+      out_.undecided.push_back(free_part(box));
+      return search::Step<FreeCell>::settled();
+    }
+    const Interval b = box[var];
+    FreeCell left{box, cell.depth + 1}, right{box, cell.depth + 1};
+    left.box[var] = Interval(b.lo(), b.mid());
+    right.box[var] = Interval(b.mid(), b.hi());
+    return search::Step<FreeCell>::split(std::move(left), std::move(right));
+  }
+
+ private:
+  Box free_part(const Box& b) const {
+    Box f;
+    for (std::size_t v : free_vars_) f.push_back(b[v]);
+    return f;
+  }
+
+  // The relatively widest free range, while it is wider than the
+  // resolution; -1 when none is.
+  int widest_free(const Box& box) const {
     int best = -1;
     double best_share = 0;
-    for (std::size_t v : free_vars) {
-      const double dom = p.vars[v].outer.width();
+    for (std::size_t v : free_vars_) {
+      const double dom = p_.vars[v].outer.width();
       const double share = dom > 0 ? box[v].width() / dom : 0;
       const double cut = box[v].mid();
-      if (share > options.resolution_share && share > best_share && box[v].lo() < cut && cut < box[v].hi()) {
+      if (share > options_.resolution_share && share > best_share && box[v].lo() < cut && cut < box[v].hi()) {
         best_share = share;
         best = static_cast<int>(v);
       }
     }
-    if (best < 0) {
-      out.undecided.push_back(free_part(box));
-      continue;
-    }
-    const Interval b = box[best];
-    Box left = box, right = box;
-    left[best] = Interval(b.lo(), b.mid());
-    right[best] = Interval(b.mid(), b.hi());
-    stack.push_back({std::move(right), depth + 1});
-    stack.push_back({std::move(left), depth + 1});
+    return best;
   }
+
+  const Problem& p_;
+  const AdmissibleOptions& options_;
+  const std::vector<std::size_t>& free_vars_;
+  StepSet& out_;
+  const VerifyOptions vo_;
+  steps::RunState run_;
+  std::vector<steps::ConstraintPlan> plans_;
+  Workspace ws_;
+};
+
+}  // namespace
+
+StepSet admissible_set(const Problem& p, const Interval& step, const AdmissibleOptions& options) {
+  StepSet out;
+  out.time = step;
+  const std::vector<std::size_t> free_vars = free_variables(p);
+  Box root = p.domain();
+  root[p.time_var] = step;
+  search::DepthFirst<FreeCell> open;
+  open.push({std::move(root), 0});
+  FreeBoxDecider decider(p, options, free_vars, out);
+  search::Limits limits;  // ends at the resolution
+  search::explore(open, decider, limits);
   return out;
 }
 

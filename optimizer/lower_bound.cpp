@@ -1,5 +1,6 @@
 #include "optimizer/lower_bound.hpp"
 
+#include "search/box_search.hpp"
 #include "verifier/bounders.hpp"
 #include "verifier/scheduler.hpp"
 
@@ -52,110 +53,161 @@ std::vector<ConstraintCorner> constraint_corners(const Problem& p,
   return out;
 }
 
-double best_lower(const Run& run, const Box& point, const LowerSearch& search, const std::vector<TermCorner>& corners,
-                  const std::vector<ConstraintCorner>& exclusions, Workspace& ws) {
-  const Problem& p = run.problem;
-  const ObjectiveModel& om = run.objective;
-  const std::vector<std::size_t>& free_vars = run.free_vars;
-  const double target = search.target, tolerance = search.tolerance;
-  if (!p.objective) return 0;
-  // Does some constraint fail for every free value of q, at `point` or at
-  // one of the exclusion corners?
-  auto excluded = [&](const Box& q) {
-    Box at = point;
-    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
-    for (const steps::ConstraintModel& m : run.constraints) {
-      const steps::Enclosure ce = steps::natural(p, m, at, ws);
-      if (ce.undefined || judge(*m.c, ce.expr, ce.lo, ce.hi) == Judgement::Violated) return true;
-    }
-    for (const ConstraintCorner& x : exclusions) {
-      Box cat = x.at;
-      for (std::size_t j = 0; j < free_vars.size(); ++j) cat[free_vars[j]] = q[j];
-      const steps::Enclosure ce = steps::natural(p, *x.model, cat, ws);
-      if (ce.undefined || judge(*x.model->c, ce.expr, ce.lo, ce.hi) == Judgement::Violated) return true;
-    }
-    return false;
-  };
-  // (lower bound over Q, value seen at Q's midpoint).
-  auto value = [&](const Box& q) -> std::pair<double, double> {
-    Box at = point;
-    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
-    const Interval e = enclose_objective(p, om, at, ws);
-    const double lower = e.is_empty() ? kInf : std::max(e.lo(), corner_lower(p, om, corners, free_vars, q, ws));
-    // Whether the constraints exclude the box matters only below the target.
-    if (lower < target && excluded(q)) return {kInf, kInf};
-    Box mid(free_vars.size());
-    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = mid[j] = Interval(q[j].mid());
-    const steps::Enclosure m = steps::natural(p, om.model, at, ws);
-    // A value seen bounds the best law's from above only where the
-    // constraints may hold.
-    if (!m.defined || m.expr.is_empty() || excluded(mid)) return {lower, kInf};
-    return {lower, std::max(m.expr.hi(), corner_lower(p, om, corners, free_vars, mid, ws))};
-  };
-  // A narrow box where the objective may be undefined: is it excluded by a
-  // determinant bound, enclosed by the centred form (sharper than the
-  // natural one that `value` tried, and dearer)?
-  auto excluded_near_singularity = [&](const Box& q) {
-    Box at = point;
-    for (std::size_t j = 0; j < free_vars.size(); ++j) at[free_vars[j]] = q[j];
-    for (const steps::ConstraintModel& m : run.constraints) {
-      if (m.det == kNoNode) continue;
-      const steps::Enclosure e = steps::natural(p, m, at, ws);
-      const Interval d = intersect(e.expr, steps::centred_det(p, m, at, ws));
-      if (d.is_empty() || judge(*m.c, d, e.lo, e.hi) == Judgement::Violated) return true;
-    }
-    return false;
-  };
-  using Open = std::pair<double, Box>;
-  auto later = [](const Open& a, const Open& b) { return a.first > b.first; };  // min-heap on the bound
-  Box root(free_vars.size());
-  for (std::size_t j = 0; j < free_vars.size(); ++j) root[j] = p.vars[free_vars[j]].outer;
-  std::vector<Open> open;
-  double best_seen = kInf, bound = kInf;
-  auto push = [&](Box q) {
+namespace {
+
+// A box of free values with the lower bound of the objective over it.
+struct Bounded {
+  double lower = 0;
+  Box q;
+};
+struct LowerBoundFirst {
+  bool operator()(const Bounded& a, const Bounded& b) const { return a.lower < b.lower; }
+};
+
+// Decides boxes of free values for best_lower, smallest bound first: the
+// box with the smallest bound is split until that bound reaches the target,
+// comes within the tolerance of the values seen, or the budget is spent;
+// that bound is then the result (`bound`).
+class LowerDecider {
+ public:
+  LowerDecider(const Run& run, const Box& point, const LowerSearch& search, const std::vector<TermCorner>& corners,
+               const std::vector<ConstraintCorner>& exclusions, Workspace& ws)
+      : run_(run), p_(run.problem), free_vars_(run.free_vars), point_(point), search_(search), corners_(corners),
+        exclusions_(exclusions), ws_(ws) {}
+
+  // The box with its lower bound (+inf when excluded); the value seen at
+  // its midpoint lowers best_seen.
+  Bounded bounded(Box q) {
     const auto [lo, seen] = value(q);
-    best_seen = std::min(best_seen, seen);
-    open.emplace_back(lo, std::move(q));
-    std::push_heap(open.begin(), open.end(), later);
-  };
-  push(root);
-  for (std::size_t boxes = 1; !open.empty();) {
-    const double lo = open.front().first;
-    // A box where the objective may be undefined (the interval solve
-    // fails on wide boxes; near a singularity, where the constraints
-    // exclude it) is split first, down to a resolution.
-    const bool undefined = lo == -kInf;
+    best_seen_ = std::min(best_seen_, seen);
+    ++boxes_;
+    return {lo, std::move(q)};
+  }
+
+  bool goal_reached(const Bounded& next) {
+    const double lo = next.lower;
     // A value seen below the target: no bound can reach it here, and the
     // bound is then wanted (`until_target`) only to a quarter of the gap.
-    const double tol =
-        search.until_target && best_seen < target ? std::max(tolerance, (target - best_seen) / 4) : tolerance;
-    if (lo >= target || lo >= best_seen - tol || boxes >= search.max_boxes) {
+    const double target = search_.target;
+    const double tol = search_.until_target && best_seen_ < target
+                           ? std::max(search_.tolerance, (target - best_seen_) / 4)
+                           : search_.tolerance;
+    if (lo >= target || lo >= best_seen_ - tol || boxes_ >= search_.max_boxes) {
       bound = lo;
-      break;
+      return true;
     }
-    std::pop_heap(open.begin(), open.end(), later);
-    Box q = std::move(open.back().second);
-    open.pop_back();
+    return false;
+  }
+
+  search::Step<Bounded> decide(Bounded cell) {
+    const Box& q = cell.q;
+    // A box where the objective may be undefined (the interval solve fails
+    // on wide boxes; near a singularity, where the constraints exclude it)
+    // is split first, down to a resolution.
+    const bool undefined = cell.lower == -kInf;
     int widest = -1;
     double w = 0;
-    for (std::size_t j = 0; j < free_vars.size(); ++j) {
-      const double s = q[j].width() / std::max(p.vars[free_vars[j]].outer.width(), 1e-300);
+    for (std::size_t j = 0; j < free_vars_.size(); ++j) {
+      const double s = q[j].width() / std::max(p_.vars[free_vars_[j]].outer.width(), 1e-300);
       if (s > w && (!undefined || s > 1.0 / 8192) && q[j].lo() < q[j].mid() && q[j].mid() < q[j].hi())
         w = s, widest = static_cast<int>(j);
     }
     if (widest < 0) {  // at the resolution: its bound stands
-      if (undefined && excluded_near_singularity(q)) continue;
-      bound = lo;
-      break;
+      if (undefined && excluded_near_singularity(q)) return search::Step<Bounded>::settled();
+      bound = cell.lower;
+      return search::Step<Bounded>::finish();
     }
     Box l = q, r = q;
     l[widest] = Interval(q[widest].lo(), q[widest].mid());
     r[widest] = Interval(q[widest].mid(), q[widest].hi());
-    push(std::move(l));
-    push(std::move(r));
-    boxes += 2;
+    Bounded first = bounded(std::move(l));
+    Bounded second = bounded(std::move(r));
+    return search::Step<Bounded>::split(std::move(first), std::move(second));
   }
-  return bound;
+
+  // The result: +inf when every box is excluded.
+  double bound = kInf;
+
+ private:
+  // `point` with the free variables over q.
+  Box at_point(const Box& base, const Box& q) const {
+    Box at = base;
+    for (std::size_t j = 0; j < free_vars_.size(); ++j) at[free_vars_[j]] = q[j];
+    return at;
+  }
+
+  // Does some constraint fail for every free value of q, at `point` or at
+  // one of the exclusion corners?
+  bool excluded(const Box& q) {
+    const Box at = at_point(point_, q);
+    for (const steps::ConstraintModel& m : run_.constraints) {
+      const steps::Enclosure ce = steps::natural(p_, m, at, ws_);
+      if (ce.undefined || judge(*m.c, ce.expr, ce.lo, ce.hi) == Judgement::Violated) return true;
+    }
+    for (const ConstraintCorner& x : exclusions_) {
+      const steps::Enclosure ce = steps::natural(p_, *x.model, at_point(x.at, q), ws_);
+      if (ce.undefined || judge(*x.model->c, ce.expr, ce.lo, ce.hi) == Judgement::Violated) return true;
+    }
+    return false;
+  }
+
+  // (lower bound over q, value seen at q's midpoint).
+  std::pair<double, double> value(const Box& q) {
+    const ObjectiveModel& om = run_.objective;
+    Box at = at_point(point_, q);
+    const Interval e = enclose_objective(p_, om, at, ws_);
+    const double lower = e.is_empty() ? kInf : std::max(e.lo(), corner_lower(p_, om, corners_, free_vars_, q, ws_));
+    // Whether the constraints exclude the box matters only below the target.
+    if (lower < search_.target && excluded(q)) return {kInf, kInf};
+    Box mid(free_vars_.size());
+    for (std::size_t j = 0; j < free_vars_.size(); ++j) at[free_vars_[j]] = mid[j] = Interval(q[j].mid());
+    const steps::Enclosure m = steps::natural(p_, om.model, at, ws_);
+    // A value seen bounds the best law's from above only where the
+    // constraints may hold.
+    if (!m.defined || m.expr.is_empty() || excluded(mid)) return {lower, kInf};
+    return {lower, std::max(m.expr.hi(), corner_lower(p_, om, corners_, free_vars_, mid, ws_))};
+  }
+
+  // A narrow box where the objective may be undefined: is it excluded by a
+  // determinant bound, enclosed by the centred form (sharper than the
+  // natural one that `value` tried, and dearer)?
+  bool excluded_near_singularity(const Box& q) {
+    const Box at = at_point(point_, q);
+    for (const steps::ConstraintModel& m : run_.constraints) {
+      if (m.det == kNoNode) continue;
+      const steps::Enclosure e = steps::natural(p_, m, at, ws_);
+      const Interval d = intersect(e.expr, steps::centred_det(p_, m, at, ws_));
+      if (d.is_empty() || judge(*m.c, d, e.lo, e.hi) == Judgement::Violated) return true;
+    }
+    return false;
+  }
+
+  const Run& run_;
+  const Problem& p_;
+  const std::vector<std::size_t>& free_vars_;
+  const Box& point_;
+  const LowerSearch& search_;
+  const std::vector<TermCorner>& corners_;
+  const std::vector<ConstraintCorner>& exclusions_;
+  Workspace& ws_;
+  double best_seen_ = kInf;
+  std::size_t boxes_ = 0;
+};
+
+}  // namespace
+
+double best_lower(const Run& run, const Box& point, const LowerSearch& search, const std::vector<TermCorner>& corners,
+                  const std::vector<ConstraintCorner>& exclusions, Workspace& ws) {
+  const Problem& p = run.problem;
+  if (!p.objective) return 0;
+  LowerDecider decider(run, point, search, corners, exclusions, ws);
+  Box root(run.free_vars.size());
+  for (std::size_t j = 0; j < run.free_vars.size(); ++j) root[j] = p.vars[run.free_vars[j]].outer;
+  search::BestFirst<Bounded, LowerBoundFirst> open;
+  open.push(decider.bounded(std::move(root)));
+  search::Limits limits;  // the decider's own goal and budget end it
+  search::explore(open, decider, limits);
+  return decider.bound;
 }
 
 Interval real_value(const Problem& p, std::size_t v, double x) {

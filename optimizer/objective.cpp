@@ -1,11 +1,11 @@
 #include "optimizer/objective.hpp"
 
+#include "search/box_search.hpp"
 #include "verifier/bisector.hpp"
 #include "verifier/bounders.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <queue>
 
 namespace ivm::opt {
 
@@ -45,7 +45,6 @@ struct Piece {
   std::vector<Interval> gradient;  // of the term with the largest bound, for the bisector
   std::size_t term;                // that term
   int splits;
-  bool operator<(const Piece& o) const { return upper < o.upper; }  // max-heap on upper
 };
 
 // An enclosure of a smooth term over `box` (natural and mean-value forms,
@@ -199,6 +198,82 @@ double corner_lower(const Problem& p, const ObjectiveModel& om, const std::vecto
   return best;
 }
 
+namespace {
+
+// Decides the pieces of maximise, best first by their upper bound: the top
+// piece is split until its bound comes within the tolerance of the best
+// value seen, or the box budget is spent.
+class MaximumDecider {
+ public:
+  MaximumDecider(const Problem& p, const ObjectiveModel& om, double tolerance, std::size_t max_boxes, Maximum& best,
+                 Workspace& ws)
+      : p_(p), om_(om), tolerance_(tolerance), max_boxes_(max_boxes), best_(best), ws_(ws) {}
+
+  // A piece of `b`, bounded by the term with the largest bound; its value
+  // at a point may raise the best lower bound.
+  Piece make_piece(Box b, int splits) {
+    Piece piece{-Interval::inf(), std::move(b), {}, 0, splits};
+    for (std::size_t k = 0; k < om_.terms.size(); ++k) {
+      const double u = term_upper(*om_.terms[k], enclose_term(p_, *om_.terms[k], piece.box, g_, true, ws_));
+      if (u > piece.upper || k == 0) {
+        piece.upper = u;
+        piece.term = k;
+        piece.gradient = g_;
+      }
+    }
+    const double lo = lower_at(p_, om_, piece, point_, ws_);
+    if (lo > best_.lower) {
+      best_.lower = lo;
+      best_.at = point_;
+    }
+    ++best_.boxes;
+    return piece;
+  }
+
+  bool goal_reached(const Piece& top) const {
+    const double tol = tolerance_ > 0 ? tolerance_ : 1e-3 * std::fabs(best_.lower);
+    return top.upper - best_.lower <= tol || best_.boxes >= max_boxes_;
+  }
+
+  search::Step<Piece> decide(Piece piece) {
+    const steps::Cell cell{piece.box, piece.splits, 1.0};
+    const auto var = steps::choose_var(p_, om_.terms[piece.term]->model, cell, piece.gradient, 0.0, policy_);
+    if (!var) {
+      leaves_.push_back(std::move(piece));  // cannot be split further: its bound stands
+      return search::Step<Piece>::settled();
+    }
+    auto [left, right] = steps::bisect(cell, *var, p_.time_var);
+    Piece first = make_piece(std::move(left.box), left.uncertain_splits);
+    Piece second = make_piece(std::move(right.box), right.uncertain_splits);
+    return search::Step<Piece>::split(std::move(first), std::move(second));
+  }
+
+  // The largest bound of the pieces that cannot be split.
+  double leaves_upper() const {
+    double u = -Interval::inf();
+    for (const Piece& l : leaves_) u = std::max(u, l.upper);
+    return u;
+  }
+
+ private:
+  const Problem& p_;
+  const ObjectiveModel& om_;
+  const double tolerance_;
+  const std::size_t max_boxes_;
+  Maximum& best_;
+  Workspace& ws_;
+  const steps::SearchPolicy policy_;
+  Box point_;
+  std::vector<Interval> g_;
+  std::vector<Piece> leaves_;
+};
+
+struct HigherBound {
+  bool operator()(const Piece& a, const Piece& b) const { return a.upper > b.upper; }
+};
+
+}  // namespace
+
 Maximum maximise(const Problem& p, const ObjectiveModel& om, const Box& box, double tolerance, std::size_t max_boxes,
                  Workspace& ws) {
   Maximum best;
@@ -207,49 +282,13 @@ Maximum maximise(const Problem& p, const ObjectiveModel& om, const Box& box, dou
     best.at = box;
     return best;
   }
-  const steps::SearchPolicy policy;
-  std::priority_queue<Piece> open;
-  Box point;
-  std::vector<Interval> g;
-  auto add = [&](Box b, int splits) {
-    Piece piece{-Interval::inf(), std::move(b), {}, 0, splits};
-    for (std::size_t k = 0; k < om.terms.size(); ++k) {
-      const double u = term_upper(*om.terms[k], enclose_term(p, *om.terms[k], piece.box, g, true, ws));
-      if (u > piece.upper || k == 0) {
-        piece.upper = u;
-        piece.term = k;
-        piece.gradient = g;
-      }
-    }
-    const double lo = lower_at(p, om, piece, point, ws);
-    if (lo > best.lower) {
-      best.lower = lo;
-      best.at = point;
-    }
-    ++best.boxes;
-    open.push(std::move(piece));
-  };
-  add(box, 0);
-  std::vector<Piece> leaves;  // pieces that cannot be split further
-  while (!open.empty()) {
-    const double top = open.top().upper;
-    const double tol = tolerance > 0 ? tolerance : 1e-3 * std::fabs(best.lower);
-    if (top - best.lower <= tol || best.boxes >= max_boxes) break;
-    Piece piece = open.top();
-    open.pop();
-    const steps::Cell cell{piece.box, piece.splits, 1.0};
-    const auto var = steps::choose_var(p, om.terms[piece.term]->model, cell, piece.gradient, 0.0, policy);
-    if (!var) {
-      leaves.push_back(std::move(piece));
-      continue;
-    }
-    auto [left, right] = steps::bisect(cell, *var, p.time_var);
-    add(std::move(left.box), left.uncertain_splits);
-    add(std::move(right.box), right.uncertain_splits);
-  }
-  double upper = best.lower;
-  if (!open.empty()) upper = std::max(upper, open.top().upper);
-  for (const Piece& l : leaves) upper = std::max(upper, l.upper);
+  MaximumDecider decider(p, om, tolerance, max_boxes, best, ws);
+  search::BestFirst<Piece, HigherBound> open;
+  open.push(decider.make_piece(box, 0));
+  search::Limits limits;  // the decider's own goal and budget end it
+  search::explore(open, decider, limits);
+  double upper = std::max(best.lower, decider.leaves_upper());
+  if (!open.empty()) upper = std::max(upper, open.next().upper);
   best.upper = upper;
   return best;
 }

@@ -60,8 +60,10 @@ add_test(NAME consumer_find_package
     -DIVM_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 
-# The verifier's parts, one test file per part, in one executable.
-file(GLOB IVM_VERIFIER_PART_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verifier/test_*.cpp)
+# The verifier's parts and the box search under it, one test file per part,
+# in one executable.
+file(GLOB IVM_VERIFIER_PART_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verifier/test_*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/search/test_*.cpp)
 add_executable(test_verifier_parts ${IVM_VERIFIER_PART_TESTS})
 target_compile_options(test_verifier_parts PRIVATE ${IVM_TEST_OPTIONS})
 # The writers of a finding are tested there too (test_finding_writer.cpp).

@@ -1,5 +1,6 @@
 #include "verifier/search.hpp"
 
+#include "search/box_search.hpp"
 #include "verifier/bisector.hpp"
 #include "verifier/bounders.hpp"
 
@@ -7,12 +8,8 @@
 
 namespace ivm::steps {
 
-RunState::RunState(const Problem& p, const VerifyOptions& o) : problem(p), options(o), policy(o.policy) {
-  start = Clock::now();
-  if (o.time_limit > 0) {
-    has_deadline = true;
-    deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.time_limit));
-  }
+RunState::RunState(const Problem& p, const VerifyOptions& o)
+    : problem(p), options(o), policy(o.policy), control(o.interrupt, o.time_limit) {
   const Interval time = p.vars[p.time_var].outer;
   // Shares of the width, computed without overflow for the widest ranges.
   const double share = policy.default_resolution_share;
@@ -20,72 +17,54 @@ RunState::RunState(const Problem& p, const VerifyOptions& o) : problem(p), optio
   mapping_resolution = std::max(resolution, policy.mapping_share * time.hi() - policy.mapping_share * time.lo());
 }
 
-void RunState::request_stop(const std::string& why) {
-  std::lock_guard<std::mutex> lock(stop_mutex);
-  if (!stop.exchange(true)) stop_reason = why;
-}
-
-bool RunState::should_stop() {
-  if (stop.load(std::memory_order_relaxed)) return true;
-  if (options.interrupt && options.interrupt->load(std::memory_order_relaxed)) {
-    request_stop("interrupted");
-    return true;
-  }
-  if (has_deadline && Clock::now() > deadline) {
-    request_stop("time limit reached");
-    return true;
-  }
-  return false;
-}
-
-void RunState::add_decided(double share) {
-  double cur = decided.load(std::memory_order_relaxed);
-  while (!decided.compare_exchange_weak(cur, cur + share, std::memory_order_relaxed)) {
-  }
-}
-
 Search::Search(RunState& run, const ConstraintPlan& plan, Workspace& ws)
     : run_(run), plan_(plan), ws_(ws), ctx_{run.problem, plan.model, run.policy, run.resolution} {}
 
-SliceResult Search::run(const Box& root, std::size_t budget, double weight) {
-  std::vector<Cell> stack;
-  stack.push_back({root, 0, weight});
-  bool mapping = false;
-  while (!stack.empty()) {
-    Cell cell = std::move(stack.back());
-    stack.pop_back();
-    // The box budget is per task (constraint x slice), so that where it runs
-    // out never depends on the other threads. Past the first witness the
-    // verdict is known: only a bounded effort goes on mapping the violated
-    // time ranges, and what stops then is that mapping.
-    const bool over_budget = result_.boxes >= budget;
-    if (over_budget) (mapping ? result_.mapping_stopped : result_.budget_exhausted) = true;
-    if (over_budget || run_.should_stop()) {
-      leave_unevaluated(cell.box);
-      for (; !stack.empty(); stack.pop_back()) leave_unevaluated(stack.back().box);
-      break;
-    }
-    if (result_.witness && !mapping) {
-      mapping = true;
-      budget = std::min(budget, result_.boxes + plan_.mapping_budget);
-    }
-    ++result_.boxes;
-    run_.total_boxes.fetch_add(1, std::memory_order_relaxed);
+// Decides the cells of Search::run: past the first witness the verdict is
+// known, and only a bounded effort (the plan's mapping budget) goes on
+// mapping the violated time ranges.
+class CellDecider {
+ public:
+  CellDecider(Search& s, search::Limits& limits) : s_(s), limits_(limits) {}
+  search::Step<Cell> decide(Cell cell) {
+    ++decided_;
     const double w = cell.weight;
     Cell left, right;
-    if (apply(decide(ctx_, std::move(cell), ws_), left, right)) {
-      stack.push_back(std::move(right));  // the earlier half first: depth-first in time order
-      stack.push_back(std::move(left));
-    } else {
-      run_.add_decided(w);
+    const bool split = s_.apply(steps::decide(s_.ctx_, std::move(cell), s_.ws_), left, right);
+    if (s_.result_.witness && !mapping_) {
+      mapping_ = true;
+      limits_.max_cells = std::min(limits_.max_cells, decided_ + s_.plan_.mapping_budget);
     }
+    if (split) return search::Step<Cell>::split(std::move(left), std::move(right));  // the earlier half first
+    s_.run_.control.add_decided(w);
+    return search::Step<Cell>::settled();
   }
+  bool mapping() const { return mapping_; }
+
+ private:
+  Search& s_;
+  search::Limits& limits_;
+  bool mapping_ = false;
+  std::size_t decided_ = 0;
+};
+
+SliceResult Search::run(const Box& root, std::size_t budget, double weight) {
+  // The box budget is per task (constraint x slice), so that where it runs
+  // out never depends on the other threads.
+  search::DepthFirst<Cell> open;
+  open.push({root, 0, weight});
+  search::Limits limits{budget, &run_.control};
+  CellDecider decider(*this, limits);
+  const search::Outcome o = search::explore(open, decider, limits);
+  result_.boxes = o.cells;
+  if (o.end == search::End::OverBudget) (decider.mapping() ? result_.mapping_stopped : result_.budget_exhausted) = true;
+  open.drain([&](Cell&& c) { leave_unevaluated(c.box); });
   return std::move(result_);
 }
 
 SliceResult Search::probe(const Box& domain, bool& settled) {
   ++result_.boxes;
-  run_.total_boxes.fetch_add(1, std::memory_order_relaxed);
+  run_.control.count_cell();
   Cell left, right;
   settled = !apply(decide(ctx_, Cell{domain, 0, 1.0}, ws_), left, right);
   return std::move(result_);
@@ -103,7 +82,7 @@ void Search::add_time_range(std::vector<TimeRange>& v, const Box& box) const {
 }
 
 void Search::record(Found&& f) {
-  if (run_.options.first_violation) run_.request_stop("first violation found (--first)");
+  if (run_.options.first_violation) run_.control.request_stop("first violation found (--first)");
   if (f.instants) add_range(result_.violated, f.instants->lo, f.instants->hi);
   if (!result_.witness || better_witness(f.witness, f.excess, *result_.witness, result_.excess, run_.problem.time_var)) {
     result_.witness = std::move(f.witness);

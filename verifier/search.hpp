@@ -1,6 +1,7 @@
-// The depth-first search of one constraint over one box (a time slice, or
-// the whole domain for the probe), with its box budget: it asks decide() for
-// each cell and records what the decisions found in a SliceResult.
+// The verifier's search of one constraint over one box (a time slice, or
+// the whole domain for the probe), with its box budget: depth-first on the
+// one box search (search/box_search.hpp), deciding each cell with decide()
+// and recording what the decisions found in a SliceResult.
 // Unit tests: tests/verifier/test_search.cpp.
 #pragma once
 
@@ -10,38 +11,25 @@
 #include "verifier/report.hpp"
 #include "verifier/verifier.hpp"
 
-#include <atomic>
-#include <chrono>
-#include <mutex>
-#include <string>
+#include "search/run_control.hpp"
 
 namespace ivm::steps {
 
-using Clock = std::chrono::steady_clock;
+using Clock = search::Clock;
 
-// Shared by all searches of one run: its settings, its stop flag, its
-// counters for the progress line.
+// Shared by all searches of one run: its settings and its run control (stop
+// flag, time limit, Ctrl-C, the counters of the progress line).
 struct RunState {
   const Problem& problem;
   const VerifyOptions& options;
   SearchPolicy policy;
   double resolution = 0;          // time width under which a cell is not split in time
   double mapping_resolution = 0;  // ... nor for mapping violated ranges (SearchPolicy::mapping_share)
-  Clock::time_point start, deadline;
-  bool has_deadline = false;
-  std::atomic<bool> stop{false};
-  std::string stop_reason;
-  std::mutex stop_mutex;
-  std::atomic<std::size_t> total_boxes{0};
-  std::atomic<double> decided{0};  // sum over constraints of decided time share
+  search::RunControl control;
 
-  // Reads the policy, the resolutions and the deadline from the options.
+  // Reads the policy, the resolutions, the interrupt and the time limit from
+  // the options.
   RunState(const Problem& p, const VerifyOptions& o);
-
-  void request_stop(const std::string& why);
-  // Stop requested, interrupted, or past the deadline.
-  bool should_stop();
-  void add_decided(double share);
 };
 
 class Search {
@@ -64,6 +52,7 @@ class Search {
   SliceResult sign_change_over(const Box& domain);
 
  private:
+  friend class CellDecider;
   // Records one decision; returns the cells to search next (none, or two).
   bool apply(Decision&& d, Cell& left, Cell& right);
   void record(Found&& f);

@@ -79,12 +79,12 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   {
     Workspace ws(problem.dag);
     const double weight = 1.0 / static_cast<double>(std::max<std::size_t>(1, plans.size()));
-    for (std::size_t ci = 0; ci < plans.size() && !run.should_stop(); ++ci) {
+    for (std::size_t ci = 0; ci < plans.size() && !run.control.should_stop(); ++ci) {
       bool settled = false;
       probed[ci] = steps::Search(run, plans[ci], ws).probe(domain, settled);
       if (settled) {
         sliced[ci] = 0;
-        run.add_decided(weight);
+        run.control.add_decided(weight);
       }
     }
   }
@@ -97,13 +97,13 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
     monitor = std::make_unique<steps::Monitor>(
         [&] {
           VerifyProgress pr;
-          pr.fraction_done = run.decided.load();
-          pr.boxes = run.total_boxes.load();
-          pr.seconds = std::chrono::duration<double>(steps::Clock::now() - run.start).count();
+          pr.fraction_done = run.control.decided();
+          pr.boxes = run.control.cells();
+          pr.seconds = run.control.seconds();
           try {
             options.progress(pr);
           } catch (...) {
-            run.request_stop("internal error");
+            run.control.request_stop("internal error");
             throw;
           }
         },
@@ -126,7 +126,7 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   };
   const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   steps::run_tasks(problem.dag, any_sliced ? n_tasks : 0, threads, std::chrono::milliseconds(1), run_task,
-                   [&] { run.request_stop("internal error"); });
+                   [&] { run.control.request_stop("internal error"); });
   if (monitor) monitor->finish();
 
   // Sign changes over the whole time range, for the `!=` constraints whose
@@ -156,9 +156,9 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
     report.constraints.push_back(std::move(cr));
   }
   report.verdict = run_verdict(report.constraints);
-  report.stopped = run.stop.load();
-  report.stop_reason = run.stop_reason;
-  report.seconds = std::chrono::duration<double>(steps::Clock::now() - run.start).count();
+  report.stopped = run.control.stopped();
+  report.stop_reason = run.control.stop_reason();
+  report.seconds = run.control.seconds();
   return report;
 }
 

@@ -111,6 +111,6 @@ TEST(Search, FirstViolationStopsTheRun) {
   Searcher k(s, o);
   const steps::SliceResult r = k.search(s.p().domain(), 100000);
   EXPECT_TRUE(r.witness);
-  EXPECT_TRUE(k.run.stop.load());
-  EXPECT_EQ(k.run.stop_reason, "first violation found (--first)");
+  EXPECT_TRUE(k.run.control.stopped());
+  EXPECT_EQ(k.run.control.stop_reason(), "first violation found (--first)");
 }
