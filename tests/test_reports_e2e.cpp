@@ -163,6 +163,30 @@ TEST(ReportsE2E, FirstBoxSettlesWholeQuestion) {
   EXPECT_EQ(j["stats"]["boxes"].get<std::size_t>(), j["constraints"].size());
 }
 
+// A bound 1e-6 m above the true largest leg length over the tolerance box
+// (trajectories/seed_circle_tight.ivm, the maximum from the closed form in
+// its header): the first box of each leg settles it, its time range shaved
+// from both ends (it took 562 boxes before). The same circle 1e-6 m below
+// the maximum of legs 4 and 5 is still violated on exactly those legs.
+TEST(ReportsE2E, FirstBoxSettlesABoundJustAboveTheTrueMaximum) {
+  const auto a = run_ivmotion("verify '" + ivm::test::source_path("trajectories/seed_circle_tight.ivm") +
+                              "' --json - --threads 1");
+  const json j = json::parse(a.out, nullptr, false);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(j["verdict"], "safe");
+  EXPECT_EQ(j["stats"]["boxes"].get<std::size_t>(), j["constraints"].size());
+  for (const auto& c : j["constraints"]) EXPECT_GE(c["range"][1].get<double>(), 0.7629845353) << c.dump();
+
+  const auto b = run_ivmotion("verify '" + ivm::test::source_path("trajectories/seed_circle_tight_violated.ivm") +
+                              "' --json - --threads 1");
+  const json k = json::parse(b.out, nullptr, false);
+  ASSERT_EQ(b.exit_code, 1) << b.err;
+  std::vector<std::string> violated;
+  for (const auto& c : k["constraints"])
+    if (c["verdict"] == "violated") violated.push_back(c["name"]);
+  EXPECT_EQ(violated, (std::vector<std::string>{"leg4", "leg5"}));
+}
+
 // Safe constraints say their limits and a certified margin: the margin is
 // at most the distance from the true extremes to the limits.
 TEST(ReportsE2E, SafeConstraintsPrintLimitAndMargin) {

@@ -4,6 +4,8 @@
 #include "verifier/bounders.hpp"
 #include "verifier/contractor.hpp"
 
+#include <algorithm>
+
 namespace ivm::steps {
 
 namespace {
@@ -56,8 +58,29 @@ class Decider {
         box = k.box;
         continue;  // decide again on what is left
       }
-      // 5. Bisect, or try harder at a leaf.
+      // 5. On the first cell: shave the time range, then decide again on
+      // what is left.
+      if (ctx_.shave_tests > 0 && !shaved_) {
+        shaved_ = true;
+        if (shave_time(box)) {
+          d_.current = Interval::empty();
+          return kind(Decision::Kind::Proven);
+        }
+        if (shaving_witness_) return violated(std::move(*shaving_witness_), false, false);
+        if (box[p.time_var].width() < ctx_.policy.shrink_ratio * time_before_shaving_) continue;
+      }
+      // 6. Bisect, or try harder at a leaf.
       return split_or_leaf(g);
+    }
+    // Decided again as often as allowed: the cell's time range may still
+    // be shaved before it is split.
+    if (ctx_.shave_tests > 0 && !shaved_) {
+      shaved_ = true;
+      if (shave_time(box)) {
+        d_.current = Interval::empty();
+        return kind(Decision::Kind::Proven);
+      }
+      if (shaving_witness_) return violated(std::move(*shaving_witness_), false, false);
     }
     std::vector<Interval> g;
     d_.current = natural_with_gradient(p, model_, box, ws_, g).expr;
@@ -87,6 +110,93 @@ class Decider {
       if (!sharp.is_empty()) en.expr = d_.current = sharp;
     }
     return satisfied(en);
+  }
+
+  // Whether the bounders prove the constraint on all of `box` (natural, then
+  // the derivative-based forms); `range` receives the enclosure they found.
+  // When they do not, the box's witness candidates are tried: `witness`
+  // receives a certified counterexample found there.
+  bool proven_by_bounders(const Box& box, Interval& range, std::optional<Found>& witness) {
+    const Problem& p = ctx_.problem;
+    const Enclosure nat = natural(p, model_, box, ws_);
+    range = nat.expr;
+    if (nat.defined && satisfied(nat)) return true;
+    std::vector<Interval> g;
+    Enclosure en = natural_with_gradient(p, model_, box, ws_, g);
+    const std::vector<double> mid = midpoint(box);
+    if (nat.defined && en.continuous) {
+      const Interval kept = d_.current;
+      const bool proven = sharpen(box, mid, g, en);
+      range = en.expr;
+      d_.current = kept;
+      if (proven) return true;
+    }
+    witness = finder_.at_candidates(box, mid, g, en);
+    return false;
+  }
+
+  // Shaves the time range of `box` from both ends: a slab at an end that the
+  // bounders prove is removed (its enclosure joins `removed`), and after two
+  // in a row the next slab is twice as wide; one they cannot prove is
+  // halved, down to a minimum width, where that end stays. An end where the
+  // constraint cannot be proven even at the instant itself stays at once
+  // (no slab from it can be proven: a violation, or a bound touched there).
+  // True when the two ends meet: the constraint holds on the whole box.
+  bool shave_time(Box& box) {
+    const Problem& p = ctx_.problem;
+    const std::size_t tv = p.time_var;
+    Interval& t = box[tv];
+    time_before_shaving_ = t.width();
+    if (!(t.width() > 0)) return false;
+    // Not the resolution: shaving splits no box, and a coarser resolution
+    // must never cost more boxes.
+    const double min_width = t.width() * ctx_.policy.shave_min_share;
+    double lo = t.lo(), hi = t.hi();
+    int tests = 0;
+    bool witnessed = false;  // at the current end
+    auto proven = [&](const Interval& time, Interval& range) {
+      ++tests;
+      Box slab = box;
+      slab[tv] = time;
+      std::optional<Found> found;
+      const bool ok = proven_by_bounders(slab, range, found);
+      if (found && !shaving_witness_) shaving_witness_ = std::move(found);
+      witnessed = found.has_value() || witnessed;
+      return ok;
+    };
+    for (const bool from_low : {true, false}) {
+      double width = (hi - lo) * ctx_.policy.shave_first_share;
+      bool last_proven = false, front_checked = false;
+      witnessed = false;
+      while (lo < hi && tests < ctx_.shave_tests) {
+        const bool whole = !(width < hi - lo);
+        const double cut = whole ? (from_low ? hi : lo) : from_low ? lo + width : hi - width;
+        Interval range;
+        if (proven(from_low ? Interval(lo, cut) : Interval(cut, hi), range)) {
+          d_.removed = hull(d_.removed, range);
+          (from_low ? lo : hi) = cut;
+          if (last_proven) width *= 2;
+          last_proven = true;
+          front_checked = false;
+          continue;
+        }
+        last_proven = false;
+        // A counterexample in the slab: the constraint fails beyond this
+        // end, which stays (the slices map where).
+        if (witnessed) break;
+        if (!front_checked) {
+          front_checked = true;
+          const double front = from_low ? lo : hi;
+          Interval at;
+          if (!proven(Interval(front), at)) break;
+        }
+        if (!(width > min_width)) break;
+        width = whole ? (hi - lo) / 2 : width / 2;
+      }
+    }
+    if (!(lo < hi)) return true;
+    t = Interval(lo, hi);
+    return false;
   }
 
   Decision split_or_leaf(const std::vector<Interval>& g) {
@@ -121,6 +231,9 @@ class Decider {
   Workspace& ws_;
   WitnessFinder finder_;
   Decision d_;
+  bool shaved_ = false;
+  double time_before_shaving_ = 0;
+  std::optional<Found> shaving_witness_;  // the first counterexample the shaving met
 };
 
 }  // namespace

@@ -1,8 +1,10 @@
 // One decision of the search: what a cell is, given one constraint. The
 // steps in order of cost: natural enclosure -> mean-value form, centred
 // determinant and regularity, monotonicity -> witness candidates -> HC4 on
-// the negated constraint (then decide again on what is left) -> bisection;
-// at a leaf, NLopt-refined witnesses and sign changes across the box.
+// the negated constraint (then decide again on what is left) -> on the first
+// cell, shaving of the time range from both ends (then decide again) ->
+// bisection; at a leaf, NLopt-refined witnesses and sign changes across the
+// box.
 //
 // decide() has no side effect: everything it learnt is in the Decision it
 // returns (the search records it). Unit tests: tests/verifier/test_decide.cpp.
@@ -21,6 +23,12 @@ struct DecideContext {
   const ConstraintModel& model;
   const SearchPolicy& policy;
   double resolution = 0;  // time width under which a cell is not split in time
+  // Shave the time range before splitting (in the manner of 3BCID), trying
+  // at most this many slabs (0: none): slabs at both ends of it where the
+  // bounders prove the constraint are removed. For the first cell of a run,
+  // where a question whose bound sits just above the true extreme is then
+  // settled at once instead of over many boxes.
+  int shave_tests = 0;
 };
 
 struct Decision {

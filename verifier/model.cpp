@@ -41,6 +41,11 @@ ConstraintPlan make_plan(const Problem& p, const Constraint& c, std::size_t max_
                                  : std::max<std::size_t>(floor, static_cast<std::size_t>(policy.default_max_boxes * scale));
   plan.mapping_budget =
       std::max<std::size_t>(policy.min_mapping_boxes, static_cast<std::size_t>(policy.mapping_boxes * scale));
+  // Not a determinant: its centred forms make a slab cost as much as a box
+  // of the search, and it is seldom proven on a slab the search would not
+  // split anyway (shaving made the seed's singularity questions 4 to 16 %
+  // slower).
+  plan.shave_tests = m.det == kNoNode ? policy.shave_tests : 0;
   return plan;
 }
 

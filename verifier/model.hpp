@@ -36,6 +36,7 @@ struct ConstraintPlan {
   ConstraintModel model;
   std::size_t max_boxes = 0;       // boxes the constraint may process, over all its slices
   std::size_t mapping_budget = 0;  // further boxes once a slice holds a witness
+  int shave_tests = 0;             // slabs the first cell's time shaving may try
   // The share of max_boxes of slice `s` of `n`: every box goes to some slice,
   // none is added.
   std::size_t slice_budget(std::size_t s, std::size_t n) const {

@@ -23,6 +23,14 @@ struct SearchPolicy {
   // width (below that, deciding again costs more than it gains).
   double shrink_ratio = 0.9;
 
+  // Shaving of the first cell's time range (decide.hpp, DecideContext::
+  // shave_tests): the first slab is this share of the range, the smallest
+  // this share of it, and at most this many slabs are tried over both ends
+  // (none for a determinant, verifier/model.cpp).
+  double shave_first_share = 1.0 / 16;
+  double shave_min_share = 1.0 / 65536;
+  int shave_tests = 96;
+
   // Budgets in boxes, set for a reference constraint of `reference_cost`
   // (cone nodes x (variables + 1): a leg, ~100 nodes over ~10 variables) and
   // scaled down in proportion for costlier ones (a 6x6 determinant over 40

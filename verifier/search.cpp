@@ -62,11 +62,15 @@ SliceResult Search::run(const Box& root, std::size_t budget, double weight) {
   return std::move(result_);
 }
 
-SliceResult Search::probe(const Box& domain, bool& settled) {
+SliceResult Search::probe(const Box& domain, bool& settled, Interval& time_left) {
   ++result_.boxes;
   run_.control.count_cell();
   Cell left, right;
-  settled = !apply(decide(ctx_, Cell{domain, 0, 1.0}, ws_), left, right);
+  DecideContext first = ctx_;
+  first.shave_tests = plan_.shave_tests;
+  Decision d = decide(first, Cell{domain, 0, 1.0}, ws_);
+  time_left = d.cell.box[run_.problem.time_var];
+  settled = !apply(std::move(d), left, right);
   return std::move(result_);
 }
 

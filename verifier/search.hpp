@@ -40,11 +40,13 @@ class Search {
   // is the root's share of the run (progress).
   SliceResult run(const Box& root, std::size_t budget, double weight);
 
-  // The root decision alone on the whole domain: a question that its first
-  // box settles costs one box, not one per time slice. `settled` is false
-  // when the box would be split: the slices then take over (a witness found
-  // on the way is kept).
-  SliceResult probe(const Box& domain, bool& settled);
+  // The root decision alone on the whole domain, its time range shaved: a
+  // question that its first box settles costs one box, not one per time
+  // slice. `settled` is false when the box would be split: the slices then
+  // take over (a witness found on the way is kept), each on its share of
+  // `time_left`, the hull of the times the decision could not prove (the
+  // rest holds the constraint).
+  SliceResult probe(const Box& domain, bool& settled, Interval& time_left);
 
   // `!= 0`: a certified sign change between the two ends of the whole time
   // range proves a zero that every slice may miss (it can sit on a slice

@@ -1,7 +1,8 @@
 // The generic motion verifier: how a run is put together from its parts.
 //
-// Each constraint is first decided on the whole domain (the probe); what is
-// left is cut into the policy's fixed time slices, one search per
+// Each constraint is first decided on the whole domain (the probe, whose
+// time range is shaved from both ends); what it leaves of the time range is
+// cut along the policy's fixed time slices, one search per
 // (constraint, slice), run on the thread scheduler; `!= 0` constraints with
 // no witness then try a sign change over the whole time range; the report
 // aggregates it all. The slices are fixed in number whatever the thread
@@ -76,12 +77,13 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   // spec's order, so the result never depends on the threads).
   std::vector<SliceResult> probed(plans.size());
   std::vector<char> sliced(plans.size(), 1);
+  std::vector<Interval> time_left(plans.size(), domain[problem.time_var]);
   {
     Workspace ws(problem.dag);
     const double weight = 1.0 / static_cast<double>(std::max<std::size_t>(1, plans.size()));
     for (std::size_t ci = 0; ci < plans.size() && !run.control.should_stop(); ++ci) {
       bool settled = false;
-      probed[ci] = steps::Search(run, plans[ci], ws).probe(domain, settled);
+      probed[ci] = steps::Search(run, plans[ci], ws).probe(domain, settled, time_left[ci]);
       if (settled) {
         sliced[ci] = 0;
         run.control.add_decided(weight);
@@ -117,8 +119,14 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   auto run_task = [&](std::size_t t, Workspace& ws) {
     const std::size_t ci = t / slices.size(), si = t % slices.size();
     if (!sliced[ci]) return;
+    // Only where the probe left something to prove: the rest of the slice
+    // holds the constraint.
     Box root = domain;
-    root[problem.time_var] = slices[si];
+    root[problem.time_var] = intersect(slices[si], time_left[ci]);
+    if (root[problem.time_var].is_empty()) {
+      run.control.add_decided(slice_weight);
+      return;
+    }
     // The probe's box is counted against the first slice's share.
     std::size_t budget = plans[ci].slice_budget(si, slices.size());
     if (si == 0 && budget > 0) --budget;
