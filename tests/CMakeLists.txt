@@ -78,3 +78,18 @@ target_compile_options(test_optimizer_parts PRIVATE ${IVM_TEST_OPTIONS})
 target_link_libraries(test_optimizer_parts PRIVATE ivm_test_support)
 target_precompile_headers(test_optimizer_parts REUSE_FROM ivm_test_support)
 add_test(NAME test_optimizer_parts COMMAND test_optimizer_parts WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# The longest test programs first (ctest runs higher costs first on a clean
+# checkout, where it has no timings of its own yet): with two cores, one of
+# them starting last would leave the other core idle at the end.
+set(IVM_LONG_TESTS
+  test_gcode_linuxcnc_frontend test_verify_differential test_gcode_emit test_soundness3_e2e test_projections
+  test_gcode_reader test_optimize_e2e test_interval_mpfr test_fuzz_gcode test_gcode_planner test_parser
+  test_soundness_e2e test_fuzz_law test_fuzz_optimize)
+set(IVM_TEST_COST 100)
+foreach(t ${IVM_LONG_TESTS})
+  if(TEST ${t})
+    set_tests_properties(${t} PROPERTIES COST ${IVM_TEST_COST})
+    math(EXPR IVM_TEST_COST "${IVM_TEST_COST} - 5")
+  endif()
+endforeach()

@@ -32,4 +32,15 @@ struct Contraction {
 Contraction contract_negation(const Problem& p, const ConstraintModel& m, const Box& box, const Enclosure& en,
                               double shrink_ratio, Workspace& ws);
 
+// The mean-value step on the negated constraint (in the manner of Ibex's
+// centred-form contractors): a point x of the box where the constraint may
+// fail has f(c) + sum_j g_j (x_j - c_j) in the negated target, c the
+// midpoint and g the gradient enclosure over the box (`gradient`, over
+// m.vars), so each x_k is narrowed, in turn, to what that linear relation
+// allows given the others. Sharp where HC4 is weak: a variable that occurs
+// many times, whose dependency the linear form keeps. Same conditions as
+// mean_value (defined and continuous on the box; `en.continuous`).
+Contraction contract_mean_value(const Problem& p, const ConstraintModel& m, const Box& box, const Enclosure& en,
+                                const std::vector<Interval>& gradient, double shrink_ratio, Workspace& ws);
+
 }  // namespace ivm::steps

@@ -20,7 +20,8 @@ class Decider {
   Decision run() {
     const Problem& p = ctx_.problem;
     Box& box = d_.cell.box;
-    for (int round = 0; round < ctx_.policy.decide_rounds; ++round) {
+    const int rounds = ctx_.first_cell ? ctx_.policy.first_cell_rounds : ctx_.policy.decide_rounds;
+    for (int round = 0; round < rounds; ++round) {
       // 1. Natural enclosure: the cheapest proof, tried first. A box where
       // some sub-expression has no value at any point violates the
       // constraint at each of its points.
@@ -58,9 +59,22 @@ class Decider {
         box = k.box;
         continue;  // decide again on what is left
       }
+      // On the first cell, the mean-value step where HC4 removed nothing
+      // worth deciding again.
+      const Contraction mv = !ctx_.first_cell ? Contraction{}
+                                              : contract_mean_value(p, model_, box, en, g, ctx_.policy.shrink_ratio, ws_);
+      d_.removed = hull(d_.removed, mv.removed);
+      if (mv.result == Contraction::Result::Proven) {
+        d_.current = Interval::empty();
+        return kind(Decision::Kind::Proven);
+      }
+      if (mv.result == Contraction::Result::Shrunk) {
+        box = mv.box;
+        continue;
+      }
       // 5. On the first cell: shave the time range, then decide again on
       // what is left.
-      if (ctx_.shave_tests > 0 && !shaved_) {
+      if (ctx_.first_cell && ctx_.shave_tests > 0 && !shaved_) {
         shaved_ = true;
         if (shave_time(box)) {
           d_.current = Interval::empty();
@@ -74,7 +88,7 @@ class Decider {
     }
     // Decided again as often as allowed: the cell's time range may still
     // be shaved before it is split.
-    if (ctx_.shave_tests > 0 && !shaved_) {
+    if (ctx_.first_cell && ctx_.shave_tests > 0 && !shaved_) {
       shaved_ = true;
       if (shave_time(box)) {
         d_.current = Interval::empty();

@@ -23,11 +23,15 @@ struct DecideContext {
   const ConstraintModel& model;
   const SearchPolicy& policy;
   double resolution = 0;  // time width under which a cell is not split in time
-  // Shave the time range before splitting (in the manner of 3BCID), trying
-  // at most this many slabs (0: none): slabs at both ends of it where the
-  // bounders prove the constraint are removed. For the first cell of a run,
-  // where a question whose bound sits just above the true extreme is then
-  // settled at once instead of over many boxes.
+  // The first cell of a run (the probe) is contracted harder than the
+  // others, as Ibex's solver does its cells: HC4 rounds until nothing worth
+  // deciding again is removed (up to SearchPolicy::first_cell_rounds), the
+  // mean-value step on the negated constraint, and the time range shaved
+  // from both ends in the manner of 3BCID, trying at most `shave_tests`
+  // slabs (0: none). A question whose bound sits just above the true
+  // extreme is then settled at once instead of over many boxes; on every
+  // cell that would cost more than the boxes it saves.
+  bool first_cell = false;
   int shave_tests = 0;
 };
 

@@ -17,8 +17,11 @@ struct SearchPolicy {
   int max_uncertain_splits = 24;
   // An uncertain range narrower than this share of its domain is not split.
   double uncertain_min_share = 1.0 / 4096;
-  // A box is decided again after a contraction at most this often.
+  // A box is decided again after a contraction at most this often (the
+  // first cell of a run, the probe, up to the second count: HC4 nearly to
+  // its fixpoint there).
   int decide_rounds = 4;
+  int first_cell_rounds = 16;
   // A contraction counts when some range keeps less than this share of its
   // width (below that, deciding again costs more than it gains).
   double shrink_ratio = 0.9;

@@ -67,6 +67,7 @@ SliceResult Search::probe(const Box& domain, bool& settled, Interval& time_left)
   run_.control.count_cell();
   Cell left, right;
   DecideContext first = ctx_;
+  first.first_cell = true;
   first.shave_tests = plan_.shave_tests;
   Decision d = decide(first, Cell{domain, 0, 1.0}, ws_);
   time_left = d.cell.box[run_.problem.time_var];

@@ -82,3 +82,61 @@ TEST(Contractor, KeepsEveryViolatingPointOfRandomBoxes) {
     }
   }
 }
+
+namespace {
+
+steps::Contraction mean_value_on(Spec& s, const Box& b) {
+  std::vector<Interval> g;
+  const steps::Enclosure en = s.with_gradient(b, g);
+  return steps::contract_mean_value(s.p(), s.m(), b, en, g, steps::SearchPolicy{}.shrink_ratio, s.ws());
+}
+
+}  // namespace
+
+// T - u + u > 0.9 only for T > 0.9: HC4 sees two independent u and removes
+// nothing, the mean-value step sees that u cancels (its partial derivative
+// is 0) and keeps T >= 0.9 only.
+TEST(Contractor, TheMeanValueStepContractsWhereHC4CannotSeeTheDependency) {
+  Spec s("uncertain u in [-1, 1];\nconstraints\n  c: T - u + u <= 0.9;\n", "c");
+  const Box b = s.p().domain();
+  EXPECT_EQ(contract_on(s, b).result, steps::Contraction::Result::Unchanged);
+  const steps::Contraction k = mean_value_on(s, b);
+  ASSERT_EQ(k.result, steps::Contraction::Result::Shrunk);
+  EXPECT_LE(k.box[s.var("T")].lo(), 0.9);
+  EXPECT_GE(k.box[s.var("T")].lo(), 0.899);
+  EXPECT_EQ(k.box[s.var("T")].hi(), 1.0);
+  EXPECT_LE(k.removed.hi(), 0.9);
+  // Below the range of T, nothing fails: proven.
+  Spec lower("uncertain u in [-1, 1];\nconstraints\n  c: T - u + u <= 1.25;\n", "c");
+  EXPECT_EQ(mean_value_on(lower, lower.p().domain()).result, steps::Contraction::Result::Proven);
+}
+
+TEST(Contractor, TheMeanValueStepKeepsEveryViolatingPointOfRandomBoxes) {
+  const std::string text =
+      "uncertain u in [-1, 1];\nconstraints\n  a: sin(3*T) * cos(u) + u <= 0.7;\n"
+      "  b: exp(T - u) / (2 + u) >= 0.6;\n  c: 0.1 <= T*u - T^2 <= 0.3;\n  d: T*(1 - T) + 0.1*u*T <= 0.24;\n";
+  test::Random rnd(12);
+  int shrunk = 0, proven = 0;
+  for (const char* name : {"a", "b", "c", "d"}) {
+    Spec s(text, name);
+    SCOPED_TRACE(name);
+    for (int trial = 0; trial < 300; ++trial) {
+      const Box b = sub_box(s.p().domain(), rnd);
+      const steps::Contraction k = mean_value_on(s, b);
+      shrunk += k.result == steps::Contraction::Result::Shrunk;
+      proven += k.result == steps::Contraction::Result::Proven;
+      for (int i = 0; i < 20; ++i) {
+        Box x(b.size());
+        for (std::size_t v = 0; v < b.size(); ++v) x[v] = Interval(rnd.uniform(b[v].lo(), b[v].hi()));
+        if (s.evaluate_point(x).judgement != Judgement::Violated) continue;
+        ASSERT_NE(k.result, steps::Contraction::Result::Proven) << show(b) << " loses " << show(x);
+        if (k.result == steps::Contraction::Result::Shrunk) {
+          for (std::size_t v = 0; v < b.size(); ++v) ASSERT_TRUE(subset(x[v], k.box[v])) << show(x);
+        }
+      }
+    }
+  }
+  // The property is not vacuous: the step contracts and proves boxes.
+  EXPECT_GT(shrunk, 20);
+  EXPECT_GT(proven, 5);
+}
