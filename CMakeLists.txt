@@ -132,7 +132,7 @@ target_include_directories(ivmotion_lib PRIVATE $<TARGET_PROPERTY:NLopt::nlopt,I
 # (cli/finding_writer.hpp), for every subcommand: a library of their own so
 # that the unit tests (test_verifier_parts) link the very code the command
 # runs. Position-independent: it goes into the command and the tests alike.
-add_library(ivmotion_report STATIC cli/finding_text.cpp cli/finding_json.cpp)
+add_library(ivmotion_report STATIC cli/finding_text.cpp cli/finding_json.cpp cli/time_left.cpp)
 set_target_properties(ivmotion_report PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(ivmotion_report PRIVATE ${IVM_WARNINGS})
 target_link_libraries(ivmotion_report PUBLIC ivmotion_lib fmt::fmt-header-only nlohmann_json::nlohmann_json)

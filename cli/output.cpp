@@ -244,13 +244,14 @@ ProgressLine::~ProgressLine() {
 }
 
 void ProgressLine::show(double fraction_done, double seconds, const std::string& detail) {
+  left_.add(seconds, fraction_done);
   if (seconds < 1.0) return;
   if (!tty_ && printed_ && seconds - last_ < 5.0) return;
   last_ = seconds;
   const double f = std::min(1.0, fraction_done);
   std::string left = "time left unknown";
-  if (f > 0.001) left = fmt::format("about {:.0f} s left", std::ceil(seconds * (1 - f) / f));
-  std::fprintf(stderr, "%s%s: %.1f%% decided, %s, %.1f s, %s%s", tty_ ? "\r" : "", command_.c_str(), 100.0 * f,
+  if (const auto s = left_.estimate()) left = fmt::format("about {:.0f} s left", std::ceil(*s));
+  std::fprintf(stderr, "%s%s: %.1f%% done, %s, %.1f s, %s%s", tty_ ? "\r" : "", command_.c_str(), 100.0 * f,
                detail.c_str(), seconds, left.c_str(), tty_ ? "   " : "\n");
   std::fflush(stderr);
   printed_ = true;

@@ -4,6 +4,8 @@
 // outputs (docs/verifier.md, "Output files").
 #pragma once
 
+#include "cli/time_left.hpp"
+
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -113,6 +115,7 @@ class ProgressLine {
   bool tty_ = false;
   bool printed_ = false;
   double last_ = 0;
+  TimeLeft left_;
 };
 
 class OutputFailures {

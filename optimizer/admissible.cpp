@@ -81,7 +81,7 @@ Standing stand(steps::RunState& run, const steps::ConstraintPlan& plan, const Bo
   if (whole.defined && judge(*plan.model.c, whole.expr, whole.lo, whole.hi) == Judgement::Satisfied)
     return Standing::Holds;
   if (!search) return Standing::Open;
-  steps::SliceResult r = steps::Search(run, plan, ws).run(root, budget, 0.0);
+  steps::SliceResult r = steps::Search(run, plan, ws).run(root, budget);
   boxes += r.boxes;
   if (r.witness) {
     // The witness's instant and uncertain values, with every free value of

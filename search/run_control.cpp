@@ -1,5 +1,7 @@
 #include "search/run_control.hpp"
 
+#include <algorithm>
+
 namespace ivm::search {
 
 RunControl::RunControl(const std::atomic<bool>* interrupt, double time_limit)
@@ -35,10 +37,25 @@ std::string RunControl::stop_reason() const {
 
 double RunControl::seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
-void RunControl::add_decided(double share) {
-  double cur = decided_.load(std::memory_order_relaxed);
-  while (!decided_.compare_exchange_weak(cur, cur + share, std::memory_order_relaxed)) {
+void RunControl::plan_tasks(const std::vector<double>& shares) {
+  shares_ = shares;
+  progress_ = std::make_unique<std::atomic<double>[]>(shares.size());
+  for (std::size_t k = 0; k < shares.size(); ++k) progress_[k].store(0, std::memory_order_relaxed);
+  n_tasks_ = shares.size();
+}
+
+void RunControl::task_progress(std::size_t task, double fraction) {
+  if (task >= n_tasks_) return;
+  std::atomic<double>& p = progress_[task];
+  double cur = p.load(std::memory_order_relaxed);
+  while (fraction > cur && !p.compare_exchange_weak(cur, fraction, std::memory_order_relaxed)) {
   }
+}
+
+double RunControl::fraction_done() const {
+  double done = 0;
+  for (std::size_t k = 0; k < n_tasks_; ++k) done += shares_[k] * std::min(1.0, progress_[k].load(std::memory_order_relaxed));
+  return done;
 }
 
 }  // namespace ivm::search

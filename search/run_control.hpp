@@ -8,8 +8,10 @@
 #include <atomic>
 #include <chrono>
 #include <cstddef>
+#include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace ivm::search {
 
@@ -35,12 +37,22 @@ class RunControl {
   Clock::time_point start() const { return start_; }
   double seconds() const;
 
-  // Progress: cells decided so far, and the share of the run's volume
-  // decided (each search adds the weight of what it settles).
+  // Progress: cells decided so far.
   void count_cell() { cells_.fetch_add(1, std::memory_order_relaxed); }
   std::size_t cells() const { return cells_.load(std::memory_order_relaxed); }
-  void add_decided(double share);
-  double decided() const { return decided_.load(std::memory_order_relaxed); }
+
+  // Progress by task: the run is cut into tasks with their shares of it
+  // (summing to 1), each reporting how far it is, 0 to 1. A task that
+  // decides its volume, or spends its budget of cells, is done: so how far
+  // it is counts both (the larger), and a hard remainder that ends on its
+  // budget does not read as "almost done" for ever. Set the tasks before
+  // any is reported; tasks() is 0 until then.
+  void plan_tasks(const std::vector<double>& shares);
+  std::size_t tasks() const { return n_tasks_; }
+  // Raises task k's progress to `fraction` (never lowers it).
+  void task_progress(std::size_t task, double fraction);
+  // The sum of the shares times the progress.
+  double fraction_done() const;
 
  private:
   const std::atomic<bool>* interrupt_;
@@ -50,7 +62,9 @@ class RunControl {
   std::string reason_;
   mutable std::mutex reason_mutex_;
   std::atomic<std::size_t> cells_{0};
-  std::atomic<double> decided_{0};
+  std::size_t n_tasks_ = 0;
+  std::vector<double> shares_;
+  std::unique_ptr<std::atomic<double>[]> progress_;
 };
 
 }  // namespace ivm::search

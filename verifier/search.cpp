@@ -22,10 +22,11 @@ Search::Search(RunState& run, const ConstraintPlan& plan, Workspace& ws)
 
 // Decides the cells of Search::run: past the first witness the verdict is
 // known, and only a bounded effort (the plan's mapping budget) goes on
-// mapping the violated time ranges.
+// mapping the violated time ranges. Tells the run control how far its task
+// is: the share of its volume decided, or of its budget spent, the larger.
 class CellDecider {
  public:
-  CellDecider(Search& s, search::Limits& limits) : s_(s), limits_(limits) {}
+  CellDecider(Search& s, search::Limits& limits, std::size_t task) : s_(s), limits_(limits), task_(task) {}
   search::Step<Cell> decide(Cell cell) {
     ++decided_;
     const double w = cell.weight;
@@ -35,8 +36,12 @@ class CellDecider {
       mapping_ = true;
       limits_.max_cells = std::min(limits_.max_cells, decided_ + s_.plan_.mapping_budget);
     }
+    if (!split) volume_ += w;
+    if (task_ != Search::kNoTask) {
+      const double spent = static_cast<double>(decided_) / static_cast<double>(std::max<std::size_t>(1, limits_.max_cells));
+      s_.run_.control.task_progress(task_, std::max(volume_, spent));
+    }
     if (split) return search::Step<Cell>::split(std::move(left), std::move(right));  // the earlier half first
-    s_.run_.control.add_decided(w);
     return search::Step<Cell>::settled();
   }
   bool mapping() const { return mapping_; }
@@ -44,21 +49,24 @@ class CellDecider {
  private:
   Search& s_;
   search::Limits& limits_;
+  const std::size_t task_;
   bool mapping_ = false;
   std::size_t decided_ = 0;
+  double volume_ = 0;  // share of the root decided
 };
 
-SliceResult Search::run(const Box& root, std::size_t budget, double weight) {
+SliceResult Search::run(const Box& root, std::size_t budget, std::size_t task) {
   // The box budget is per task (constraint x slice), so that where it runs
   // out never depends on the other threads.
   search::DepthFirst<Cell> open;
-  open.push({root, 0, weight});
+  open.push({root, 0, 1.0});
   search::Limits limits{budget, &run_.control};
-  CellDecider decider(*this, limits);
+  CellDecider decider(*this, limits, task);
   const search::Outcome o = search::explore(open, decider, limits);
   result_.boxes = o.cells;
   if (o.end == search::End::OverBudget) (decider.mapping() ? result_.mapping_stopped : result_.budget_exhausted) = true;
   open.drain([&](Cell&& c) { leave_unevaluated(c.box); });
+  if (task != kNoTask) run_.control.task_progress(task, 1.0);
   return std::move(result_);
 }
 

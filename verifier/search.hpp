@@ -36,9 +36,11 @@ class Search {
  public:
   Search(RunState& run, const ConstraintPlan& plan, Workspace& ws);
 
-  // The depth-first search of `root`, with at most `budget` boxes; `weight`
-  // is the root's share of the run (progress).
-  SliceResult run(const Box& root, std::size_t budget, double weight);
+  // The depth-first search of `root`, with at most `budget` boxes; `task`
+  // is its index among the run control's tasks, which it tells how far it
+  // is (kNoTask: it tells nothing).
+  static constexpr std::size_t kNoTask = static_cast<std::size_t>(-1);
+  SliceResult run(const Box& root, std::size_t budget, std::size_t task = kNoTask);
 
   // The root decision alone on the whole domain, its time range shaved: a
   // question that its first box settles costs one box, not one per time

@@ -78,15 +78,17 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
   std::vector<SliceResult> probed(plans.size());
   std::vector<char> sliced(plans.size(), 1);
   std::vector<Interval> time_left(plans.size(), domain[problem.time_var]);
+  // The progress of the run: one task per (constraint, slice), of equal
+  // shares; a constraint the probe settles has all its tasks done.
+  run.control.plan_tasks(std::vector<double>(n_tasks, 1.0 / static_cast<double>(std::max<std::size_t>(1, n_tasks))));
   {
     Workspace ws(problem.dag);
-    const double weight = 1.0 / static_cast<double>(std::max<std::size_t>(1, plans.size()));
     for (std::size_t ci = 0; ci < plans.size() && !run.control.should_stop(); ++ci) {
       bool settled = false;
       probed[ci] = steps::Search(run, plans[ci], ws).probe(domain, settled, time_left[ci]);
       if (settled) {
         sliced[ci] = 0;
-        run.control.add_decided(weight);
+        for (std::size_t si = 0; si < slices.size(); ++si) run.control.task_progress(ci * slices.size() + si, 1.0);
       }
     }
   }
@@ -99,7 +101,7 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
     monitor = std::make_unique<steps::Monitor>(
         [&] {
           VerifyProgress pr;
-          pr.fraction_done = run.control.decided();
+          pr.fraction_done = run.control.fraction_done();
           pr.boxes = run.control.cells();
           pr.seconds = run.control.seconds();
           try {
@@ -114,8 +116,6 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
 
   // Tasks are claimed in the order of the spec file (an interrupted run has
   // proven the first constraints).
-  const double slice_weight =
-      1.0 / (static_cast<double>(slices.size()) * static_cast<double>(std::max<std::size_t>(1, plans.size())));
   auto run_task = [&](std::size_t t, Workspace& ws) {
     const std::size_t ci = t / slices.size(), si = t % slices.size();
     if (!sliced[ci]) return;
@@ -124,13 +124,13 @@ VerifyReport verify(const Problem& problem, const VerifyOptions& options) {
     Box root = domain;
     root[problem.time_var] = intersect(slices[si], time_left[ci]);
     if (root[problem.time_var].is_empty()) {
-      run.control.add_decided(slice_weight);
+      run.control.task_progress(t, 1.0);
       return;
     }
     // The probe's box is counted against the first slice's share.
     std::size_t budget = plans[ci].slice_budget(si, slices.size());
     if (si == 0 && budget > 0) --budget;
-    results[t] = steps::Search(run, plans[ci], ws).run(root, budget, slice_weight);
+    results[t] = steps::Search(run, plans[ci], ws).run(root, budget, t);
   };
   const unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   steps::run_tasks(problem.dag, any_sliced ? n_tasks : 0, threads, std::chrono::milliseconds(1), run_task,

@@ -190,7 +190,18 @@ TEST(BoxSearch, TheInterruptAndTheTimeLimitStopTheRun) {
 
   RunControl free_run;
   EXPECT_FALSE(free_run.should_stop());
-  free_run.add_decided(0.25);
-  free_run.add_decided(0.5);
-  EXPECT_DOUBLE_EQ(free_run.decided(), 0.75);
+}
+
+TEST(BoxSearch, ProgressIsTheTasksSharesTimesHowFarEachIs) {
+  RunControl control;
+  EXPECT_EQ(control.fraction_done(), 0.0);
+  control.task_progress(0, 0.5);  // before the tasks are planned: ignored
+  control.plan_tasks({0.5, 0.25, 0.25});
+  control.task_progress(0, 0.5);
+  control.task_progress(1, 1.0);
+  control.task_progress(0, 0.25);  // never lowered
+  control.task_progress(7, 1.0);   // no such task
+  EXPECT_DOUBLE_EQ(control.fraction_done(), 0.5 * 0.5 + 0.25);
+  control.task_progress(2, 3.0);  // counted as done
+  EXPECT_DOUBLE_EQ(control.fraction_done(), 0.75);
 }

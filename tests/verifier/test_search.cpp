@@ -15,7 +15,7 @@ struct Searcher {
   explicit Searcher(Spec& s, VerifyOptions o = {})
       : options(std::move(o)), run(s.p(), options), plan(steps::make_plan(s.p(), s.c(), 0, run.policy)), spec(s) {}
   steps::SliceResult search(const Box& root, std::size_t budget) {
-    return steps::Search(run, plan, spec.ws()).run(root, budget, 1.0);
+    return steps::Search(run, plan, spec.ws()).run(root, budget);
   }
   VerifyOptions options;
   steps::RunState run;
