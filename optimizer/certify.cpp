@@ -114,7 +114,7 @@ SegmentChecks check_segments(const Run& run, const BoundLaw& law, double estimat
         if (run.stopped()) return;
         VerifyOptions vo;
         vo.threads = 1;
-        vo.interrupt = run.interrupt;
+        vo.interrupt = run.control ? run.control->interrupt_flag() : nullptr;
         const LawSegment seg = law_segment(problem, law, k);
         if (seg.empty) throw std::logic_error("optimize: a segment of the law outside the time range");
         const VerifyReport vr = verify(seg.problem, vo);

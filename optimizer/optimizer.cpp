@@ -30,12 +30,13 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   std::vector<steps::ConstraintModel> constraints;
   for (const Constraint& c : problem.constraints) constraints.push_back(steps::make_model(problem, c));
   Progress progress(options.progress);
+  search::RunControl control(options.interrupt);
   const Run run{problem,
                 objective,
                 constraints,
                 report.free_vars,
                 options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency()),
-                options.interrupt,
+                &control,
                 &progress};
   // The steps as known so far: reported unless the run is interrupted.
   std::vector<StepResult> steps;

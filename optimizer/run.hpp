@@ -17,6 +17,7 @@
 
 #include "core/problem.hpp"
 #include "optimizer/objective.hpp"
+#include "search/run_control.hpp"
 #include "verifier/model.hpp"
 
 #include <algorithm>
@@ -67,17 +68,18 @@ class Progress {
 
 // What every phase reads: the problem, its objective and constraint models,
 // its free variables (the columns of every row of free values), the threads,
-// the interrupt flag and the progress (null: none reported).
+// the run control (Ctrl-C and a stop any phase requests; null: never
+// stopped) and the progress (null: none reported).
 struct Run {
   const Problem& problem;
   const ObjectiveModel& objective;
   const std::vector<steps::ConstraintModel>& constraints;
   const std::vector<std::size_t>& free_vars;
   unsigned threads = 1;
-  const std::atomic<bool>* interrupt = nullptr;
+  search::RunControl* control = nullptr;
   Progress* progress = nullptr;
 
-  bool stopped() const { return interrupt && interrupt->load(); }
+  bool stopped() const { return control && control->should_stop(); }
   void phase(const char* name, std::size_t n) const {
     if (progress) progress->phase(name, n);
   }

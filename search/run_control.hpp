@@ -33,6 +33,9 @@ class RunControl {
   // A stop was requested (without polling the interrupt or the clock).
   bool stopped() const { return stop_.load(std::memory_order_relaxed); }
   std::string stop_reason() const;
+  // The interrupt flag, for a nested run (a verification inside a phase of
+  // the optimiser) that makes its own control.
+  const std::atomic<bool>* interrupt_flag() const { return interrupt_; }
 
   Clock::time_point start() const { return start_; }
   double seconds() const;

@@ -12,6 +12,7 @@
 #include "verifier/model.hpp"
 
 #include <atomic>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,7 +40,8 @@ class Question {
   }
   // The phases' view of it, on `threads` threads, with no progress.
   opt::Run run(unsigned threads = 1, const std::atomic<bool>* interrupt = nullptr) const {
-    return opt::Run{p_, objective_, constraints_, free_, threads, interrupt, nullptr};
+    controls_.push_back(std::make_unique<search::RunControl>(interrupt));
+    return opt::Run{p_, objective_, constraints_, free_, threads, controls_.back().get(), nullptr};
   }
 
  private:
@@ -47,6 +49,7 @@ class Question {
   opt::ObjectiveModel objective_;
   std::vector<steps::ConstraintModel> constraints_;
   std::vector<std::size_t> free_;
+  mutable std::vector<std::unique_ptr<search::RunControl>> controls_;  // one per run()
 };
 
 // A step of [lo, hi] whose admissible boxes are `admissible` (one free
