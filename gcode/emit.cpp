@@ -89,9 +89,7 @@ struct OutModes {
         f.reset();
       }
       if (g == 200 || g == 210) f.reset();  // F's unit changes
-      if (g == 170) plane = Plane::xy;
-      if (g == 180) plane = Plane::zx;
-      if (g == 190) plane = Plane::yz;
+      if (const auto selected = plane_of_code(static_cast<int>(g))) plane = *selected;
     }
   }
 };
@@ -164,7 +162,7 @@ class Emitter {
     for (const WrittenWord& w : kept) {
       words += " " + std::string(1, w.letter) + w.number;
       const long g = std::lround(w.value * 10);
-      if (w.letter == 'G' && (g == 900 || g == 910 || g == 930 || g == 940 || g == 170 || g == 180 || g == 190))
+      if (w.letter == 'G' && (g == 900 || g == 910 || g == 930 || g == 940 || plane_of_code(static_cast<int>(g))))
         own_line = true;
     }
     for (const WrittenWord& w : stops) stop_words += " M" + w.number;
