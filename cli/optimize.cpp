@@ -29,12 +29,14 @@ std::string time_range(const Interval& t) { return "[" + num(t.lo()) + ", " + nu
 
 // The seed's decision to alpha, in words: what no law can beat, and whether
 // the law is proven within alpha of it.
-std::string optimality_text(const opt::OptimizeReport& r) {
+// Under a rate limit the bound is that of laws of any rate: a law of the
+// rate can be far above it, and the line says so.
+std::string optimality_text(const opt::OptimizeReport& r, double max_rate) {
   if (!std::isfinite(r.best_peak_lower))
     return fmt::format("optimality: no lower bound of the best law's peak could be proven (alpha {})\n", num(r.alpha));
   const double gap = (Interval(r.peak_law) - Interval(r.best_peak_lower)).hi();
-  return fmt::format("optimality: no admissible law peaks below {} (proven); the law is within {} of it, {} alpha {}\n",
-                     format_lower(r.best_peak_lower, 10), format_upper(gap, 10),
+  return fmt::format("optimality: no admissible law {}peaks below {} (proven); the law is within {} of it, {} alpha {}\n",
+                     max_rate > 0 ? "of any rate " : "", format_lower(r.best_peak_lower, 10), format_upper(gap, 10),
                      r.decided ? "within" : "NOT proven within", num(r.alpha));
 }
 
@@ -163,7 +165,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
           text += "; no fixed value is admissible over the whole range";
         }
         text += "\n";
-        text += optimality_text(r);
+        text += optimality_text(r, command.options.max_rate);
         j["best_peak_lower"] = bound_json(r.best_peak_lower);
         j["alpha"] = r.alpha;
         j["decided_to_alpha"] = r.decided;

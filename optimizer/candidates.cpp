@@ -2,6 +2,7 @@
 
 #include "core/law.hpp"
 #include "optimizer/planner.hpp"
+#include "optimizer/rate_plan.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -26,6 +27,9 @@ std::optional<FreeValues> pinned_row(const std::vector<std::string>& texts, std:
 }
 
 namespace {
+
+// Values of the free variable sampled per instant for the rate-limited plans.
+constexpr std::size_t kRatePlanSamples = 256;
 
 // The admissible boxes at row r: those of the steps it joins, intersected.
 std::vector<Box> row_boxes(const std::vector<StepResult>& steps, std::size_t r) {
@@ -118,6 +122,27 @@ void carry_on(const std::vector<StepResult>& steps, const CandidateOptions& opti
   }
 }
 
+// Under a rate limit, with one free variable: the rows of the best constant
+// law and of the bottleneck law within the rate (optimizer/rate_plan.hpp),
+// first in each row, so that the path search always has them (a lattice
+// out of each other's reach had none, or a worse one than doing nothing).
+void add_rate_plans(const Run& run, const std::vector<StepResult>& steps, const CandidateOptions& options,
+                    std::vector<std::vector<FreeValues>>& cand) {
+  if (run.free_vars.size() != 1 || !run.problem.objective) return;
+  const SampledCosts costs = sample_costs(run, steps, kRatePlanSamples);
+  RatePlanOptions o;
+  if (options.first) o.first = (*options.first)[0];
+  if (options.last) o.last = (*options.last)[0];
+  for (const double rate : {0.0, options.max_rate}) {
+    o.max_rate = rate;
+    const std::optional<RatePlan> plan = rate_limited_plan(steps, costs, o);
+    if (!plan) continue;
+    for (std::size_t r = 0; r < cand.size(); ++r)
+      if (std::find(cand[r].begin(), cand[r].end(), plan->rows[r]) == cand[r].end())
+        cand[r].insert(cand[r].begin(), plan->rows[r]);
+  }
+}
+
 }  // namespace
 
 CandidatesPhase candidate_rows(const Run& run, const std::vector<StepResult>& steps, const CandidateOptions& options) {
@@ -136,6 +161,7 @@ CandidatesPhase candidate_rows(const Run& run, const std::vector<StepResult>& st
                                     "the admissible values of the steps that meet there do not overlap: no continuous law");
     return out;
   }
+  if (options.max_rate > 0) add_rate_plans(run, steps, options, out.rows);
   carry_on(steps, options, out.rows);
   return out;
 }

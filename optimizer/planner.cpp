@@ -16,20 +16,24 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
-double edge_cost(const Run& run, const Interval& step, const FreeValues& a, const FreeValues& b, Workspace& ws) {
+double point_cost(const Run& run, double t, const FreeValues& x, Workspace& ws) {
   const Problem& p = run.problem;
-  std::vector<double> x = steps::midpoint(p.domain());
+  if (!p.objective) return 0;  // every admissible law is as good
+  std::vector<double> point = steps::midpoint(p.domain());
+  point[p.time_var] = t;
+  for (std::size_t j = 0; j < run.free_vars.size(); ++j) point[run.free_vars[j]] = x[j];
+  forward_point(p.dag, point, ws, run.objective.model.cone);
+  const double v = ws.point[run.objective.constraint.expr];
+  return std::isnan(v) ? kInf : v;
+}
+
+double edge_cost(const Run& run, const Interval& step, const FreeValues& a, const FreeValues& b, Workspace& ws) {
   double worst = -kInf;
+  FreeValues x(a.size());
   for (int s = 0; s <= 2; ++s) {
     const double f = s / 2.0;
-    x[p.time_var] = step.lo() + (step.hi() - step.lo()) * f;
-    for (std::size_t j = 0; j < run.free_vars.size(); ++j) x[run.free_vars[j]] = a[j] + (b[j] - a[j]) * f;
-    double v = 0;  // no objective: every admissible law is as good
-    if (p.objective) {
-      forward_point(p.dag, x, ws, run.objective.model.cone);
-      v = ws.point[run.objective.constraint.expr];
-    }
-    worst = std::max(worst, std::isnan(v) ? kInf : v);
+    for (std::size_t j = 0; j < a.size(); ++j) x[j] = a[j] + (b[j] - a[j]) * f;
+    worst = std::max(worst, point_cost(run, step.lo() + (step.hi() - step.lo()) * f, x, ws));
   }
   return worst;
 }

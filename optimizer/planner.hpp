@@ -22,6 +22,11 @@
 
 namespace ivm::opt {
 
+// The estimated objective at instant t with the free values x (the
+// uncertain values at their midpoints; +inf where it is NaN; 0 without an
+// objective).
+double point_cost(const Run& run, double t, const FreeValues& x, Workspace& ws);
+
 // The estimated worst case of the objective along the linear law from a to
 // b over `step` (at both ends and halfway, the uncertain values at their
 // midpoints; +inf where it is NaN; 0 without an objective): the edge's cost.
