@@ -156,11 +156,13 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
           for (std::size_t i = 0; i < free_vars.size(); ++i)
             at += (at.empty() ? "" : ", ") + problem.vars[free_vars[i]].name + " = " + num((*r.best_fixed)[i]);
           const double gain = 100.0 * (r.peak_fixed - r.peak_law) / std::fabs(r.peak_fixed);
-          text += fmt::format("; best fixed {}: <= {}; gain {:.1f}%", at, format_upper(r.peak_fixed, 10), gain);
+          text += fmt::format("; best fixed {}: <= {} (no fixed value below {}, proven); gain {:.1f}%", at,
+                              format_upper(r.peak_fixed, 10), format_lower(r.fixed_lower, 10), gain);
           j["best_fixed"] = nlohmann::json::object();
           for (std::size_t i = 0; i < free_vars.size(); ++i)
             j["best_fixed"][problem.vars[free_vars[i]].name] = (*r.best_fixed)[i];
           j["peak_objective_fixed"] = bound_json(r.peak_fixed);
+          j["fixed_lower_bound"] = bound_json(r.fixed_lower);
         } else {
           text += "; no fixed value is admissible over the whole range";
         }

@@ -1,9 +1,10 @@
 // Phase 6 of optimize: the best fixed value, the yardstick of the law's
 // gain. A value admissible on every step (in the intersection of all the
-// steps' admissible boxes), chosen by estimates (a lattice in the common
-// boxes, then moved while that lowers its estimated peak), its peak then
-// certified like the law's: per step coarsely, then to alpha / 2 where the
-// peak may be. Unit tests: tests/optimizer/test_fixed_value.cpp.
+// steps' admissible boxes): first chosen by estimates (a lattice in the
+// common boxes, then moved while that lowers its estimated peak) and
+// certified like the law (per step coarsely), then improved and proven by a
+// branch and bound on the fixed value (best_fixed_value), and its peak
+// certified to alpha / 2 where it may be. Unit tests: tests/optimizer/test_fixed_value.cpp.
 #pragma once
 
 #include "optimizer/free_boxes.hpp"
@@ -29,13 +30,19 @@ struct FixedChoice {
 FixedChoice choose_fixed_value(const Run& run, const std::vector<StepResult>& steps, const std::vector<Box>& common);
 
 // The phase: nothing (value nullopt) when no value is admissible on every
-// step or there is no objective; else the chosen value and its certified
-// peak (alpha: `alpha_option`, or 1e-3 of the peak reached). Interrupted
-// when the interrupt is seen once the peak is bounded.
+// step or there is no objective; else the best value found and its
+// certified peak (alpha: `alpha_option`, or 1e-3 of the peak reached), and
+// `lower`: no value admissible on every step (in the common boxes) peaks
+// below it, proven by a branch and bound on the fixed value (the largest
+// lower end of the objective over a box of values, at the real points where
+// certified values peaked), which certifies the middle values of narrow
+// boxes as it goes; within alpha of `peak` unless its budget ran out.
+// Interrupted when the interrupt is seen once the peak is bounded.
 struct FixedValue {
   PhaseEnd end;
   std::optional<FreeValues> value;
   double peak = Interval::inf();
+  double lower = -Interval::inf();
   std::size_t boxes = 0;
 };
 FixedValue best_fixed_value(const Run& run, const std::vector<StepResult>& steps, double alpha_option);

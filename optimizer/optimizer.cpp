@@ -94,6 +94,7 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   if (!fixed.end.goes_on()) return finish(fixed.end);
   report.best_fixed = fixed.value;
   report.peak_fixed = fixed.peak;
+  report.fixed_lower = fixed.lower;
   return finish(PhaseEnd::go_on());
 }
 

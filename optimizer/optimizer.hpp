@@ -81,6 +81,8 @@ struct OptimizeReport {
   bool decided = false;
   std::optional<std::vector<double>> best_fixed;
   double peak_fixed = Interval::inf();
+  // Proven: no fixed value admissible on every step peaks below it.
+  double fixed_lower = -Interval::inf();
   std::size_t boxes = 0;
   std::size_t steps_halved = 0;
   std::size_t replans = 0;

@@ -59,3 +59,26 @@ TEST(FixedValue, AnInterruptStopsThePhase) {
   EXPECT_EQ(f.end.kind, opt::PhaseEnd::Kind::Interrupted);
   EXPECT_FALSE(f.value);
 }
+
+// The worst case over u in [0, 1] of (p - 0.3)^2 + u p is (p - 0.3)^2 +
+// max(0, p): smallest at p = 0, 0.09. Estimates at u's midpoint prefer p =
+// 0.05, whose worst case is 0.1125: the branch and bound on the fixed value
+// must find 0 and prove that no fixed value does better than alpha below.
+TEST(FixedValue, TheBestValueIsTheWorstCasesNotTheEstimates) {
+  const Question q(
+      "time T in [0, 1];\nuncertain u in [0, 1];\nfree p in [-1, 1];\nconstraints\n  c: p <= 2;\n"
+      "objective\n  minimize (p - 0.3)^2 + u*p;\nend\n");
+  const std::vector<opt::StepResult> steps{step(0, 0.5, {box1(-1, 1)}), step(0.5, 1, {box1(-1, 1)})};
+  const opt::FixedChoice estimate = opt::choose_fixed_value(q.run(), steps, {box1(-1, 1)});
+  EXPECT_NEAR(estimate.value[0], 0.05, 1e-3);  // what the estimates alone choose
+  const double alpha = 1e-3;
+  const opt::FixedValue f = opt::best_fixed_value(q.run(2), steps, alpha);
+  ASSERT_TRUE(f.value);
+  const double p = (*f.value)[0];
+  const double worst = (p - 0.3) * (p - 0.3) + std::max(0.0, p);
+  EXPECT_LE(worst, 0.09 + alpha);
+  EXPECT_GE(f.peak, worst - 1e-12);  // certified
+  EXPECT_LE(f.peak, 0.09 + alpha);
+  EXPECT_LE(f.lower, 0.09);          // proven: no fixed value below it
+  EXPECT_GE(f.lower, f.peak - alpha);
+}
