@@ -143,7 +143,10 @@ add_executable(ivmotion_cli
   cli/verify.cpp
   cli/optimize.cpp
   cli/output.cpp
-  cli/plot.cpp
+  cli/gnuplot.cpp
+  cli/plot_verify.cpp
+  cli/plot_optimize.cpp
+  cli/plot_toolpath.cpp
   cli/gcode.cpp
   cli/gcode_machine.cpp
   cli/gcode_block.cpp

@@ -23,7 +23,7 @@ using nlohmann::json;
 namespace {
 
 constexpr long double kPi = 3.141592653589793238462643383279503L;
-constexpr int kSlices = 240;  // the plot's time slices (cli/plot.cpp)
+constexpr int kSlices = 240;  // the plot's time slices (cli/plot_verify.cpp)
 // The SVG gives pixels to 2 decimals.
 constexpr double kPixelSlack = 0.05;
 
