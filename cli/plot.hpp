@@ -1,7 +1,9 @@
-// `--plot FILE.svg|FILE.png`: each constraint's enclosure along T as a band
-// against its limits, with its witnesses, violated time ranges in red and
-// undecided ones in grey, drawn by gnuplot (one panel per constraint, of a
-// fixed size; two columns from 6 constraints on).
+// `--plot FILE.svg|FILE.png` of verify, optimize and gcode, drawn by gnuplot
+// (cli/gnuplot.hpp). verify: each constraint's enclosure along T as a band
+// against its limits, with its witnesses, violated time ranges in orange
+// (dark red where violated at every instant) and undecided ones in grey (one
+// panel per constraint, of a fixed size, its legend right of it; two columns
+// from 6 constraints on).
 #pragma once
 
 #include "cli/output.hpp"

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -38,10 +39,16 @@ struct Panel {
     std::string fill;
     std::vector<XY> points;
   };
+  struct Path {
+    std::string stroke;
+    bool dashed = false;
+    std::vector<std::vector<XY>> lines;  // polylines, one per M(ove)
+  };
   struct Group {
     std::string title;  // "gnuplot_plot_..." for an element without a legend entry
     std::vector<Polygon> polygons;
     std::vector<XY> marks;  // point symbols
+    std::vector<Path> paths;
   };
   std::vector<Group> groups;
 
@@ -99,6 +106,30 @@ struct Panel {
       if (g.title == title) return &g;
     return nullptr;
   }
+  // The lines of the elements without a legend entry of their own (the
+  // band's edges) that cross the pixel column x, with their stroke: the y of
+  // each crossing.
+  std::vector<std::pair<double, std::string>> unlabelled_lines_at(double x) const {
+    std::vector<std::pair<double, std::string>> out;
+    for (const auto& g : groups) {
+      if (g.title.rfind("gnuplot_plot_", 0) != 0) continue;
+      for (const Path& path : g.paths)
+        for (const auto& line : path.lines)
+          for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+            const XY &a = line[i], &b = line[i + 1];
+            if (std::min(a.first, b.first) < x && x < std::max(a.first, b.first))
+              out.emplace_back(a.second + (x - a.first) * (b.second - a.second) / (b.first - a.first), path.stroke);
+          }
+    }
+    return out;
+  }
+};
+
+// A text of the picture: where it is anchored, how, and what it says.
+struct Text {
+  double x = 0, y = 0;
+  std::string anchor;  // start, middle, end
+  std::string text;
 };
 
 std::vector<XY> parse_points(const std::string& text) {
@@ -107,6 +138,20 @@ std::vector<XY> parse_points(const std::string& text) {
   double x = 0, y = 0;
   char comma = 0;
   while (in >> x >> comma >> y) out.emplace_back(x, y);
+  return out;
+}
+
+// An SVG path's d: "M x,y L x,y ... M ..." as polylines.
+std::vector<std::vector<XY>> parse_path(std::string d) {
+  std::vector<std::vector<XY>> out;
+  for (char& c : d)
+    if (c == 'L' || c == 'Z' || c == '\n' || c == '\t') c = ' ';
+  std::size_t at = 0;
+  while ((at = d.find('M', at)) != std::string::npos) {
+    const std::size_t next = d.find('M', at + 1);
+    out.push_back(parse_points(d.substr(at + 1, next == std::string::npos ? std::string::npos : next - at - 1)));
+    at = at + 1;
+  }
   return out;
 }
 
@@ -129,6 +174,7 @@ std::vector<Panel> read_panels(const std::string& svg) {
   static const std::regex group(R"re(<g id="gnuplot_plot_[^"]*" ><title>([^<]*)</title>)re");
   static const std::regex polygon(R"re(<polygon fill = '([^']*)' fill-opacity = '[^']*' points = '([^']*)')re");
   static const std::regex mark(R"re(<use xlink:href='#gpPt[0-9]+' transform='translate\(([0-9.]+),([0-9.]+)\))re");
+  static const std::regex path(R"re(<path stroke='([^']*)'( stroke-dasharray='[^']*')?\s+d='([^']*)')re");
   static const std::regex text(R"re(<g transform="translate\(([0-9.]+),([0-9.]+)\)"[^>]*>\s*<text[^>]*>([^<]*)</text>)re");
   std::size_t start = 0;
   std::string pending;  // the first border of a pair
@@ -155,11 +201,13 @@ std::vector<Panel> read_panels(const std::string& svg) {
     for (std::size_t i = 0; i < starts.size(); ++i) {
       const std::size_t a = starts[i].first, b = i + 1 < starts.size() ? starts[i + 1].first : seg.size();
       const std::string body = seg.substr(a, b - a);
-      Panel::Group g{starts[i].second, {}, {}};
+      Panel::Group g{starts[i].second, {}, {}, {}};
       for (std::sregex_iterator q(body.begin(), body.end(), polygon), e; q != e; ++q)
         g.polygons.push_back({(*q)[1], parse_points((*q)[2])});
       for (std::sregex_iterator q(body.begin(), body.end(), mark), e; q != e; ++q)
         g.marks.emplace_back(std::stod((*q)[1]), std::stod((*q)[2]));
+      for (std::sregex_iterator q(body.begin(), body.end(), path), e; q != e; ++q)
+        g.paths.push_back({(*q)[1], (*q)[2].matched, parse_path((*q)[3])});
       p.groups.push_back(std::move(g));
     }
     panels.push_back(std::move(p));
@@ -171,6 +219,35 @@ std::vector<Panel> read_panels(const std::string& svg) {
       if (p.x0 < x && x < p.x1 && p.y0 - 30 < y && y < p.y0 && p.title.empty()) p.title = unescape((*t)[3]);
   }
   return panels;
+}
+
+// Every text of the picture (titles, labels, legend entries, ticks).
+std::vector<Text> read_texts(const std::string& svg) {
+  static const std::regex text(
+      R"re(<g transform="translate\(([0-9.]+),([0-9.]+)\)[^"]*"[^>]*text-anchor="([a-z]+)">\s*<text>(?:<tspan[^>]*>)?([^<]*)<)re");
+  std::vector<Text> out;
+  for (std::sregex_iterator t(svg.begin(), svg.end(), text), e; t != e; ++t)
+    out.push_back({std::stod((*t)[1]), std::stod((*t)[2]), (*t)[3], unescape((*t)[4])});
+  return out;
+}
+
+// The text `what` anchored in [x0, x1] x [y0, y1], or null.
+const Text* find_text(const std::vector<Text>& texts, const std::string& what, double y0, double y1, double x0 = 0,
+                      double x1 = 1e9) {
+  for (const Text& t : texts)
+    if (t.text == what && y0 <= t.y && t.y <= y1 && x0 <= t.x && t.x <= x1) return &t;
+  return nullptr;
+}
+
+// "rgb(242, 142,  43)" as its three channels.
+std::array<int, 3> rgb(const std::string& colour) {
+  std::array<int, 3> c{-1, -1, -1};
+  std::sscanf(colour.c_str(), "rgb(%d,%d,%d)", &c[0], &c[1], &c[2]);
+  return c;
+}
+
+double colour_distance(const std::array<int, 3>& a, const std::array<int, 3>& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 }
 
 std::string fmt17(long double x) {
@@ -203,6 +280,32 @@ Plotted plot(const std::string& name, const std::string& spec, const std::string
     EXPECT_GE(panel.yticks.size(), 2u) << panel.title;
   }
   return p;
+}
+
+// The gnuplot script verify --plot writes, kept by a gnuplot wrapper put
+// first on the PATH (it copies its script, then runs the real gnuplot).
+std::string plot_script(const std::string& name, const std::string& spec) {
+  std::FILE* which = ::popen("command -v gnuplot", "r");
+  char buf[4096] = {};
+  const bool found = which && std::fgets(buf, sizeof buf, which);
+  if (which) ::pclose(which);
+  std::string gnuplot = found ? buf : "";
+  while (!gnuplot.empty() && (gnuplot.back() == '\n' || gnuplot.back() == '\r')) gnuplot.pop_back();
+  if (gnuplot.empty()) {
+    ADD_FAILURE() << "no gnuplot on the PATH";
+    return "";
+  }
+  const std::string dir = ivm::test::temp_dir() + "/wrap_" + name;
+  const std::string kept = dir + "/kept.gp";
+  std::filesystem::create_directories(dir);
+  const std::string wrapper =
+      write_temp("wrap_" + name + "/gnuplot", "#!/bin/sh\ncp \"$1\" '" + kept + "'\nexec '" + gnuplot + "' \"$@\"\n");
+  std::filesystem::permissions(wrapper, std::filesystem::perms::owner_all);
+  const std::string path = write_temp(name + ".ivm", spec);
+  const std::string svg = ivm::test::temp_dir() + "/" + name + ".svg";
+  const auto r = run_ivmotion("verify '" + path + "' --plot '" + svg + "'", "PATH='" + dir + "':\"$PATH\"");
+  EXPECT_TRUE(r.exit_code >= 0 && r.exit_code <= 2) << r.err;
+  return ivm::test::read_file(kept);
 }
 
 const Panel* find_panel(const Plotted& p, const std::string& name) {
@@ -347,33 +450,133 @@ TEST(PlotE2E, WitnessesAreMarkedWhereReported) {
   }
 }
 
-// The legend: an entry for the band, the limit, the witness and the shaded
-// violation, its samples outside the view (below the panel).
-TEST(PlotE2E, LegendIsOutsideTheCurves) {
+// The legend: an entry for the band, the limit, the witness and the two
+// kinds of violation, in an area of its own right of the view: its samples
+// and its texts are neither over the curves nor over the axis labels and
+// ticks (below and left of the view).
+TEST(PlotE2E, LegendIsOutsideTheCurvesAndTheAxisLabels) {
   const Plotted p = plot("legend", "time T in [0, 1];\nconstraints\n  over: sqr(cos(2*pi*T)) + 0.1*T <= 0.9;\n");
   ASSERT_EQ(p.panels.size(), 1u);
   const Panel& panel = p.panels[0];
-  for (const std::string title : {"enclosure", "upper bound", "witness", "certified violation"}) {
+  const std::vector<Text> texts = read_texts(p.svg);
+  for (const std::string title :
+       {"enclosure", "upper bound", "witness", "certified violation", "violated at every instant"}) {
     const Panel::Group* g = panel.group(title);
     ASSERT_NE(g, nullptr) << title;
-    EXPECT_NE(p.svg.find("<tspan font-family=\"Helvetica\" >" + title + "</tspan>"), std::string::npos) << title;
+    const Text* t = find_text(texts, title, panel.y0 - 5, panel.y1);
+    ASSERT_NE(t, nullptr) << title << ": no legend text beside the view";
+    EXPECT_GT(t->x, panel.x1 + 10) << title << ": legend text not right of the view";
   }
-  for (const std::string title : {"enclosure", "certified violation"}) {
+  for (const std::string title : {"enclosure", "certified violation", "violated at every instant"}) {
     const Panel::Group* g = panel.group(title);
     ASSERT_EQ(g->polygons.size(), 1u) << title << ": the legend's sample only";
-    for (const XY& pt : g->polygons[0].points) EXPECT_GT(pt.second, panel.y1) << title << ": sample inside the view";
+    for (const XY& pt : g->polygons[0].points) {
+      EXPECT_GT(pt.first, panel.x1) << title << ": sample inside the view";
+      EXPECT_GE(pt.second, panel.y0 - kPixelSlack) << title << ": sample above the panel";
+      EXPECT_LE(pt.second, panel.y1 + kPixelSlack) << title << ": sample below the view, by the axis label";
+    }
   }
   const Panel::Group* w = panel.group("witness");
   int outside = 0;
-  for (const XY& m : w->marks) outside += !panel.inside(m);
+  for (const XY& m : w->marks) outside += m.first > panel.x1;
   EXPECT_EQ(outside, 1) << "the witness's legend sample";
-  // And the band's red part is where the violation is: above the limit.
+  // The axis labels are below and left of the view, the legend right of it.
+  const Text* xlabel = find_text(texts, "T (trajectory parameter)", panel.y1, panel.y1 + 60);
+  ASSERT_NE(xlabel, nullptr);
+  EXPECT_LT(xlabel->x, panel.x1);
+  for (const Text& t : texts)
+    if (t.y > panel.y1 && t.x > panel.x1 + 10) ADD_FAILURE() << "a text right of and below the view: " << t.text;
+  // And the band's part at the witness is in a violation's colour: dark red
+  // where the violation is proven at every instant, orange where a
+  // violation is certified somewhere in the slice.
   std::vector<std::string> fills;
   const double t = p.report["constraints"][0]["witness"]["T"].get<double>();
   ASSERT_TRUE(panel.band_at(panel.px_of(t), &fills));
-  // Red, or dark red where the violation is proven at every instant.
-  EXPECT_TRUE(std::find(fills.begin(), fills.end(), "rgb(214,  39,  40)") != fills.end() ||
-              std::find(fills.begin(), fills.end(), "rgb(139,   0,   0)") != fills.end());
+  EXPECT_TRUE(std::find(fills.begin(), fills.end(), panel.group("certified violation")->polygons[0].fill) != fills.end() ||
+              std::find(fills.begin(), fills.end(), panel.group("violated at every instant")->polygons[0].fill) !=
+                  fills.end());
+}
+
+// The script says where the legend goes: outside the view, on the right,
+// in a margin of fixed width (the same for every panel of a column). The
+// script is read through a gnuplot on the PATH that keeps a copy of it.
+TEST(PlotE2E, ScriptPutsTheLegendInAMarginOfItsOwn) {
+  const std::string script = plot_script("script", "time T in [0, 1];\nconstraints\n  a: T <= 2;\n  b: T*T >= -1;\n");
+  ASSERT_FALSE(script.empty());
+  EXPECT_NE(script.find("set key outside right top vertical"), std::string::npos) << script;
+  EXPECT_NE(script.find("set rmargin "), std::string::npos) << script;
+  EXPECT_EQ(script.find(" below"), std::string::npos) << "a legend under the view meets the x axis label";
+}
+
+// The two colours of a violation (found somewhere in a range; at every
+// instant) are far apart, and far from the black of the limits and the
+// blue of the proven band: each named in the legend.
+TEST(PlotE2E, ViolationColoursAreDistinctAndNamed) {
+  const Plotted p = plot("colours", "time T in [0, 1];\nconstraints\n  over: sqr(cos(2*pi*T)) + 0.1*T <= 0.9;\n"
+                                    "  cross: det([[T - 0.3, 1], [0, 2]]) != 0;\n");
+  ASSERT_EQ(p.panels.size(), 2u);
+  const Panel* over = find_panel(p, "over");
+  const Panel* cross = find_panel(p, "cross");
+  ASSERT_TRUE(over && cross);
+  const Panel::Group* somewhere = over->group("certified violation");
+  const Panel::Group* everywhere = over->group("violated at every instant");
+  const Panel::Group* band = over->group("enclosure");
+  ASSERT_TRUE(somewhere && everywhere && band);
+  ASSERT_FALSE(somewhere->polygons.empty() || everywhere->polygons.empty() || band->polygons.empty());
+  const auto a = rgb(somewhere->polygons[0].fill), b = rgb(everywhere->polygons[0].fill);
+  const auto blue = rgb(band->polygons[0].fill);
+  const std::array<int, 3> black{0, 0, 0};
+  EXPECT_GE(colour_distance(a, b), 120) << somewhere->polygons[0].fill << " vs " << everywhere->polygons[0].fill;
+  for (const auto& c : {a, b}) {
+    EXPECT_GE(colour_distance(c, black), 120) << "a violation's colour too near the limits' black";
+    EXPECT_GE(colour_distance(c, blue), 120) << "a violation's colour too near the proven band's";
+  }
+  // The band itself is in those colours: over is violated at every instant
+  // of its violated ranges, cross (a sign change) only certified violated.
+  const auto fills_of = [](const Panel& panel) {
+    std::set<std::string> fills;
+    for (const Panel::Polygon* q : panel.band()) fills.insert(q->fill);
+    return fills;
+  };
+  EXPECT_TRUE(fills_of(*over).count(everywhere->polygons[0].fill)) << "no slice violated at every instant";
+  EXPECT_TRUE(fills_of(*cross).count(somewhere->polygons[0].fill)) << "no slice of a certified violation";
+  const Panel::Group* cross_entry = cross->group("certified violation");
+  ASSERT_NE(cross_entry, nullptr);
+  EXPECT_EQ(cross->group("violated at every instant"), nullptr) << "cross is violated at no instant throughout";
+}
+
+// A band may be much thinner than a pixel: a tight enclosure safe by a wide
+// margin (the view holds the limit far away), an expression that moves by
+// 1e-9. Its edges are drawn as lines in the band's colour, at the
+// enclosure's ends: every slice of every panel shows.
+TEST(PlotE2E, BandIsVisibleOnEveryPanelHoweverThin) {
+  const Plotted p = plot("thin", "time T in [0, 1];\nconstraints\n"
+                                 "  far: 0.5 + 1e-6*sin(2*pi*T) <= 100;\n"
+                                 "  tight: 1e-9*T + 3 >= -1e3;\n"
+                                 "  over: sqr(cos(2*pi*T)) + 0.1*T <= 0.9;\n"
+                                 "  cross: det([[T - 0.3, 1], [0, 2]]) != 0;\n");
+  ASSERT_EQ(p.panels.size(), 4u);
+  for (const Panel& panel : p.panels) {
+    std::set<std::string> band_fills;
+    for (const Panel::Polygon* q : panel.band()) band_fills.insert(q->fill);
+    ASSERT_FALSE(band_fills.empty()) << panel.title;
+    for (int k = 0; k < kSlices; ++k) {
+      const double x = panel.px_of(slice_mid(0, 1, k));
+      bool seen = false;
+      for (const auto& [y, stroke] : panel.unlabelled_lines_at(x))
+        seen |= band_fills.count(stroke) && panel.y0 - kPixelSlack <= y && y <= panel.y1 + kPixelSlack;
+      EXPECT_TRUE(seen) << panel.title << ": no edge of the band drawn at slice " << k;
+    }
+  }
+  // The premise: far's band is less than a pixel tall, and its edges are
+  // where its value is.
+  const Panel* far = find_panel(p, "far");
+  ASSERT_NE(far, nullptr);
+  const auto at = far->band_at(far->px_of(0.3));
+  ASSERT_TRUE(at);
+  EXPECT_LT(at->second - at->first, 1.0) << "the fill alone would show";
+  for (const auto& [y, stroke] : far->unlabelled_lines_at(far->px_of(0.3)))
+    EXPECT_NEAR(y, far->py_of(0.5), 0.5) << stroke;
 }
 
 // 20 constraints: 20 panels, each with its title, its band and axes, of a
@@ -396,6 +599,24 @@ TEST(PlotE2E, TwentyConstraintsGiveTwentyLegiblePanels) {
     // The band spans the whole time range.
     EXPECT_TRUE(panel->band_at(panel->px_of(slice_mid(0, 2, 0)))) << name;
     EXPECT_TRUE(panel->band_at(panel->px_of(slice_mid(0, 2, kSlices - 1)))) << name;
+  }
+  // Each panel's legend beside it, inside its own column: a long entry does
+  // not run into the next column's axis label (text about 0.6 em wide per
+  // character at most, the legend's font 8 px).
+  const std::vector<Text> texts = read_texts(p.svg);
+  constexpr double kColumnWidth = 720;  // cli/plot_verify.cpp, two columns
+  for (const Panel& panel : p.panels) {
+    const double column_end = panel.x0 < kColumnWidth ? kColumnWidth : 2 * kColumnWidth;
+    int entries = 0;
+    for (const Panel::Group& g : panel.groups) {
+      const std::string& title = g.title;
+      if (title.rfind("gnuplot_plot_", 0) == 0) continue;
+      ++entries;
+      const Text* t = find_text(texts, title, panel.y0 - 5, panel.y1, panel.x1 + 10, column_end);
+      ASSERT_NE(t, nullptr) << panel.title << ": no legend entry '" << title << "' beside the view";
+      EXPECT_LT(t->x + 0.6 * 8 * static_cast<double>(title.size()), column_end - 10) << panel.title << ": " << title;
+    }
+    EXPECT_GE(entries, 2) << panel.title;
   }
   for (std::size_t i = 0; i < p.panels.size(); ++i)
     for (std::size_t j = i + 1; j < p.panels.size(); ++j) {
