@@ -32,7 +32,6 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <numbers>
 #include <optional>
 #include <thread>
 
@@ -47,38 +46,10 @@ using gcode::Shape;
 // Blocks read ahead per worker thread: enough to keep the threads busy
 // between two reports, few enough that memory stays flat.
 constexpr std::size_t kBlocksPerWorker = 64;
-// Points per full turn of an arc in the tool path plot (a picture, not a proof).
-constexpr double kArcPlotPointsPerTurn = 72;
 
 std::string num(double x) { return fmt::format("{:.10g}", x); }
 
 // ---- the run ------------------------------------------------------------------------
-
-// The tool path of the blocks by verdict, as gnuplot data (x y z rows, a
-// blank line between blocks), spooled to temporary files: a long program's
-// path does not fit in memory (100 000 blocks held 120 MB as text).
-struct PathData {
-  std::array<std::unique_ptr<SpooledOutput>, 3> by_verdict;  // safe, violated, unknown; made by start()
-  void start(const std::string& plot_path) {
-    for (auto& d : by_verdict) d = std::make_unique<SpooledOutput>(plot_path);
-  }
-  std::array<SpooledOutput*, 3> spools() const {
-    return {by_verdict[0].get(), by_verdict[1].get(), by_verdict[2].get()};
-  }
-  void add(const Piece& p, Verdict v) {
-    SpooledOutput& spool = *by_verdict[static_cast<std::size_t>(v)];
-    std::string d;
-    const int n = p.kind == gcode::Kind::arc
-                      ? std::clamp(static_cast<int>(std::ceil(p.sweep / (2 * std::numbers::pi) * kArcPlotPointsPerTurn)), 4, 100000)
-                      : 1;
-    for (int k = 0; k <= n; ++k) {
-      const gcode::Point3 q = gcode::position_at(p, static_cast<double>(k) / n);
-      d += fmt::format("{} {} {}\n", q.x, q.y, q.z);
-    }
-    d += "\n";
-    spool.append(d);
-  }
-};
 
 // Counts and outputs of the blocks reported so far. The text report's lines
 // go out as the blocks are reported (nothing of them is kept: memory stays
@@ -87,7 +58,7 @@ struct Tally {
   std::size_t safe = 0, violated = 0, unknown = 0;
   bool text = true;  // to stdout (not with --json -)
   std::size_t json_blocks = 0;
-  PathData path;
+  std::unique_ptr<ToolpathPlot> plot;  // with --plot
   // --emit-spec: the blocks of each line so far, by file (a loop runs a line
   // again, a cycle makes several blocks of it).
   std::map<std::pair<std::string, std::size_t>, std::size_t> on_line;
@@ -175,7 +146,7 @@ void report_block(const Block& b, const BlockOutcome& o, Tally& tally, SpooledOu
   if (tally.text)
     for (const std::string& line : o.lines) std::printf("%s\n", line.c_str());
   if (!command.json_path.empty()) json.append((tally.json_blocks++ ? ",\n" : "") + json_text(o.json));
-  if (!command.plot_path.empty()) tally.path.add(b.piece, o.verdict);
+  if (tally.plot) tally.plot->add(b.piece, o.verdict);
   if (!command.emit_dir.empty())
     write_output(b.spec, gcode::block_spec(b.piece, machine.path));
 }
@@ -292,7 +263,7 @@ int run_gcode(const GcodeCommand& command) {
   if (tally.text)
     std::printf("%s on %s: %zu blocks, program time %s s\n", command.program_path.c_str(),
                 command.machine_path.c_str(), size.blocks, num(size.seconds).c_str());
-  if (!command.plot_path.empty()) tally.path.start(command.plot_path);
+  if (!command.plot_path.empty()) tally.plot = std::make_unique<ToolpathPlot>(command.plot_path);
   // The JSON report: the blocks as they are reported, the summary last.
   SpooledOutput json(command.json_path);
   json.append("{\"blocks\": [\n");
@@ -356,11 +327,7 @@ int run_gcode(const GcodeCommand& command) {
       failed.attempt([&] { json.publish(); });
   }
   if (tally.text) std::fputs(text.c_str(), stdout);
-  if (!command.plot_path.empty())
-    failed.attempt([&] {
-      write_toolpath_plot(command.program_path + " on " + command.machine_path, tally.path.spools(),
-                          command.plot_path);
-    });
+  if (tally.plot) failed.attempt([&] { tally.plot->write(command.program_path + " on " + command.machine_path); });
   if (const int code = failed.report()) return code;
   switch (verdict) {
     case Verdict::Safe: return kSafe;

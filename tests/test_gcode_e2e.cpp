@@ -405,8 +405,9 @@ TEST(GcodeE2E, PlotDrawsTheToolPathByVerdict) {
   EXPECT_EQ(r.exit_code, 1) << r.err;
   const std::string picture = ivm::test::read_file(svg);
   EXPECT_NE(picture.find("<svg"), std::string::npos);
-  EXPECT_NE(picture.find("violated blocks"), std::string::npos);
-  EXPECT_NE(picture.find("safe blocks"), std::string::npos);
+  EXPECT_NE(picture.find("violated rapids (G0)"), std::string::npos);
+  EXPECT_NE(picture.find("safe feeds (G1 G2 G3)"), std::string::npos);
+  EXPECT_NE(picture.find("lines 138-140"), std::string::npos);
   EXPECT_NE(picture.find("XZ view"), std::string::npos);
 }
 
