@@ -101,9 +101,13 @@ ProgramSize count_blocks(const std::string& path, const gcode::Options& options,
     const Interval d = gcode::block_duration(*piece);
     bool finite = std::isfinite(clock) && d.is_bounded() && d.lo() > 0;
     for (const double x : gcode::block_parameters(*piece)) finite &= std::isfinite(x);
-    if (!finite) throw gcode::GcodeError(path, piece->line, "a number too large: the block's path or time overflows");
+    // At the block's line, in the file it was read from.
+    const std::string& file = piece->file.empty() ? path : piece->file;
+    const std::size_t column = gcode::first_word_column(piece->source);
+    if (!finite)
+      throw gcode::GcodeError(file, piece->line, column, "a number too large: the block's path or time overflows");
     if (++n > kMaxBlocks)
-      throw gcode::GcodeError(piece->file.empty() ? path : piece->file, piece->line,
+      throw gcode::GcodeError(file, piece->line, column,
                               "more than 100 million motions: not a program to verify block by block");
   }
   return {n, clock};

@@ -27,48 +27,52 @@ void Interpreter::cycle(const Block& b) {
   const int code = cycle_code_;
   const Generating generating(generating_);
   const std::string name = "G" + std::to_string(code / 10);
-  if (inverse_time_) error("cannot use inverse time feed with canned cycles");
-  if (f_word_ <= 0) error(name + " with no feed rate (F missing before the first feed move)");
+  // Errors about the cycle itself are placed at its G code when the block
+  // has it (else, a block that goes on with it, at the line's first word).
+  const std::size_t code_at = b.g_column[g_motion];
+  if (inverse_time_) error_at(code_at, "cannot use inverse time feed with canned cycles");
+  if (f_word_ <= 0) error_at(code_at, name + " with no feed rate (F missing before the first feed move)");
   const bool continuing = cycle_continues_;
   const PlaneAxes& plane = plane_axes(plane_);
   const auto [iu, iv, iw] = plane.axes;
   const char au = axis_letter(iu), av = axis_letter(iv), aw = axis_letter(iw);
   for (const char rotary : {'A', 'B', 'C'})
-    if (b.has(rotary)) error(std::string("cannot put an ") + rotary + " in a canned cycle");
+    if (b.has(rotary)) error_at(b.at(rotary), std::string("cannot put an ") + rotary + " in a canned cycle");
   if ((code == 740 || code == 840) && plane_ != Plane::xy)
-    error("unsupported: " + name + " outside the XY plane (G17): LinuxCNC 2.9 moves other axes there");
+    error_at(code_at, "unsupported: " + name + " outside the XY plane (G17): LinuxCNC 2.9 moves other axes there");
 
   // R and the bottom, sticky within a sequence of the same cycle.
   double r_word;
   if (b.has('R')) r_word = b.get('R');
   else if (continuing) r_word = cycle_r_;
-  else error("R clearance plane unspecified in canned cycle " + name);
+  else error_at(code_at, "R clearance plane unspecified in canned cycle " + name);
   if (!continuing && !b.has(aw))
-    error(std::string(1, aw) + " value unspecified in " + plane.message_name + " plane canned cycle " + name);
+    error_at(code_at, std::string(1, aw) + " value unspecified in " + plane.message_name + " plane canned cycle " + name);
   const double bottom_word = b.has(aw) ? b.get(aw) : cycle_z_;
   int repeats = 1;
   if (b.has('L')) {
     repeats = static_cast<int>(std::lround(b.get('L')));
-    if (repeats <= 0) error("cannot do zero (or negative) repeats of a canned cycle (L)");
-    if (repeats > 1000000) error("more than a million repeats of a canned cycle (L)");
+    if (repeats <= 0) error_at(b.at('L'), "cannot do zero (or negative) repeats of a canned cycle (L)");
+    if (repeats > 1000000) error_at(b.at('L'), "more than a million repeats of a canned cycle (L)");
   }
   double dwell_s = 0, q = 0;
   if (code == 820 || code == 860 || code == 880 || code == 890 || code == 740 || code == 840) {
-    if (!b.has('P') && !continuing && code != 740 && code != 840) error("dwell time P word missing with " + name);
+    if (!b.has('P') && !continuing && code != 740 && code != 840) error_at(code_at, "dwell time P word missing with " + name);
     dwell_s = b.has('P') ? b.get('P') : cycle_p_;
-    if (dwell_s < 0) error("negative dwell time");
+    if (dwell_s < 0) error_at(b.at('P'), "negative dwell time");
     cycle_p_ = dwell_s;
   }
   if (code == 730 || code == 830) {
-    if (!b.has('Q') && !continuing) error("Q word missing with " + name);
+    if (!b.has('Q') && !continuing) error_at(code_at, "Q word missing with " + name);
     q = b.has('Q') ? b.get('Q') : cycle_q_;
-    if (q <= 0) error("negative or zero Q value used with " + name);
+    if (q <= 0) error_at(b.at('Q'), "negative or zero Q value used with " + name);
     cycle_q_ = q;
   }
-  if ((code == 860 || code == 870 || code == 880) && spindle_ == 0) error("spindle not turning in " + name);
-  if (code == 840 && spindle_ <= 0) error("spindle not turning clockwise in G84");
-  if (code == 740 && spindle_ >= 0) error("spindle not turning counterclockwise in G74");
-  if (code == 870 && !continuing && !(b.has('I') && b.has('J') && b.has('K'))) error("I, J and K words needed with G87");
+  if ((code == 860 || code == 870 || code == 880) && spindle_ == 0) error_at(code_at, "spindle not turning in " + name);
+  if (code == 840 && spindle_ <= 0) error_at(code_at, "spindle not turning clockwise in G84");
+  if (code == 740 && spindle_ >= 0) error_at(code_at, "spindle not turning counterclockwise in G74");
+  if (code == 870 && !continuing && !(b.has('I') && b.has('J') && b.has('K')))
+    error_at(code_at, "I, J and K words needed with G87");
 
   const Axes start = current_program();
   double current_c = start.v[iw];
@@ -96,7 +100,7 @@ void Interpreter::cycle(const Block& b) {
     pb = start.v[iv];
   }
   if (r < bottom)
-    error(std::string("R less than ") + aw + " in canned cycle " + name + " in the " + plane.message_name + " plane");
+    error_at(b.at('R'), std::string("R less than ") + aw + " in canned cycle " + name + " in the " + plane.message_name + " plane");
 
   // A point of the cycle in program coordinates of the plane; coordinates
   // equal to the current ones keep their machine values exactly.
@@ -143,7 +147,7 @@ void Interpreter::cycle(const Block& b) {
     pb += inc_b;
     // G91 polar increments: about the origin, each repeat (LinuxCNC's CYCLE_MACRO).
     if (inc_radius != 0 || inc_theta != 0) {
-      if (pa == 0 && pb == 0) error("incremental motion with polar coordinates is indeterminate at the origin");
+      if (pa == 0 && pb == 0) error_at(b.polar_at(), "incremental motion with polar coordinates is indeterminate at the origin");
       const double radius = std::hypot(pb, pa) + inc_radius, theta = std::atan2(pb, pa) + inc_theta;
       pa = radius * std::cos(theta);
       pb = radius * std::sin(theta);
@@ -215,7 +219,7 @@ void Interpreter::cycle(const Block& b) {
         dwell(dwell_s);
         feed(pa, pb, clear);
         break;
-      default: error("unsupported canned cycle " + name);
+      default: error_at(code_at, "unsupported canned cycle " + name);
     }
   }
   cycle_z_ = bottom_word;

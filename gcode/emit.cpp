@@ -137,6 +137,7 @@ class Emitter {
   void motion_line(const std::string& text, const std::vector<Piece>& pieces) {
     const WrittenBlock written = lex_block(text, file_, pieces.front().line);
     line_ = pieces.front().line;
+    column_ = first_word_column(text);
     const bool has_p = std::any_of(pieces.begin(), pieces.end(),
                                    [](const Piece& p) { return p.kind == Kind::arc || p.kind == Kind::dwell; });
     // A canned cycle or G28 / G30 is written as the motions it makes: its
@@ -145,7 +146,7 @@ class Emitter {
         std::any_of(pieces.begin(), pieces.end(), [](const Piece& p) { return p.generated; });
     for (const Piece& p : pieces)
       if (p.manual)
-        throw GcodeError(file_, line_,
+        throw GcodeError(file_, line_, column_,
                          "G88 stops for a retract by hand: a program with it cannot be written back with a spin law");
     std::vector<WrittenWord> kept, stops;
     for (const WrittenWord& w : written.words) {
@@ -200,7 +201,7 @@ class Emitter {
     blocks_.front() += comments;  // a ';' comment ends its line
     for (const std::string& b : blocks_) {
       if (written_length(b) > kMaxLinuxcncLine)
-        throw GcodeError(file_, line_,
+        throw GcodeError(file_, line_, column_,
                          "the block written back would be longer than the " + std::to_string(kMaxLinuxcncLine) +
                              " characters LinuxCNC reads");
       out_ << prefix_;
@@ -295,7 +296,7 @@ class Emitter {
       if (axis_gap(p, from, s, previous, a) > target) {
         const double mid = (from + s) / 2;
         if (mid - from < min_s || out.size() + todo.size() > kMaxAxisSplits)
-          throw GcodeError(file_, line_,
+          throw GcodeError(file_, line_, column_,
                            "cannot keep the tool axis within " + fixed(axis_tolerance_, 6) +
                                " degrees of the program's here (--axis-tolerance): the spin turns too fast for "
                                "the block's tilt");
@@ -427,6 +428,7 @@ class Emitter {
   const std::string& file_;
   double axis_tolerance_;  // degrees; 0: no check
   std::size_t line_ = 0;  // the program line being written back
+  std::size_t column_ = 1;  // the column of its first word, where its errors are placed
   OutModes modes_;
   std::optional<Rotary> angles_;  // machine frame, the last written
   double time_ = 0;
@@ -482,7 +484,7 @@ Rotary genhex_angles(const Matrix3& r, const Rotary& prev) {
 EmitStats emit_with_spin(const std::string& program_path, const Options& options, const Law& law,
                          std::ostream& out, double axis_tolerance) {
   std::ifstream for_reader(program_path, std::ios::binary), for_lines(program_path, std::ios::binary);
-  if (!for_reader || !for_lines) throw GcodeError(program_path, 0, "cannot open the program");
+  if (!for_reader || !for_lines) throw GcodeError(program_path, 0, 0, "cannot open the program");
   Reader reader(for_reader, program_path, options);
   Emitter emitter(law, out, program_path, axis_tolerance);
   std::optional<Piece> next = reader.next();
@@ -504,7 +506,9 @@ EmitStats emit_with_spin(const std::string& program_path, const Options& options
   }
   // Only a line run twice (a loop) or in another file (a subroutine) leaves
   // motions behind, and their O-word lines are refused above.
-  if (next) throw GcodeError(program_path, next->line, "a motion that cannot be written back at its line");
+  if (next)
+    throw GcodeError(program_path, next->line, first_word_column(next->source),
+                     "a motion that cannot be written back at its line");
   return emitter.stats();
 }
 

@@ -23,7 +23,7 @@ namespace ivm::gcode::detail {
 Interpreter::Interpreter(std::istream& in, std::string file, Options options)
     : options_(std::move(options)), params_(kParameterCount, 0.0) {
   if (!(options_.rapid_feed > 0) || !(options_.rapid_rotary_feed > 0))
-    throw GcodeError(file, 0, "rapid rates must be > 0");
+    throw GcodeError(file, 0, 0, "rapid rates must be > 0");
   Source main;
   main.file = std::move(file);
   main.in = &in;
@@ -194,10 +194,13 @@ void Interpreter::execute(const std::string& text, const Line& line) {
     // axis words alone move in the modal motion.
     const bool moves = (code >= 0 && code != 800) || b.axis_words();
     if (moves) {
-      if (motion_ == Motion::none) error("axis words with no motion code (G0, G1, G2, G3) in effect");
+      if (motion_ == Motion::none) {
+        const std::size_t axis_at = b.first_at({'X', 'Y', 'Z', 'A', 'B', 'C'});
+        error_at(axis_at ? axis_at : b.polar_at(), "axis words with no motion code (G0, G1, G2, G3) in effect");
+      }
       motion(b, machine_coordinates);
     } else if (machine_coordinates) {
-      error("G53 with no motion");
+      error_at(b.g_column[g_nonmodal], "G53 with no motion");
     }
   }
   for (int m : b.m)
@@ -206,8 +209,8 @@ void Interpreter::execute(const std::string& text, const Line& line) {
 
 void Interpreter::motion(const Block& b, bool machine_coordinates) {
   if (machine_coordinates && motion_ != Motion::traverse && motion_ != Motion::feed)
-    error("G53 with an arc: G53 needs G0 or G1");
-  if (machine_coordinates && incremental_) error("G53 in incremental distance mode (G91)");
+    error_at(b.g_column[g_nonmodal], "G53 with an arc: G53 needs G0 or G1");
+  if (machine_coordinates && incremental_) error_at(b.g_column[g_nonmodal], "G53 in incremental distance mode (G91)");
   switch (motion_) {
     case Motion::traverse: straight(b, Kind::traverse, block_end(b, machine_coordinates)); break;
     case Motion::feed:

@@ -20,6 +20,7 @@
 #include <array>
 #include <deque>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <optional>
@@ -40,8 +41,24 @@ struct Block {
   std::array<std::optional<double>, 26> value{};  // by letter
   std::optional<double> polar_radius, polar_angle;  // @ and ^
   std::vector<Word> passed;                         // M, S, T, D, H, Q, harmless G codes
+  // Where the words are in the line as written, for errors (columns from 1;
+  // 0 for a word the block does not have): by letter, the G code of each
+  // group, each M code (as m), @ and ^.
+  std::array<std::size_t, 26> column{};
+  std::array<std::size_t, g_count> g_column{};
+  std::vector<std::size_t> m_column;
+  std::size_t polar_radius_column = 0, polar_angle_column = 0;
   bool has(char c) const { return value[c - 'A'].has_value(); }
   double get(char c) const { return *value[c - 'A']; }
+  std::size_t at(char c) const { return column[c - 'A']; }
+  // The first of the letters the block has (0: none of them).
+  std::size_t first_at(std::initializer_list<char> letters) const {
+    std::size_t first = 0;
+    for (const char c : letters)
+      if (at(c) && (!first || at(c) < first)) first = at(c);
+    return first;
+  }
+  std::size_t polar_at() const { return polar_radius_column ? polar_radius_column : polar_angle_column; }
   bool axis_words() const {
     return has('X') || has('Y') || has('Z') || has('A') || has('B') || has('C') || polar_radius || polar_angle;
   }
@@ -88,6 +105,7 @@ struct Frame {
   int source = 0;    // where to return: the line after the call
   std::streampos pos;
   std::size_t line = 0;
+  std::size_t column = 0;  // of the call's O word
   CallSite call;     // the calling line, for reports
   std::array<double, 30> saved{};  // the caller's #1 .. #30
   std::unordered_map<std::string, double> locals;  // named local parameters
@@ -130,7 +148,10 @@ class Interpreter final : public ParameterView {
   void do_return(const OStatement& o);
   void open_subroutine_file(const std::string& name);
   void end_of_source();
+  // Bad input at the current line: at the column of its first word, or at
+  // `column` (0: not known, the first word's).
   [[noreturn]] void error(const std::string& what) const;
+  [[noreturn]] void error_at(std::size_t column, const std::string& what) const;
   int current_motion_code() const;
   // The current position in program coordinates: exact_ while it holds,
   // else recomputed from the machine's.
@@ -148,13 +169,13 @@ class Interpreter final : public ParameterView {
   void magic_comments(const Line& line) const;
   // Words (interpreter_words.cpp).
   Block classify(const Line& line) const;
-  void add_g(Block& b, double value) const;
+  void add_g(Block& b, const LineWord& w) const;
   void check_words(const Block& b) const;
   // Modes and tools (interpreter_modes.cpp).
   void set_modes(const Block& b);
   void select_tool(const Block& b);
   void set_tool_length(const Block& b);
-  double tool_length(int tool) const;
+  double tool_length(int tool, std::size_t column) const;  // column: of the word naming it
   // Offsets (interpreter_offsets.cpp).
   void offsets(const Block& b);
   void g10(const Block& b);
@@ -195,6 +216,7 @@ class Interpreter final : public ParameterView {
   std::vector<Source> sources_;
   int current_ = 0;                   // the source being read
   std::size_t line_ = 0;              // its line number (1-based) of the last line read
+  std::size_t column_ = 1;            // the column of that line's first word (first_word_column)
   std::streampos line_pos_;           // where that line starts
   std::string text_;                  // that line, as written
   std::optional<long> n_;             // its N number

@@ -43,8 +43,10 @@ bool defines_flow(OKind k) { return k == OKind::sub || k == OKind::endsub || k =
 
 }  // namespace
 
-[[noreturn]] void Interpreter::error(const std::string& what) const {
-  throw GcodeError(sources_[static_cast<std::size_t>(current_)].file, line_, what);
+[[noreturn]] void Interpreter::error(const std::string& what) const { error_at(0, what); }
+
+[[noreturn]] void Interpreter::error_at(std::size_t column, const std::string& what) const {
+  throw GcodeError(sources_[static_cast<std::size_t>(current_)].file, line_, column ? column : column_, what);
 }
 
 // ---- lines ------------------------------------------------------------------------
@@ -70,7 +72,7 @@ bool Interpreter::read_next_line(std::string& text) {
     if (c == '\n') break;
     if (text.size() >= kMaxLineBytes) {
       ++line_;
-      error("line longer than " + std::to_string(kMaxLineBytes) + " bytes");
+      error_at(kMaxLineBytes + 1, "line longer than " + std::to_string(kMaxLineBytes) + " bytes");
     }
     text += static_cast<char>(c);
   }
@@ -87,13 +89,13 @@ bool Interpreter::step() {
     return !finished_;
   }
   if (!text.empty() && text.back() == '\r') text.pop_back();
+  column_ = first_word_column(text);
   if (text.size() > kMaxLinuxcncLine)
-    error("a line of " + std::to_string(text.size()) + " characters: LinuxCNC reads at most " +
-          std::to_string(kMaxLinuxcncLine) + " (\"Command too long\")");
+    error_at(kMaxLinuxcncLine + 1, "a line of " + std::to_string(text.size()) + " characters: LinuxCNC reads at most " +
+                                       std::to_string(kMaxLinuxcncLine) + " (\"Command too long\")");
   for (std::size_t i = 0; i < text.size(); ++i)
     if (is_binary(static_cast<unsigned char>(text[i])))
-      error("not a text file: byte " + byte_hex(static_cast<unsigned char>(text[i])) + " at column " +
-            std::to_string(i + 1));
+      error_at(i + 1, "not a text file: byte " + byte_hex(static_cast<unsigned char>(text[i])));
   if (skipping() && skipped_line(text)) return true;
   const std::size_t first = text.find_first_not_of(" \t\f\v");
   if (current_ == 0 && first != std::string::npos && text[first] == '%') {
@@ -164,7 +166,7 @@ void Interpreter::end_of_source() {
   if (skipping_to_sub_) {
     // Told at the call, not at the end of the file where the search ended.
     const Frame& call = frames_.back();
-    throw GcodeError(sources_[static_cast<std::size_t>(call.source)].file, call.line,
+    throw GcodeError(sources_[static_cast<std::size_t>(call.source)].file, call.line, call.column,
                      "subroutine " + shown(*skipping_to_sub_) + " not found: the program does not define it and no file " +
                          *skipping_to_sub_ + ".ngc is in the subroutine path");
   }
@@ -187,16 +189,16 @@ void Interpreter::control(const OStatement& o, const std::string&) {
     const auto it = labels_.find(full);
     if (it != labels_.end()) {
       if (it->second.line == line_ && it->second.source == current_) return;  // a loop come back
-      error("duplicate O-word label " + shown(o.label) + " (first at line " + std::to_string(it->second.line) + ")");
+      error_at(o.column, "duplicate O-word label " + shown(o.label) + " (first at line " + std::to_string(it->second.line) + ")");
     }
     labels_[full] = OLabel{kind, current_, line_pos_, line_, -1};
   };
   auto existing = [&](std::initializer_list<OKind> kinds) -> OLabel& {
     const auto it = labels_.find(full);
-    if (it == labels_.end()) error("undefined O-word label " + shown(o.label) + " for '" + okind_name(o.kind) + "'");
+    if (it == labels_.end()) error_at(o.column, "undefined O-word label " + shown(o.label) + " for '" + okind_name(o.kind) + "'");
     for (const OKind k : kinds)
       if (it->second.kind == k) return it->second;
-    error(shown(o.label) + " " + okind_name(o.kind) + " has no matching " + okind_name(*kinds.begin()));
+    error_at(o.column, shown(o.label) + " " + okind_name(o.kind) + " has no matching " + okind_name(*kinds.begin()));
   };
   const double value = o.value.value_or(0);
   switch (o.kind) {
@@ -207,7 +209,7 @@ void Interpreter::control(const OStatement& o, const std::string&) {
         skipping_to_sub_.reset();
       }
       if (!frames_.empty()) return;  // a call comes in here
-      if (defining_sub_) error("nested subroutine definition: " + shown(o.label) + " inside " + shown(sub_name_));
+      if (defining_sub_) error_at(o.column, "nested subroutine definition: " + shown(o.label) + " inside " + shown(sub_name_));
       remember(OKind::sub);
       skipping_o_ = full;
       skip_started_ = line_;
@@ -217,7 +219,7 @@ void Interpreter::control(const OStatement& o, const std::string&) {
     case OKind::endsub:
     case OKind::return_:
       if (frames_.empty()) {
-        if (!defining_sub_) error(shown(o.label) + " " + okind_name(o.kind) + " outside a subroutine");
+        if (!defining_sub_) error_at(o.column, shown(o.label) + " " + okind_name(o.kind) + " outside a subroutine");
         if (o.kind == OKind::endsub) {
           skipping_o_.reset();
           defining_sub_ = false;
@@ -329,12 +331,13 @@ void Interpreter::control(const OStatement& o, const std::string&) {
 }
 
 void Interpreter::call(const OStatement& o, const std::string& name) {
-  if (frames_.size() >= kMaxCallLevels) error("too many nested subroutine calls (at most 10)");
+  if (frames_.size() >= kMaxCallLevels) error_at(o.column, "too many nested subroutine calls (at most 10)");
   Frame f;
   f.name = name;
   f.source = current_;
   f.pos = sources_[static_cast<std::size_t>(current_)].pos;
   f.line = line_;
+  f.column = o.column;
   f.call = {current_ == 0 ? std::string() : sources_[static_cast<std::size_t>(current_)].file, line_};
   for (int i = 0; i < 30; ++i) {
     f.saved[static_cast<std::size_t>(i)] = params_[static_cast<std::size_t>(i) + 1];
@@ -409,7 +412,7 @@ void Interpreter::assign(const Assignment& a) {
     return;
   }
   if (a.name[0] == '_') {
-    if (predefined(a.name)) error("#<" + a.name + "> is read-only");
+    if (predefined(a.name)) error_at(a.column, "#<" + a.name + "> is read-only");
     globals_[a.name] = a.value;
     return;
   }

@@ -62,13 +62,13 @@ void Interpreter::polar(const Block& b, Axes& p) const {
   const double x = p.v[0], y = p.v[1];
   double radius = std::hypot(y, x), theta = std::atan2(y, x);
   if (incremental_) {
-    if (x == 0 && y == 0) error("incremental motion with polar coordinates is indeterminate at the origin");
+    if (x == 0 && y == 0) error_at(b.polar_at(), "incremental motion with polar coordinates is indeterminate at the origin");
     if (b.polar_radius) radius += *b.polar_radius;
     if (b.polar_angle) theta += *b.polar_angle * k;
   } else {
     if (b.polar_radius) radius = *b.polar_radius;
     if (b.polar_angle) theta = *b.polar_angle * k;
-    else if (x == 0 && y == 0) error("an angle (^) is needed for polar coordinates at the origin");
+    else if (x == 0 && y == 0) error_at(b.polar_radius_column, "an angle (^) is needed for polar coordinates at the origin");
   }
   p.v[0] = radius * std::cos(theta);
   p.v[1] = radius * std::sin(theta);
@@ -84,7 +84,7 @@ Axes Interpreter::block_end(const Block& b, bool machine_coordinates) const {
   static constexpr char kLetters[6] = {'X', 'Y', 'Z', 'A', 'B', 'C'};
   Axes end = machine_;
   if (machine_coordinates) {
-    if (b.polar_radius || b.polar_angle) error("cannot use polar coordinates with G53");
+    if (b.polar_radius || b.polar_angle) error_at(b.polar_at(), "cannot use polar coordinates with G53");
     for (int i = 0; i < 6; ++i)
       if (b.has(kLetters[i])) end.v[i] = b.get(kLetters[i]) * (i < 3 ? scale() : 1.0);
     return end;

@@ -12,10 +12,10 @@
 
 namespace ivm::gcode::detail {
 
-double Interpreter::tool_length(int tool) const {
+double Interpreter::tool_length(int tool, std::size_t column) const {
   if (tool == 0) return 0;
   const auto it = options_.tool_lengths.find(tool);
-  if (it == options_.tool_lengths.end()) error("requested tool " + std::to_string(tool) + " not found in the tool table");
+  if (it == options_.tool_lengths.end()) error_at(column, "requested tool " + std::to_string(tool) + " not found in the tool table");
   return it->second;
 }
 
@@ -24,15 +24,16 @@ double Interpreter::tool_length(int tool) const {
 void Interpreter::select_tool(const Block& b) {
   if (b.has('T')) {
     const int t = static_cast<int>(b.get('T'));
-    tool_length(t);
+    tool_length(t, b.at('T'));
     selected_tool_ = t;
   }
-  for (int m : b.m) {
+  for (std::size_t i = 0; i < b.m.size(); ++i) {
+    const int m = b.m[i];
     if (m == 6) loaded_tool_ = selected_tool_;
     if (m == 61) {
-      if (!b.has('Q') || !is_tool_number(b.get('Q'))) error("M61 with no tool number (Q word)");
+      if (!b.has('Q') || !is_tool_number(b.get('Q'))) error_at(b.m_column[i], "M61 with no tool number (Q word)");
       const int t = static_cast<int>(std::lround(b.get('Q')));
-      tool_length(t);
+      tool_length(t, b.at('Q'));
       loaded_tool_ = t;
     }
   }
@@ -41,7 +42,8 @@ void Interpreter::select_tool(const Block& b) {
 void Interpreter::set_tool_length(const Block& b) {
   if (b.g[g_tool_length] == 490) tool_length_ = 0;
   if (b.g[g_tool_length] == 430)
-    tool_length_ = tool_length(b.has('H') ? static_cast<int>(b.get('H')) : loaded_tool_);
+    tool_length_ = b.has('H') ? tool_length(static_cast<int>(b.get('H')), b.at('H'))
+                              : tool_length(loaded_tool_, b.g_column[g_tool_length]);
 }
 
 void Interpreter::set_modes(const Block& b) {

@@ -35,12 +35,13 @@ constexpr double kSemicircleTiny = 1e-12;
 
 // ---- motions ------------------------------------------------------------------------------
 
+// Errors at the block's motion code when it has one, else at its first word.
 void Interpreter::check_feed(const Block& b, const char* code) const {
   if (inverse_time_) {
-    if (!b.has('F')) error(std::string(code) + " in inverse time (G93) with no F word");
-    if (b.get('F') <= 0) error(std::string(code) + " in inverse time (G93) with F 0");
+    if (!b.has('F')) error_at(b.g_column[g_motion], std::string(code) + " in inverse time (G93) with no F word");
+    if (b.get('F') <= 0) error_at(b.at('F'), std::string(code) + " in inverse time (G93) with F 0");
   } else if (f_word_ <= 0) {
-    error(std::string(code) + " with no feed rate (F missing before the first feed move)");
+    error_at(b.g_column[g_motion], std::string(code) + " with no feed rate (F missing before the first feed move)");
   }
 }
 
@@ -117,10 +118,10 @@ int Interpreter::arc_turns(const Block& b, const char* code) const {
   if (!b.has('P')) return 1;
   const double pv = b.get('P');
   // A bound that keeps the count an int; no program turns a million times.
-  if (pv > 1e6) error(std::string("P word of ") + code + " asks for more than a million turns");
+  if (pv > 1e6) error_at(b.at('P'), std::string("P word of ") + code + " asks for more than a million turns");
   const int turns = static_cast<int>(std::lround(pv));
-  if (std::fabs(pv - turns) > 0.001) error(std::string("P word of ") + code + " is not an integer");
-  if (turns < 1) error(std::string("P word of ") + code + " must be 1 or more");
+  if (std::fabs(pv - turns) > 0.001) error_at(b.at('P'), std::string("P word of ") + code + " is not an integer");
+  if (turns < 1) error_at(b.at('P'), std::string("P word of ") + code + " must be 1 or more");
   return turns;
 }
 
@@ -131,12 +132,12 @@ std::array<double, 2> Interpreter::r_arc_centre(const Block& b, Direction dir, c
   const ArcTolerances& tol = inches_ ? kInchArcs : kMmArcs;
   const auto [su, sv, eu, ev] = ends;
   const double radius = b.get('R');
-  if (eu == su && ev == sv) error(std::string(code) + " R arc whose end is its start (a full circle needs I, J, K)");
+  if (eu == su && ev == sv) error_at(b.at('R'), std::string(code) + " R arc whose end is its start (a full circle needs I, J, K)");
   const double abs_r = std::fabs(radius);
   const double mu = (su + eu) / 2, mv = (sv + ev) / 2;
   double half = std::hypot(mu - eu, mv - ev);
   if (half - abs_r > tol.radius)
-    error(std::string(code) + " R arc too small to reach its end: half chord " + std::to_string(half) + " > |R| " +
+    error_at(b.at('R'), std::string(code) + " R arc too small to reach its end: half chord " + std::to_string(half) + " > |R| " +
           std::to_string(abs_r) + " beyond the tolerance");
   if (half / abs_r > 1 - kSemicircleTiny) half = abs_r;
   const bool right = (dir == Direction::cw) == (radius > 0);
@@ -154,18 +155,18 @@ std::array<double, 2> Interpreter::ijk_arc_centre(const Block& b, const char* co
   const auto [su, sv, eu, ev] = ends;
   const double ou = b.has(l1) ? b.get(l1) : 0, ov = b.has(l2) ? b.get(l2) : 0;
   if (arc_centre_absolute_ && (!b.has(l1) || !b.has(l2)))
-    error(std::string(1, b.has(l1) ? l2 : l1) + " word missing in an absolute-centre arc (G90.1)");
+    error_at(b.g_column[g_motion], std::string(1, b.has(l1) ? l2 : l1) + " word missing in an absolute-centre arc (G90.1)");
   const double cu = arc_centre_absolute_ ? ou : su + ou;
   const double cv = arc_centre_absolute_ ? ov : sv + ov;
   const double r1 = std::hypot(cu - su, cv - sv), r2 = std::hypot(cu - eu, cv - ev);
-  if (r1 < tol.radius || r2 < tol.radius) error(std::string(code) + " arc of zero radius");
+  if (r1 < tol.radius || r2 < tol.radius) error_at(b.g_column[g_motion], std::string(code) + " arc of zero radius");
   // Far off in absolute terms, or off both absolutely and relatively.
   const double abs_err = std::fabs(r1 - r2), rel_err = abs_err / std::max(r1, r2);
   if (abs_err > 100 * tol.spiral_abs || (rel_err > tol.spiral_rel && abs_err > tol.spiral_abs)) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "radius to the end of the arc (%.4f) differs from the radius to its start (%.4f)",
                   r2, r1);
-    error(std::string(code) + " " + buf);
+    error_at(b.g_column[g_motion], std::string(code) + " " + buf);
   }
   return {cu, cv};
 }
@@ -177,9 +178,11 @@ void Interpreter::arc(const Block& b, Direction dir) {
   const auto [iu, iv, iw] = plane_axes(plane_).axes;
   // The centre offsets along the plane's first and second axis; the normal's is refused.
   const char l1 = centre_letter(iu), l2 = centre_letter(iv), lnot = centre_letter(iw);
-  if (!r_form && !b.has(l1) && !b.has(l2) && !b.has(lnot)) error(std::string(code) + " with no R, I, J or K word");
-  if (r_form && (b.has('I') || b.has('J') || b.has('K'))) error(std::string(code) + " with both R and I, J, K words");
-  if (b.has(lnot)) error(std::string(1, lnot) + " word in an arc in the " + plane_code(plane_) + " plane");
+  if (!r_form && !b.has(l1) && !b.has(l2) && !b.has(lnot))
+    error_at(b.g_column[g_motion], std::string(code) + " with no R, I, J or K word");
+  if (r_form && (b.has('I') || b.has('J') || b.has('K')))
+    error_at(b.first_at({'I', 'J', 'K'}), std::string(code) + " with both R and I, J, K words");
+  if (b.has(lnot)) error_at(b.at(lnot), std::string(1, lnot) + " word in an arc in the " + plane_code(plane_) + " plane");
   const int turns = arc_turns(b, code);
   const Axes start_p = current_program();
   const Axes end_m = block_end(b, false);

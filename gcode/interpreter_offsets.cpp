@@ -26,16 +26,17 @@ void Interpreter::offsets(const Block& b) {
 }
 
 void Interpreter::g10(const Block& b) {
-  if (!b.has('L')) error("G10 with no L word");
-  if (!b.has('P')) error("G10 with no P word");
+  const std::size_t g10_at = b.g_column[g_nonmodal];
+  if (!b.has('L')) error_at(g10_at, "G10 with no L word");
+  if (!b.has('P')) error_at(g10_at, "G10 with no P word");
   const int l = static_cast<int>(std::lround(b.get('L')));
   const int p = static_cast<int>(b.get('P') + 0.0001);
   static constexpr char kLetters[6] = {'X', 'Y', 'Z', 'A', 'B', 'C'};
   const double u = options_.parameter_unit;
   if (l == 2 || l == 20) {
-    if (b.has('I') || b.has('J')) error("I J words not allowed with G10 L2");
-    if (p < 0 || p > 9) error("G10 L" + std::to_string(l) + ": P must be 0 (the active system) to 9");
-    if (b.has('R') && b.get('R') != 0) error("unsupported: G10 L2 R (a rotated coordinate system)");
+    if (b.has('I') || b.has('J')) error_at(b.first_at({'I', 'J'}), "I J words not allowed with G10 L2");
+    if (p < 0 || p > 9) error_at(b.at('P'), "G10 L" + std::to_string(l) + ": P must be 0 (the active system) to 9");
+    if (b.has('R') && b.get('R') != 0) error_at(b.at('R'), "unsupported: G10 L2 R (a rotated coordinate system)");
     const int system = p == 0 ? coord_system_ : p - 1;
     const int at = kWorkOffsets + 20 * (system + 1);
     for (int k = 0; k < 6; ++k) {
@@ -52,7 +53,7 @@ void Interpreter::g10(const Block& b) {
     return;
   }
   if (l == 1 || l == 10 || l == 11) {
-    if (!options_.tool_lengths.count(p)) error("G10 L" + std::to_string(l) + ": tool " + std::to_string(p) + " not in the tool table");
+    if (!options_.tool_lengths.count(p)) error_at(b.at('P'), "G10 L" + std::to_string(l) + ": tool " + std::to_string(p) + " not in the tool table");
     if (b.has('R')) options_.tool_diameters[p] = 2 * b.get('R') * scale();
     if (b.has('Z')) {
       double length = b.get('Z') * scale();
@@ -65,7 +66,7 @@ void Interpreter::g10(const Block& b) {
     }
     return;
   }
-  error("unsupported: G10 L" + std::to_string(l));
+  error_at(b.at('L'), "unsupported: G10 L" + std::to_string(l));
 }
 
 // G92 makes the current point the given values by the G92 offset; G52 sets
@@ -76,8 +77,8 @@ void Interpreter::g92(const Block& b) {
   const double u = options_.parameter_unit;
   const int code = b.g[g_nonmodal];
   if (code == 920 || code == 520) {
-    if (!b.axis_words()) error(g_name(code) + " with no axis words");
-    if (b.polar_radius || b.polar_angle) error("polar coordinates with " + g_name(code));
+    if (!b.axis_words()) error_at(b.g_column[g_nonmodal], g_name(code) + " with no axis words");
+    if (b.polar_radius || b.polar_angle) error_at(b.polar_at(), "polar coordinates with " + g_name(code));
     const Axes p = current_program();
     for (int k = 0; k < 6; ++k) {
       if (!b.has(kLetters[k])) continue;
@@ -108,7 +109,7 @@ void Interpreter::g92(const Block& b) {
 // frame), then a rapid move of those axes to the stored position (all of
 // them without axis words), the machine frame.
 void Interpreter::home(const Block& b) {
-  if (b.polar_radius || b.polar_angle) error("polar coordinates with G28 or G30");
+  if (b.polar_radius || b.polar_angle) error_at(b.polar_at(), "polar coordinates with G28 or G30");
   const int at = b.g[g_nonmodal] == 280 ? kG28 : kG30;
   const Generating generating(generating_);
   const Axes waypoint = block_end(b, false);

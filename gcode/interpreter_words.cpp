@@ -79,24 +79,28 @@ int g_tenths(double v) { return std::fabs(v) < 1e6 ? static_cast<int>(std::lroun
 
 // ---- words -----------------------------------------------------------------------------
 
-void Interpreter::add_g(Block& b, double value) const {
+// An error is placed at the G word at fault: the unknown one, the second
+// of a group.
+void Interpreter::add_g(Block& b, const LineWord& w) const {
+  const double value = w.value;
   const int code = g_tenths(value);
   const GInfo* info = std::abs(value * 10 - code) < 1e-6 ? find_g(code) : nullptr;
   if (!info) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "G%g", value);
-    error(std::string("unknown G code ") + buf);
+    error_at(w.column, std::string("unknown G code ") + buf);
   }
-  if (info->unsupported) error(std::string("unsupported: ") + info->unsupported);
+  if (info->unsupported) error_at(w.column, std::string("unsupported: ") + info->unsupported);
   // G80 may share a block with another motion code, which wins (read_g in
   // interp_read.cc): `G80 G0 Z10` is a G0.
   if (code == 800 && b.g[info->group] >= 0) return;
   if (info->group == g_nonmodal) {
-    if (b.g[g_nonmodal] >= 0) error(g_name(b.g[g_nonmodal]) + " and " + g_name(code) + " in one block");
+    if (b.g[g_nonmodal] >= 0) error_at(w.column, g_name(b.g[g_nonmodal]) + " and " + g_name(code) + " in one block");
   } else if (b.g[info->group] >= 0 && b.g[info->group] != 800) {
-    error(g_name(b.g[info->group]) + " and " + g_name(code) + " in one block (same modal group)");
+    error_at(w.column, g_name(b.g[info->group]) + " and " + g_name(code) + " in one block (same modal group)");
   }
   b.g[info->group] = code;
+  b.g_column[info->group] = w.column;
   if (info->group == g_path || info->group == g_spindle || info->group == g_return)
     b.passed.push_back({'G', code / 10.0});
 }
@@ -104,33 +108,38 @@ void Interpreter::add_g(Block& b, double value) const {
 Block Interpreter::classify(const Line& line) const {
   Block b;
   b.g.fill(-1);
+  std::size_t fanuc_call = 0;  // the column of an M98 or M99
   for (const LineWord& w : line.words) {
     switch (w.letter) {
-      case 'G': add_g(b, w.value); continue;
+      case 'G': add_g(b, w); continue;
       case 'M':
-        if (!(std::fabs(w.value) < 1e6)) error("M code out of range");
+        if (!(std::fabs(w.value) < 1e6)) error_at(w.column, "M code out of range");
+        if (!fanuc_call && (std::lround(w.value) == 98 || std::lround(w.value) == 99)) fanuc_call = w.column;
         b.m.push_back(static_cast<int>(std::lround(w.value)));
         b.passed.push_back({'M', w.value});
+        b.m_column.push_back(w.column);
         continue;
       case '@':
-        if (b.polar_radius) error("two @ words in one block");
+        if (b.polar_radius) error_at(w.column, "two @ words in one block");
         b.polar_radius = w.value;
+        b.polar_radius_column = w.column;
         continue;
       case '^':
-        if (b.polar_angle) error("two ^ words in one block");
+        if (b.polar_angle) error_at(w.column, "two ^ words in one block");
         b.polar_angle = w.value;
+        b.polar_angle_column = w.column;
         continue;
-      case 'U': case 'V': case 'W': error(std::string("unsupported: ") + w.letter + " axis");
-      case 'E': error("unknown word 'E'");
+      case 'U': case 'V': case 'W': error_at(w.column, std::string("unsupported: ") + w.letter + " axis");
+      case 'E': error_at(w.column, "unknown word 'E'");
       default: break;
     }
-    if (b.has(w.letter)) error(std::string("two ") + w.letter + " words in one block");
+    if (b.has(w.letter)) error_at(w.column, std::string("two ") + w.letter + " words in one block");
     b.value[static_cast<std::size_t>(w.letter - 'A')] = w.value;
+    b.column[static_cast<std::size_t>(w.letter - 'A')] = w.column;
     if (w.letter == 'S' || w.letter == 'T' || w.letter == 'D' || w.letter == 'H' || w.letter == 'Q')
       b.passed.push_back({w.letter, w.value});
   }
-  for (int m : b.m)
-    if (m == 98 || m == 99) error("unsupported: M98 / M99 (Fanuc-style subprograms): use O-word subroutines");
+  if (fanuc_call) error_at(fanuc_call, "unsupported: M98 / M99 (Fanuc-style subprograms): use O-word subroutines");
   return b;
 }
 
@@ -145,7 +154,7 @@ void Interpreter::check_words(const Block& b) const {
   const bool g10 = nonmodal == 100;
   const bool any_arc_word = b.has('I') || b.has('J') || b.has('K');
   if (any_arc_word && !arc_code && !(cycle && (m == 870 || cycle_code_ == 870)) && !g10)
-    error("I, J, K or R word with no G2 or G3 to use it");
+    error_at(b.first_at({'I', 'J', 'K'}), "I, J, K or R word with no G2 or G3 to use it");
   const bool dwell = nonmodal == 40;
   const bool path_p = b.g[g_path] == 640;
   // The codes that use P, Q and L (interp_check.cc, check_other_codes): by
@@ -162,27 +171,27 @@ void Interpreter::check_words(const Block& b) const {
   const bool drilling = (motion >= 810 && motion <= 890) || motion == 730;
   if (b.has('P') && !arc_code && !dwell && !path_p && !g10 && !motion_in({820, 860, 880, 890, 740, 840}) &&
       !m_in(50, 53) && !m_in(62, 66) && !m_in(19, 19) && !user_m)
-    error("P word with no G2, G3, G4, G10, G64, G82, G86, G88, G89, G74, G84 or M code to use it");
+    error_at(b.at('P'), "P word with no G2, G3, G4, G10, G64, G82, G86, G88, G89, G74, G84 or M code to use it");
   if (b.has('Q') && !path_p && !g10 && !motion_in({830, 730}) && !m_in(66, 68) && !m_in(61, 61) && !m_in(19, 19) &&
       !user_m)
-    error("Q word with no G10, G64, G73, G83 or M code to use it");
+    error_at(b.at('Q'), "Q word with no G10, G64, G73, G83 or M code to use it");
   if (b.has('L') && !g10 && !drilling && !m_in(66, 66))
-    error("L word with no G10, canned cycle (G73, G81 .. G89) or M66 to use it");
+    error_at(b.at('L'), "L word with no G10, canned cycle (G73, G81 .. G89) or M66 to use it");
   if (b.has('R') && !arc_code && !drilling && motion != 740 && !g10 && !m_in(19, 19))
-    error("R word with no G2, G3, G10, canned cycle or M19 to use it");
+    error_at(b.at('R'), "R word with no G2, G3, G10, canned cycle or M19 to use it");
   if ((b.polar_radius || b.polar_angle) && plane_ != Plane::xy)
-    error("cannot use polar coordinates except in the G17 plane");
-  if (dwell && !b.has('P')) error("G4 with no P word (dwell time)");
-  if (dwell && b.get('P') < 0) error("negative dwell time");
+    error_at(b.polar_at(), "cannot use polar coordinates except in the G17 plane");
+  if (dwell && !b.has('P')) error_at(b.g_column[g_nonmodal], "G4 with no P word (dwell time)");
+  if (dwell && b.get('P') < 0) error_at(b.at('P'), "negative dwell time");
   for (char c : {'T', 'H'})
-    if (b.has(c) && !is_tool_number(b.get(c))) error(std::string(1, c) + " word is not a tool number");
-  if (b.has('F') && b.get('F') < 0) error("negative F word");
-  if (b.has('S') && b.get('S') < 0) error("negative S word");
-  if (m == 800 && b.axis_words()) error("axis words with G80 (motion cancelled)");
+    if (b.has(c) && !is_tool_number(b.get(c))) error_at(b.at(c), std::string(1, c) + " word is not a tool number");
+  if (b.has('F') && b.get('F') < 0) error_at(b.at('F'), "negative F word");
+  if (b.has('S') && b.get('S') < 0) error_at(b.at('S'), "negative S word");
+  if (m == 800 && b.axis_words()) error_at(b.g_column[g_motion], "axis words with G80 (motion cancelled)");
   if ((b.polar_radius || b.polar_angle) && (b.has('X') || b.has('Y')))
-    error("cannot specify X or Y words with polar coordinates");
+    error_at(b.first_at({'X', 'Y'}), "cannot specify X or Y words with polar coordinates");
   const bool uses_axes = nonmodal == 100 || nonmodal == 280 || nonmodal == 300 || nonmodal == 520 || nonmodal == 920;
-  if (uses_axes && motion_now) error(g_name(nonmodal) + " and a motion code in one block use the same axis words");
+  if (uses_axes && motion_now) error_at(b.g_column[g_motion], g_name(nonmodal) + " and a motion code in one block use the same axis words");
 }
 
 }  // namespace ivm::gcode::detail

@@ -56,9 +56,10 @@ std::string byte_hex(unsigned char c) {
 
 // The line without blanks and comments, upper case (LinuxCNC ignores
 // blanks anywhere outside comments: "G 1 X 1 0" is G1 X10, "#<my name>" is
-// #<myname>); the comments' texts into `comments` when given.
+// #<myname>); the comments' texts into `comments` and the column (from 1)
+// of each character kept into `columns`, when given.
 std::string squeeze(std::string_view text, const std::string& file, std::size_t line,
-                    std::vector<std::string>* comments = nullptr) {
+                    std::vector<std::string>* comments = nullptr, std::vector<std::size_t>* columns = nullptr) {
   std::string out;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
@@ -69,17 +70,18 @@ std::string squeeze(std::string_view text, const std::string& file, std::size_t 
     if (c == '(') {
       std::size_t j = i + 1;
       for (; j < text.size() && text[j] != ')'; ++j)
-        if (text[j] == '(') throw GcodeError(file, line, "nested comment: '(' inside a comment");
-      if (j >= text.size()) throw GcodeError(file, line, "comment not closed: '(' with no ')' on its line");
+        if (text[j] == '(') throw GcodeError(file, line, j + 1, "nested comment: '(' inside a comment");
+      if (j >= text.size()) throw GcodeError(file, line, i + 1, "comment not closed: '(' with no ')' on its line");
       if (comments) comments->emplace_back(text.substr(i + 1, j - i - 1));
       i = j;
       continue;
     }
-    if (c == ')') throw GcodeError(file, line, "')' with no comment to close");
+    if (c == ')') throw GcodeError(file, line, i + 1, "')' with no comment to close");
     if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') continue;
     if (static_cast<unsigned char>(c) >= 0x80)
-      throw GcodeError(file, line, "character " + byte_hex(static_cast<unsigned char>(c)) + " outside a comment");
+      throw GcodeError(file, line, i + 1, "character " + byte_hex(static_cast<unsigned char>(c)) + " outside a comment");
     out += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    if (columns) columns->push_back(i + 1);
   }
   return out;
 }
@@ -107,10 +109,15 @@ int precedence(Op op) {
   return 0;
 }
 
+// The squeezed line's parser. An error is placed at the start of the item
+// being read (a word, a parameter setting, the N or O word): the column of
+// its first character in the line as written; error_here at the character
+// being read.
 class Parser {
  public:
-  Parser(std::string text, const std::string& file, std::size_t line, const ParameterView& params)
-      : s_(std::move(text)), file_(file), line_(line), params_(params) {}
+  Parser(std::string text, std::vector<std::size_t> columns, const std::string& file, std::size_t line,
+         const ParameterView& params)
+      : s_(std::move(text)), columns_(std::move(columns)), file_(file), line_(line), params_(params) {}
 
   Line parse() {
     Line out;
@@ -120,23 +127,41 @@ class Parser {
     }
     if (peek() == 'N') out.n = line_number();
     if (peek() == 'O') {
+      item_ = pos_;
       out.o = o_statement();
-      if (pos_ < s_.size()) error("unexpected character after an O-word statement");
+      out.o->column = column_of(item_);
+      if (pos_ < s_.size()) error_here("unexpected character after an O-word statement");
       return out;
     }
     while (pos_ < s_.size()) {
+      item_ = pos_;
       if (peek() == '#') {
         out.assignments.push_back(assignment());
-        out.computed = true;
+        note_computed(out);
         continue;
       }
-      out.words.push_back(word(out.computed));
+      bool computed = false;
+      out.words.push_back(word(computed));
+      if (computed) note_computed(out);
     }
     return out;
   }
 
  private:
-  [[noreturn]] void error(const std::string& what) const { throw GcodeError(file_, line_, what); }
+  [[noreturn]] void error(const std::string& what) const { throw GcodeError(file_, line_, column_of(item_), what); }
+  [[noreturn]] void error_here(const std::string& what) const {
+    throw GcodeError(file_, line_, column_of(pos_), what);
+  }
+  // The column in the line as written of the squeezed character at `at`
+  // (just after the last one at the end).
+  std::size_t column_of(std::size_t at) const {
+    if (at < columns_.size()) return columns_[at];
+    return columns_.empty() ? 1 : columns_.back() + 1;
+  }
+  void note_computed(Line& out) const {
+    if (!out.computed) out.computed_column = column_of(item_);
+    out.computed = true;
+  }
   char peek(std::size_t ahead = 0) const { return pos_ + ahead < s_.size() ? s_[pos_ + ahead] : '\0'; }
   bool take(std::string_view word) {
     if (s_.compare(pos_, word.size(), word) != 0) return false;
@@ -146,6 +171,7 @@ class Parser {
 
   // N digits, optionally with a fraction (LinuxCNC accepts N10.5).
   long line_number() {
+    item_ = pos_;
     ++pos_;
     const std::size_t from = pos_;
     while (is_digit(peek())) ++pos_;
@@ -170,7 +196,7 @@ class Parser {
     ++pos_;
     const std::size_t from = pos_;
     const bool plain = plain_number_follows();
-    LineWord w{letter, value(std::string(1, letter)), s_.substr(from, pos_ - from)};
+    LineWord w{letter, value(std::string(1, letter)), s_.substr(from, pos_ - from), column_of(item_)};
     if (!plain) computed = true;
     return w;
   }
@@ -269,7 +295,7 @@ class Parser {
     for (const auto& [text, op] : table)
       if (take(text)) return op;
     if (pos_ >= s_.size()) error("expression not closed: ']' missing");
-    error(std::string("unknown operation at '") + s_.substr(pos_, 8) + "'");
+    error_here(std::string("unknown operation at '") + s_.substr(pos_, 8) + "'");
   }
 
   double binary(double a, Op op, double b) const {
@@ -387,6 +413,7 @@ class Parser {
   Assignment assignment() {
     ++pos_;  // '#'
     Assignment a;
+    a.column = column_of(item_);
     if (take("<")) {
       a.name = parameter_name();
     } else {
@@ -439,18 +466,21 @@ class Parser {
   }
 
   std::string s_;
+  std::vector<std::size_t> columns_;  // of each character of s_ in the line as written
   const std::string& file_;
   std::size_t line_;
   const ParameterView& params_;
   std::size_t pos_ = 0;
+  std::size_t item_ = 0;  // where the item being read starts in s_
 };
 
 }  // namespace
 
 Line read_line(std::string_view text, const std::string& file, std::size_t line, const ParameterView& params) {
   std::vector<std::string> comments;
-  std::string squeezed = squeeze(text, file, line, &comments);
-  Parser parser(std::move(squeezed), file, line, params);
+  std::vector<std::size_t> columns;
+  std::string squeezed = squeeze(text, file, line, &comments, &columns);
+  Parser parser(std::move(squeezed), std::move(columns), file, line, params);
   Line out = parser.parse();
   out.comments = std::move(comments);
   return out;

@@ -33,6 +33,7 @@ struct LineWord {
   char letter = 0;     // upper case; '@' and '^' for polar coordinates
   double value = 0;
   std::string text;    // as written, blanks removed (a number, or an expression)
+  std::size_t column = 0;  // of its letter in the line as written, from 1 (for errors)
 };
 
 // A parameter setting of the line: `#index = value` or `#<name> = value`.
@@ -40,6 +41,7 @@ struct Assignment {
   int index = 0;     // numbered, or 0
   std::string name;  // named (lower case), or ""
   double value = 0;
+  std::size_t column = 0;  // of its '#', from 1
 };
 
 enum class OKind {
@@ -54,6 +56,7 @@ struct OStatement {
   bool named = false;          // O<name>
   std::vector<double> args;    // call: [a] [b] ...
   std::optional<double> value;  // while, if, elseif, repeat: the condition or count; return, endsub: the value
+  std::size_t column = 0;       // of its O in the line as written, from 1
 };
 
 struct Line {
@@ -64,13 +67,17 @@ struct Line {
   std::vector<Assignment> assignments;
   std::vector<std::string> comments;  // their texts, in order (LinuxCNC's magic comments)
   // Some value is an expression or a parameter (not a plain number): the
-  // line cannot be written back word for word.
+  // line cannot be written back word for word; the column of the first
+  // word or setting that is.
   bool computed = false;
+  std::size_t computed_column = 0;
   bool empty() const { return !o && words.empty() && assignments.empty(); }
 };
 
 // Reads a line (without its line end) whose values are evaluated with
-// `params`. Throws GcodeError(file, line, ...) for bad input.
+// `params`. Throws GcodeError(file, line, column, ...) for bad input, at the
+// column of the character at fault (a comment's parenthesis, a byte, an
+// unexpected character) or of the word, setting or O-word it is part of.
 Line read_line(std::string_view text, const std::string& file, std::size_t line, const ParameterView& params);
 
 // The O-word of a line when it is skipped over (a false `if`, a loop left,

@@ -15,7 +15,7 @@ namespace ivm::gcode {
 // length, D its diameter; X Y A B C U V W I J Q, offsets LinuxCNC uses on
 // other machines, are read and not used), lengths in `mm_per_unit` mm (1,
 // or 25.4 for a table in inches). Its tools replace the ones of `options`
-// with the same number. Throws GcodeError(path, line, ...) for bad input.
+// with the same number. Throws GcodeError(path, line, column, ...) for bad input.
 void read_tool_table(const std::string& path, double mm_per_unit, Options& options);
 
 // A parameter file: `NUMBER VALUE` a line (blank lines allowed), lengths in

@@ -32,6 +32,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr double kMmPerInch = 25.4;
+// LinuxCNC's interpreter reports the line of an error, not its column: the
+// column is then the line's first (GcodeError's contract).
+constexpr std::size_t kNoColumn = 1;
 constexpr const char* kInstall =
     "--interpreter linuxcnc needs LinuxCNC's Python module gcode: install the package linuxcnc-uspace "
     "(apt install linuxcnc-uspace)";
@@ -41,7 +44,7 @@ struct PrivateDir {
   std::string path;
   PrivateDir() {
     std::string t = (fs::temp_directory_path() / "ivmotion_linuxcnc_XXXXXX").string();
-    if (!::mkdtemp(t.data())) throw GcodeError("", 0, "cannot create a temporary folder for LinuxCNC");
+    if (!::mkdtemp(t.data())) throw GcodeError("", 0, 0, "cannot create a temporary folder for LinuxCNC");
     path = t;
   }
   ~PrivateDir() {
@@ -54,7 +57,7 @@ struct PrivateDir {
     const std::string p = path + "/" + name;
     std::ofstream out(p, std::ios::binary);
     out << text;
-    if (!out) throw GcodeError(p, 0, "cannot write a file for LinuxCNC");
+    if (!out) throw GcodeError(p, 0, 0, "cannot write a file for LinuxCNC");
     return p;
   }
 };
@@ -223,7 +226,7 @@ struct LinuxcncReader::State {
   void start(const FrontendOptions& f) {
     {
       std::ifstream probe(program, std::ios::binary);
-      if (!probe) throw GcodeError(program, 0, "cannot open the program");
+      if (!probe) throw GcodeError(program, 0, 0, "cannot open the program");
     }
     file_lines_ambiguous = calls_subroutine_files(program);
     const std::string tools = dir.write("tools.tbl", tool_table_text(options));
@@ -254,7 +257,7 @@ struct LinuxcncReader::State {
     argv.push_back(nullptr);
 
     int fds[2];
-    if (::pipe(fds) != 0) throw GcodeError(program, 0, "cannot start LinuxCNC's interpreter: no pipe");
+    if (::pipe(fds) != 0) throw GcodeError(program, 0, 0, "cannot start LinuxCNC's interpreter: no pipe");
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
@@ -271,10 +274,11 @@ struct LinuxcncReader::State {
     if (rc != 0) {
       ::close(fds[0]);
       child = -1;
-      throw GcodeError(program, 0, std::string(kInstall) + " (cannot run " + f.python + ": " + std::strerror(rc) + ")");
+      throw GcodeError(program, 0, 0,
+                       std::string(kInstall) + " (cannot run " + f.python + ": " + std::strerror(rc) + ")");
     }
     out = ::fdopen(fds[0], "r");
-    if (!out) throw GcodeError(program, 0, "cannot read LinuxCNC's interpreter");
+    if (!out) throw GcodeError(program, 0, 0, "cannot read LinuxCNC's interpreter");
   }
 
   // What the child said on stderr, for an error that has no message.
@@ -345,7 +349,7 @@ struct LinuxcncReader::State {
       const std::string r = record();
       if (r.empty()) {
         finished = true;
-        throw GcodeError(program, 0, "LinuxCNC's interpreter stopped without a word: " + child_stderr());
+        throw GcodeError(program, 0, 0, "LinuxCNC's interpreter stopped without a word: " + child_stderr());
       }
       std::istringstream in(r);
       std::string kind;
@@ -361,8 +365,8 @@ struct LinuxcncReader::State {
         std::getline(in, message);
         if (!message.empty() && message.front() == ' ') message.erase(0, 1);
         if (message.find("module gcode is not installed") != std::string::npos)
-          throw GcodeError(program, 0, kInstall);
-        throw GcodeError(file_lines_ambiguous && line > 0 ? "?" : program, line, "LinuxCNC: " + message);
+          throw GcodeError(program, 0, 0, kInstall);
+        throw GcodeError(file_lines_ambiguous && line > 0 ? "?" : program, line, kNoColumn, "LinuxCNC: " + message);
       }
       try {
         if (kind == "T" || kind == "F") return straight(kind, line, in);
@@ -370,10 +374,11 @@ struct LinuxcncReader::State {
         if (kind == "D") return dwell(line, in);
       } catch (const std::runtime_error& e) {
         finished = true;
-        throw GcodeError(program, line, std::string("the LinuxCNC front end: ") + e.what() + " in '" + r + "'");
+        throw GcodeError(program, line, kNoColumn,
+                         std::string("the LinuxCNC front end: ") + e.what() + " in '" + r + "'");
       }
       finished = true;
-      throw GcodeError(program, line, "the LinuxCNC front end: an unknown record '" + r + "'");
+      throw GcodeError(program, line, kNoColumn, "the LinuxCNC front end: an unknown record '" + r + "'");
     }
     return std::nullopt;
   }
@@ -456,7 +461,7 @@ class BuiltinSource final : public PieceSource {
  public:
   BuiltinSource(const std::string& path, const Options& options)
       : in_(path, std::ios::binary), reader_(in_, path, options) {
-    if (!in_) throw GcodeError(path, 0, "cannot open the program");
+    if (!in_) throw GcodeError(path, 0, 0, "cannot open the program");
   }
   std::optional<Piece> next() override { return reader_.next(); }
 
@@ -479,7 +484,7 @@ class LinuxcncSource final : public PieceSource {
 std::unique_ptr<PieceSource> open_program(const std::string& path, const Options& options,
                                           const std::optional<FrontendOptions>& frontend) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw GcodeError(path, 0, "cannot read the program: it is a directory");
+  if (fs::is_directory(path, ec)) throw GcodeError(path, 0, 0, "cannot read the program: it is a directory");
   if (frontend) return std::make_unique<LinuxcncSource>(path, options, *frontend);
   return std::make_unique<BuiltinSource>(path, options);
 }

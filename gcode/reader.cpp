@@ -15,7 +15,25 @@ namespace ivm::gcode {
 
 std::string GcodeError::format() const {
   if (line_ == 0) return file_ + ": error: " + what();
-  return file_ + ":" + std::to_string(line_) + ": error: " + what();
+  return file_ + ":" + std::to_string(line_) + ":" + std::to_string(column_) + ": error: " + what();
+}
+
+std::size_t first_word_column(std::string_view text) {
+  std::size_t first_comment = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') continue;
+    if (c == '(' || c == ';') {
+      if (!first_comment) first_comment = i + 1;
+      if (c == ';') break;
+      const std::size_t close = text.find(')', i);
+      if (close == std::string_view::npos) break;
+      i = close;
+      continue;
+    }
+    return i + 1;
+  }
+  return first_comment ? first_comment : 1;
 }
 
 namespace {
@@ -63,16 +81,17 @@ std::vector<Piece> read_all(std::istream& in, const std::string& file, const Opt
 
 std::vector<Piece> read_file(const std::string& path, const Options& options) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw GcodeError(path, 0, "cannot open file");
+  if (!in) throw GcodeError(path, 0, 0, "cannot open file");
   return read_all(in, path, options);
 }
 
 WrittenBlock lex_block(const std::string& text, const std::string& file, std::size_t line) {
   const NoParameters none;
   const detail::Line l = detail::read_line(text, file, line, none);
-  if (l.o) throw GcodeError(file, line, "an O-word line cannot be written back word for word");
+  if (l.o) throw GcodeError(file, line, l.o->column, "an O-word line cannot be written back word for word");
   if (l.computed || !l.assignments.empty())
-    throw GcodeError(file, line, "a block with parameters or expressions cannot be written back word for word");
+    throw GcodeError(file, line, l.computed_column,
+                     "a block with parameters or expressions cannot be written back word for word");
   WrittenBlock out;
   out.block_delete = l.block_delete;
   out.n = l.n;

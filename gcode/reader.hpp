@@ -8,6 +8,7 @@
 // of the active coordinate system, plus the tool length (Z) of G43.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <istream>
@@ -16,6 +17,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ivm::gcode {
@@ -175,19 +177,33 @@ struct Options {
 // bytes with its line end: a line of 253 characters is "Command too long").
 constexpr std::size_t kMaxLinuxcncLine = 252;
 
-// Bad input: "FILE:LINE: error: WHAT" (program line, 1-based; 0 for the file itself).
+// Bad input: "FILE:LINE:COLUMN: error: WHAT", as every error of ivmotion
+// with a place in a file. Line and column from 1, the column in bytes: of
+// the word or character at fault, or of the line's first word when no
+// better one is known (first_word_column). Line 0 is the file itself (it
+// cannot be opened): "FILE: error: WHAT", as for a spec file.
 class GcodeError : public std::runtime_error {
  public:
-  GcodeError(std::string file, std::size_t line, std::string what)
-      : std::runtime_error(what), file_(std::move(file)), line_(line) {}
+  GcodeError(std::string file, std::size_t line, std::size_t column, std::string what)
+      : std::runtime_error(what),
+        file_(std::move(file)),
+        line_(line),
+        column_(line == 0 ? 0 : std::max<std::size_t>(column, 1)) {}
   const std::string& file() const noexcept { return file_; }
   std::size_t line() const noexcept { return line_; }
+  std::size_t column() const noexcept { return column_; }
   std::string format() const;
 
  private:
   std::string file_;
   std::size_t line_;
+  std::size_t column_;
 };
+
+// The column (from 1) where the first word of a line as written starts:
+// its first character that is neither a blank nor in a comment; a line of
+// blanks and comments only, its first comment's; an empty line, 1.
+std::size_t first_word_column(std::string_view text);
 
 class Reader {
  public:

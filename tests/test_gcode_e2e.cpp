@@ -232,12 +232,12 @@ TEST(GcodeE2E, MalformedProgramsExit3WithTheirLineAndWriteNothing) {
     std::string name, text, where, what;
   };
   const std::vector<Bad> cases = {
-      {"unknown_word.ngc", "G21\nG0 X0 Y0 Z0\nG1 X1 E5 F100\n", ":3: error: ", "unknown word"},
-      {"radius.ngc", "G21\nG0 X0 Y0 Z0\nG1 X1 F100\nG2 X10 Y0 I3 J0\n", ":4: error: ", "radius"},
-      {"g93.ngc", "G21\nG0 X0 Y0 Z0\nG93\nG1 X5 Y0\n", ":4: error: ", "F"},
-      {"binary.ngc", std::string("G21\nG0 X0 Y0 Z0\nG1 X1 F100\n\x01\x02\xff\xfe\n"), ":4: error: ", ""},
-      {"overflow.ngc", "G21\nG0 X0 Y0 Z0\nG0 X1" + std::string(240, '0') + "\n", ":3: error: ", "too large"},
-      {"long_line.ngc", "G21\nG0 X0 Y0 Z0\nG0 X1" + std::string(300, '0') + "\n", ":3: error: ", "LinuxCNC reads at most 252"},
+      {"unknown_word.ngc", "G21\nG0 X0 Y0 Z0\nG1 X1 E5 F100\n", ":3:7: error: ", "unknown word"},
+      {"radius.ngc", "G21\nG0 X0 Y0 Z0\nG1 X1 F100\nG2 X10 Y0 I3 J0\n", ":4:1: error: ", "radius"},
+      {"g93.ngc", "G21\nG0 X0 Y0 Z0\nG93\nG1 X5 Y0\n", ":4:1: error: ", "F"},
+      {"binary.ngc", std::string("G21\nG0 X0 Y0 Z0\nG1 X1 F100\n\x01\x02\xff\xfe\n"), ":4:1: error: ", ""},
+      {"overflow.ngc", "G21\nG0 X0 Y0 Z0\nG0 X1" + std::string(240, '0') + "\n", ":3:1: error: ", "too large"},
+      {"long_line.ngc", "G21\nG0 X0 Y0 Z0\nG0 X1" + std::string(300, '0') + "\n", ":3:253: error: ", "LinuxCNC reads at most 252"},
   };
   for (const Bad& b : cases) {
     SCOPED_TRACE(b.name);

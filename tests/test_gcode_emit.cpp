@@ -483,7 +483,7 @@ TEST(GcodeOptimizeE2E, UndecidedAndBadInputWriteNothing) {
   r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("bad.ngc", "G21\nG1 X1 E5 F100\n")) +
                               " --machine " + quoted(machine) + " --optimize" + outputs);
   EXPECT_EQ(r.exit_code, 3);
-  EXPECT_NE(r.err.find("bad.ngc:2: error:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.ngc:2:7: error:"), std::string::npos) << r.err;
   // A --dt that makes too many steps is refused before the run (it would
   // exhaust the memory), and nothing is written.
   r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("ok.ngc", kTilted)) + " --machine " +

@@ -165,7 +165,7 @@ TEST(LinuxcncFrontend, LinuxcncsRefusalIsExit3AtItsLineAndNoLinuxcncSaysWhatToIn
   const std::string bad = ivm::test::write_temp("lcnc_bad.ngc", "G21 G90 G94\nG0 X1 Y1 Z5\nG1 X2\nM2\n");
   const auto r = run_ivmotion("gcode '" + bad + "' " + machine + " --interpreter linuxcnc");
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
-  EXPECT_NE(r.err.find("lcnc_bad.ngc:3: error: LinuxCNC: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lcnc_bad.ngc:3:1: error: LinuxCNC: "), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find("verdict"), std::string::npos);
 
   const std::string good = ivm::test::write_temp("lcnc_good.ngc", "G21 G90\nG0 X1 Y1 Z5\nM2\n");

@@ -48,7 +48,7 @@ TEST(GcodeProgramsE2E, AToolTableGivesTheLengthOfG43AndATableWithoutTheToolIsRef
   // refuses it, at the tool change.
   const auto none = gcode(program);
   EXPECT_EQ(none.exit_code, 3);
-  EXPECT_NE(none.err.find("tool.ngc:2: error:"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("tool.ngc:2:1: error:"), std::string::npos) << none.err;
 
   const std::string mm = write_temp("long.tbl", "T2 P2 Z200 D6 ;a long tool\nT3 P3 Z0.5\n");
   const json long_tool = gcode_json(program, "--tool-table '" + mm + "'");
@@ -80,11 +80,11 @@ TEST(GcodeProgramsE2E, ABadToolTableOrParameterFileIsExit3WithItsLineAndWritesNo
     const char* said;
   };
   const Case cases[] = {
-      {"--tool-table", "bad1.tbl", "T2 P2 Z200\nT3 P3 Q\n", "bad1.tbl:2: error:"},
-      {"--tool-table", "bad2.tbl", "P2 Z200\n", "bad2.tbl:1: error:"},
-      {"--tool-table", "bad3.tbl", "T2 Z1\nT2 Z2\n", "bad3.tbl:2: error:"},
-      {"--var-file", "bad1.var", "5161 0\n5162 x\n", "bad1.var:2: error:"},
-      {"--var-file", "bad2.var", "99999 1\n", "bad2.var:1: error:"},
+      {"--tool-table", "bad1.tbl", "T2 P2 Z200\nT3 P3 Q\n", "bad1.tbl:2:7: error:"},
+      {"--tool-table", "bad2.tbl", "P2 Z200\n", "bad2.tbl:1:1: error:"},
+      {"--tool-table", "bad3.tbl", "T2 Z1\nT2 Z2\n", "bad3.tbl:2:1: error:"},
+      {"--var-file", "bad1.var", "5161 0\n5162 x\n", "bad1.var:2:6: error:"},
+      {"--var-file", "bad2.var", "99999 1\n", "bad2.var:1:1: error:"},
   };
   for (const Case& c : cases) {
     const std::string file = write_temp(c.name, c.text);
@@ -126,7 +126,7 @@ TEST(GcodeProgramsE2E, AMotionOfASubroutineIsReportedUnderItsFileAndLineWithTheC
   // Not on the search path (and not beside the program): refused at the call.
   const auto lost = gcode(program);
   EXPECT_EQ(lost.exit_code, 3);
-  EXPECT_NE(lost.err.find("callsub.ngc:3: error: subroutine o<retract> not found"), std::string::npos) << lost.err;
+  EXPECT_NE(lost.err.find("callsub.ngc:3:1: error: subroutine o<retract> not found"), std::string::npos) << lost.err;
   const auto not_dir = gcode(program, "--subroutine-path '" + program + "'");
   EXPECT_EQ(not_dir.exit_code, 3);
 
@@ -177,7 +177,7 @@ TEST(GcodeProgramsE2E, OptimizeRefusesAProgramItCannotWriteBackBeforeItRuns) {
   std::filesystem::remove(emitted);
   const auto r = gcode(program, "--optimize --table '" + table + "' --emit '" + emitted + "'");
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
-  EXPECT_NE(r.err.find("loop.ngc:3: error:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("loop.ngc:3:1: error:"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(table));
   EXPECT_FALSE(std::filesystem::exists(emitted));
 }

@@ -254,7 +254,14 @@ TEST(GcodeArcRules, ThresholdsAgreeWithRs274) {
     const std::string err = reader_error(c.program);
     EXPECT_EQ(err.empty(), c.good) << err;
     if (!c.good) {
-      EXPECT_NE(err.find("prog.ngc:3: error: G"), std::string::npos) << err;
+      // At the R word of an R arc (its radius is at fault), at the G code of
+      // an I J arc (its two radii disagree).
+      std::istringstream lines(c.program);
+      std::string line3;
+      for (int k = 0; k < 3; ++k) std::getline(lines, line3);
+      const std::size_t r = line3.find('R');
+      const std::string at = std::to_string(r == std::string::npos ? 1 : r + 1);
+      EXPECT_EQ(err.rfind("prog.ngc:3:" + at + ": error: G", 0), 0u) << err;
     }
     const OracleRun run = run_rs274(dir.write("arc.ngc", c.program), false);
     EXPECT_EQ(run.ok, c.good) << "rs274: " << run.error;
@@ -312,67 +319,97 @@ TEST(GcodeErrors, NameTheLine) {
     std::string program;
     const char* error;
   } cases[] = {
-      {"G21 G1 X1 F100\nG1 X2 E5\n", "prog.ngc:2: error: unknown word 'E'"},
-      {"G21 F100\nG0 X0 Y0\nG2 X10 Y0 I3 J0\n", "prog.ngc:3: error: G2 radius to the end of the arc"},
-      {"G21\nG93\nG1 X1\n", "prog.ngc:3: error: G1 in inverse time (G93) with no F word"},
-      {"G21\nG93 G1 X1 F1\nG2 X0 Y0 R2\n", "prog.ngc:3: error: G2 in inverse time (G93) with no F word"},
-      {"G21\nG1 X10\n", "prog.ngc:2: error: G1 with no feed rate"},
-      {"G21 G1 X1 F100\nG94 G1 X2\n", "prog.ngc:2: error: G1 with no feed rate"},
-      {std::string("G0 X1\nG1 X\0\x01\x02", 12), "prog.ngc:2: error: not a text file: byte 0x00"},
-      {"G0 X1\nG41 D3 G1 X2 F100\n", "prog.ngc:2: error: unsupported: G41 (cutter compensation: use --interpreter linuxcnc)"},
-      {"G0 X1\nG42 G1 X2 F100\n", "prog.ngc:2: error: unsupported: G42 (cutter compensation: use --interpreter linuxcnc)"},
-      {"G0 X1 Z5\nG81 X2 Y2 Z-1 F100\n", "prog.ngc:2: error: R clearance plane unspecified in canned cycle G81"},
-      {"G0 X1\nG83 X2 Z-1 R1 F100\n", "prog.ngc:2: error: Q word missing with G83"},
-      {"G0 X1 Z5\nG81 X2 Y2 R2 F100\n", "prog.ngc:2: error: Z value unspecified in XY plane canned cycle G81"},
-      {"G0 X1 Z5\nG81 X2 Y2 Z3 R2 F100\n", "prog.ngc:2: error: R less than Z in canned cycle G81"},
-      {"G0 X1 Z5\nG86 X2 Y2 Z-1 R2 P1 F100\n", "prog.ngc:2: error: spindle not turning in G86"},
-      {"G0 X1 Z5\nG81 X2 Y2 Z-1 R2 A1 F100\n", "prog.ngc:2: error: cannot put an A in a canned cycle"},
+      {"G21 G1 X1 F100\nG1 X2 E5\n", "prog.ngc:2:7: error: unknown word 'E'"},
+      {"G21 F100\nG0 X0 Y0\nG2 X10 Y0 I3 J0\n", "prog.ngc:3:1: error: G2 radius to the end of the arc"},
+      {"G21\nG93\nG1 X1\n", "prog.ngc:3:1: error: G1 in inverse time (G93) with no F word"},
+      {"G21\nG93 G1 X1 F1\nG2 X0 Y0 R2\n", "prog.ngc:3:1: error: G2 in inverse time (G93) with no F word"},
+      {"G21\nG1 X10\n", "prog.ngc:2:1: error: G1 with no feed rate"},
+      {"G21 G1 X1 F100\nG94 G1 X2\n", "prog.ngc:2:5: error: G1 with no feed rate"},
+      {std::string("G0 X1\nG1 X\0\x01\x02", 12), "prog.ngc:2:5: error: not a text file: byte 0x00"},
+      {"G0 X1\nG41 D3 G1 X2 F100\n", "prog.ngc:2:1: error: unsupported: G41 (cutter compensation: use --interpreter linuxcnc)"},
+      {"G0 X1\nG42 G1 X2 F100\n", "prog.ngc:2:1: error: unsupported: G42 (cutter compensation: use --interpreter linuxcnc)"},
+      {"G0 X1 Z5\nG81 X2 Y2 Z-1 F100\n", "prog.ngc:2:1: error: R clearance plane unspecified in canned cycle G81"},
+      {"G0 X1\nG83 X2 Z-1 R1 F100\n", "prog.ngc:2:1: error: Q word missing with G83"},
+      {"G0 X1 Z5\nG81 X2 Y2 R2 F100\n", "prog.ngc:2:1: error: Z value unspecified in XY plane canned cycle G81"},
+      {"G0 X1 Z5\nG81 X2 Y2 Z3 R2 F100\n", "prog.ngc:2:14: error: R less than Z in canned cycle G81"},
+      {"G0 X1 Z5\nG86 X2 Y2 Z-1 R2 P1 F100\n", "prog.ngc:2:1: error: spindle not turning in G86"},
+      {"G0 X1 Z5\nG81 X2 Y2 Z-1 R2 A1 F100\n", "prog.ngc:2:18: error: cannot put an A in a canned cycle"},
       // The words only some codes use (interp_check.cc): Q and P with G81,
       // L with G74, R without a code that uses it, polar words outside G17.
-      {"G0 X1 Z5\nG81 X2 Y2 Z-1 R2 Q1 F100\n", "prog.ngc:2: error: Q word with no G10, G64, G73, G83"},
-      {"G0 X1 Z5\nG81 X2 Y2 Z-1 R2 P0.5 F100\n", "prog.ngc:2: error: P word with no G2, G3, G4, G10, G64, G82"},
-      {"G0 X1 Z5\nM4 S100\nG74 X2 Y2 Z-1 R2 F100\nG91 G99 X0.5 L3\n", "prog.ngc:4: error: L word with no G10"},
-      {"G0 X1 Z5\nG1 X2 R3 F100\n", "prog.ngc:2: error: R word with no G2, G3, G10, canned cycle or M19"},
-      {"G0 X1\nG18\nG1 @20 ^30 F100\n", "prog.ngc:3: error: cannot use polar coordinates except in the G17 plane"},
-      {"G0 X1\nG33 Z-1 K1\n", "prog.ngc:2: error: unsupported: G33"},
-      {"G0 X1\nG76 P1 Z-1\n", "prog.ngc:2: error: unsupported: G76"},
-      {"G0 X1\nG5.2 X1\n", "prog.ngc:2: error: unsupported: G5.2"},
-      {"G0 X1\nG7\n", "prog.ngc:2: error: unsupported: G7"},
-      {"G0 X1\nO100 sub\n", "prog.ngc:2: error: the program ends while looking for o100 (from line 2)"},
-      {"G0 X1\nO100 if [0]\nG0 X2\n", "prog.ngc:3: error: the program ends while looking for o100 (from line 2)"},
-      {"O100 endwhile\n", "prog.ngc:1: error: undefined O-word label o100"},
-      {"O<nowhere> call\n", "prog.ngc:1: error: subroutine o<nowhere> not found"},
-      {"O100 sub\nO101 sub\n", "prog.ngc:2: error: nested subroutine definition"},
-      {"O100 if [1] G0 X1\n", "prog.ngc:1: error: unexpected character after an O-word statement"},
-      {"#6000 = 5\n", "prog.ngc:1: error: parameter number 6000 out of range"},
-      {"G0 X#<nope>\n", "prog.ngc:1: error: named parameter #<nope> not defined"},
-      {"G0 X[1/0]\n", "prog.ngc:1: error: attempt to divide by zero"},
-      {"G0 X[1+2\n", "prog.ngc:1: error: expression not closed"},
-      {"G0 X[SQRT[-1]]\n", "prog.ngc:1: error: negative argument to SQRT"},
-      {"G0 X[FOO[1]]\n", "prog.ngc:1: error: unknown function 'FOO'"},
-      {"G0 X1\n(abort, stop here)\n", "prog.ngc:2: error: the program aborts here"},
-      {"T7\n", "prog.ngc:1: error: requested tool 7 not found in the tool table"},
-      {"M61 Q7\n", "prog.ngc:1: error: requested tool 7 not found in the tool table"},
-      {"G10 L2 P1 R30 X1\n", "prog.ngc:1: error: unsupported: G10 L2 R (a rotated coordinate system)"},
-      {"G0 X1\nG92\n", "prog.ngc:2: error: G92 with no axis words"},
-      {"G0 X1\nM98 P100\n", "prog.ngc:2: error: unsupported: M98 / M99"},
-      {"G0 @1 X2\n", "prog.ngc:1: error: cannot specify X or Y words with polar coordinates"},
-      {"G0 X1\nG12 X1\n", "prog.ngc:2: error: unknown G code G12"},
-      {"G0 X1 (open\n", "prog.ngc:1: error: comment not closed"},
-      {"X1\n", "prog.ngc:1: error: axis words with no motion code"},
-      {"G0 X1 X2\n", "prog.ngc:1: error: two X words in one block"},
-      {"G0 G1 X1\n", "prog.ngc:1: error: G0 and G1 in one block"},
-      {"G1 X1 F100\nG2 X5 Y0 R2 P0\n", "prog.ngc:2: error: P word of G2 must be 1 or more"},
-      {"G1 X1 F100\nG3 X5 Y0 R2 K1\n", "prog.ngc:2: error: G3 with both R and I, J, K words"},
-      {"G1 X1 F100\nG3 X1 Y0 R2\n", "prog.ngc:2: error: G3 R arc whose end is its start"},
-      {"G1 X0 F100\nG2 X10 R4\n", "prog.ngc:2: error: G2 R arc too small"},
-      {"G1 X0 F100\nG18 G2 X10 J4\n", "prog.ngc:2: error: J word in an arc in the G18 plane"},
-      {"G43 H9\n", "prog.ngc:1: error: requested tool 9 not found in the tool table"},
-      {"G53 G2 X1 I1\n", "prog.ngc:1: error: G53 with an arc"},
-      {"G1 X1 F100 U3\n", "prog.ngc:1: error: unsupported: U axis"},
-      {"G43 H99999999999\n", "prog.ngc:1: error: H word is not a tool number"},
-      {"G1 X0 F100\nG2 X0 Y0 I1 P10000000\n", "prog.ngc:2: error: P word of G2 asks for more than a million turns"},
-      {"G0 X1\nG1000000000 X2\n", "prog.ngc:2: error: unknown G code"},
+      {"G0 X1 Z5\nG81 X2 Y2 Z-1 R2 Q1 F100\n", "prog.ngc:2:18: error: Q word with no G10, G64, G73, G83"},
+      {"G0 X1 Z5\nG81 X2 Y2 Z-1 R2 P0.5 F100\n", "prog.ngc:2:18: error: P word with no G2, G3, G4, G10, G64, G82"},
+      {"G0 X1 Z5\nM4 S100\nG74 X2 Y2 Z-1 R2 F100\nG91 G99 X0.5 L3\n", "prog.ngc:4:14: error: L word with no G10"},
+      {"G0 X1 Z5\nG1 X2 R3 F100\n", "prog.ngc:2:7: error: R word with no G2, G3, G10, canned cycle or M19"},
+      {"G0 X1\nG18\nG1 @20 ^30 F100\n", "prog.ngc:3:4: error: cannot use polar coordinates except in the G17 plane"},
+      {"G0 X1\nG33 Z-1 K1\n", "prog.ngc:2:1: error: unsupported: G33"},
+      {"G0 X1\nG76 P1 Z-1\n", "prog.ngc:2:1: error: unsupported: G76"},
+      {"G0 X1\nG5.2 X1\n", "prog.ngc:2:1: error: unsupported: G5.2"},
+      {"G0 X1\nG7\n", "prog.ngc:2:1: error: unsupported: G7"},
+      {"G0 X1\nO100 sub\n", "prog.ngc:2:1: error: the program ends while looking for o100 (from line 2)"},
+      {"G0 X1\nO100 if [0]\nG0 X2\n", "prog.ngc:3:1: error: the program ends while looking for o100 (from line 2)"},
+      {"O100 endwhile\n", "prog.ngc:1:1: error: undefined O-word label o100"},
+      {"O<nowhere> call\n", "prog.ngc:1:1: error: subroutine o<nowhere> not found"},
+      {"O100 sub\nO101 sub\n", "prog.ngc:2:1: error: nested subroutine definition"},
+      {"O100 if [1] G0 X1\n", "prog.ngc:1:13: error: unexpected character after an O-word statement"},
+      {"#6000 = 5\n", "prog.ngc:1:1: error: parameter number 6000 out of range"},
+      {"G0 X#<nope>\n", "prog.ngc:1:4: error: named parameter #<nope> not defined"},
+      {"G0 X[1/0]\n", "prog.ngc:1:4: error: attempt to divide by zero"},
+      {"G0 X[1+2\n", "prog.ngc:1:4: error: expression not closed"},
+      {"G0 X[SQRT[-1]]\n", "prog.ngc:1:4: error: negative argument to SQRT"},
+      {"G0 X[FOO[1]]\n", "prog.ngc:1:4: error: unknown function 'FOO'"},
+      {"G0 X1\n(abort, stop here)\n", "prog.ngc:2:1: error: the program aborts here"},
+      {"T7\n", "prog.ngc:1:1: error: requested tool 7 not found in the tool table"},
+      {"M61 Q7\n", "prog.ngc:1:5: error: requested tool 7 not found in the tool table"},
+      {"G10 L2 P1 R30 X1\n", "prog.ngc:1:11: error: unsupported: G10 L2 R (a rotated coordinate system)"},
+      {"G0 X1\nG92\n", "prog.ngc:2:1: error: G92 with no axis words"},
+      {"G0 X1\nM98 P100\n", "prog.ngc:2:1: error: unsupported: M98 / M99"},
+      {"G0 @1 X2\n", "prog.ngc:1:7: error: cannot specify X or Y words with polar coordinates"},
+      {"G0 X1\nG12 X1\n", "prog.ngc:2:1: error: unknown G code G12"},
+      {"G0 X1 (open\n", "prog.ngc:1:7: error: comment not closed"},
+      {"X1\n", "prog.ngc:1:1: error: axis words with no motion code"},
+      {"G0 X1 X2\n", "prog.ngc:1:7: error: two X words in one block"},
+      {"G0 G1 X1\n", "prog.ngc:1:4: error: G0 and G1 in one block"},
+      {"G1 X1 F100\nG2 X5 Y0 R2 P0\n", "prog.ngc:2:13: error: P word of G2 must be 1 or more"},
+      {"G1 X1 F100\nG3 X5 Y0 R2 K1\n", "prog.ngc:2:13: error: G3 with both R and I, J, K words"},
+      {"G1 X1 F100\nG3 X1 Y0 R2\n", "prog.ngc:2:10: error: G3 R arc whose end is its start"},
+      {"G1 X0 F100\nG2 X10 R4\n", "prog.ngc:2:8: error: G2 R arc too small"},
+      {"G1 X0 F100\nG18 G2 X10 J4\n", "prog.ngc:2:12: error: J word in an arc in the G18 plane"},
+      {"G43 H9\n", "prog.ngc:1:5: error: requested tool 9 not found in the tool table"},
+      {"G53 G2 X1 I1\n", "prog.ngc:1:1: error: G53 with an arc"},
+      {"G1 X1 F100 U3\n", "prog.ngc:1:12: error: unsupported: U axis"},
+      {"G43 H99999999999\n", "prog.ngc:1:5: error: H word is not a tool number"},
+      {"G1 X0 F100\nG2 X0 Y0 I1 P10000000\n", "prog.ngc:2:13: error: P word of G2 asks for more than a million turns"},
+      {"G0 X1\nG1000000000 X2\n", "prog.ngc:2:1: error: unknown G code"},
+  };
+  for (const auto& c : cases) {
+    const std::string err = reader_error(c.program);
+    EXPECT_EQ(err.rfind(c.error, 0), 0u) << "program:\n" << c.program << "\nerror: " << err;
+  }
+}
+
+// The column is a byte count in the line as written, blanks, tabs and
+// comments included, whatever the reader squeezes out; the column of the
+// word at fault, of the character at fault, or of the line's first word.
+TEST(GcodeErrors, NameTheColumnInTheLineAsWritten) {
+  const struct {
+    std::string program;
+    const char* error;
+  } cases[] = {
+      {"  g0 (c) x1 x2\n", "prog.ngc:1:13: error: two X words in one block"},
+      {"\tG0\tX1\tX2\n", "prog.ngc:1:8: error: two X words in one block"},
+      {"G 0 X 1 X 2\n", "prog.ngc:1:9: error: two X words in one block"},
+      {"N10 G0 X1 X2\n", "prog.ngc:1:11: error: two X words in one block"},
+      {"/G0 X1 X2\n", "prog.ngc:1:8: error: two X words in one block"},
+      {"(note) G1000 X1\n", "prog.ngc:1:8: error: unknown G code G1000"},
+      {"G0 X1 (a (b) c)\n", "prog.ngc:1:10: error: nested comment"},
+      {"G0 X1 )\n", "prog.ngc:1:7: error: ')' with no comment to close"},
+      {"G0 X[1 ** 2 ? 3]\n", "prog.ngc:1:13: error: unknown operation at '?3]'"},
+      {"  (note) O100 endwhile\n", "prog.ngc:1:10: error: undefined O-word label o100"},
+      {"  G0 X1\n  O100 sub\n", "prog.ngc:2:3: error: the program ends while looking for o100"},
+      {"G0 X1\n   (abort, now)\n", "prog.ngc:2:4: error: the program aborts here"},
+      {"G0 X1\n  #<_x> = 1\n", "prog.ngc:2:3: error: #<_x> is read-only"},
+      {"G1 X1 F100\nG1 X2 F-1\n", "prog.ngc:2:7: error: negative F word"},
+      {"G0 X1\n  G4 X1\n", "prog.ngc:2:3: error: G4 with no P word (dwell time)"},
   };
   for (const auto& c : cases) {
     const std::string err = reader_error(c.program);
@@ -394,10 +431,10 @@ TEST(GcodeErrors, AnEndlessLoopWithoutMotionIsBadInput) {
 TEST(GcodeErrors, BinaryGarbageAndLongLines) {
   std::string garbage = "G0 X1\n";
   for (int i = 0; i < 4096; ++i) garbage += static_cast<char>((i * 131) & 0xff);
-  EXPECT_EQ(reader_error(garbage).rfind("prog.ngc:2: error: not a text file", 0), 0u) << reader_error(garbage);
-  EXPECT_EQ(reader_error("G0 X1 (\xc3\xa9t\xc3\xa9 in a comment)\nG0 X\xc3\xa9\n").rfind("prog.ngc:2: error: character 0xC3", 0), 0u);
+  EXPECT_EQ(reader_error(garbage).rfind("prog.ngc:2:1: error: not a text file", 0), 0u) << reader_error(garbage);
+  EXPECT_EQ(reader_error("G0 X1 (\xc3\xa9t\xc3\xa9 in a comment)\nG0 X\xc3\xa9\n").rfind("prog.ngc:2:5: error: character 0xC3", 0), 0u);
   const std::string endless(200000, 'X');
-  EXPECT_EQ(reader_error(endless).rfind("prog.ngc:1: error: line longer than", 0), 0u);
+  EXPECT_EQ(reader_error(endless).rfind("prog.ngc:1:65537: error: line longer than", 0), 0u);
 }
 
 // LinuxCNC reads lines of at most 252 characters ("Command too long" from
@@ -408,7 +445,7 @@ TEST(GcodeErrors, LinesLongerThanLinuxcncReadsAreBadInput) {
     return "G21\n" + head + std::string(length - head.size() - 1, 'x') + ")\nM2\n";
   };
   EXPECT_EQ(reader_error(program(252)), "");
-  EXPECT_EQ(reader_error(program(253)).rfind("prog.ngc:2: error: a line of 253 characters: LinuxCNC reads at most 252", 0),
+  EXPECT_EQ(reader_error(program(253)).rfind("prog.ngc:2:253: error: a line of 253 characters: LinuxCNC reads at most 252", 0),
             0u)
       << reader_error(program(253));
   if (!ivm::test::find_rs274()) GTEST_SKIP() << "rs274 not installed";
