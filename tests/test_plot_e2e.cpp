@@ -1,6 +1,7 @@
-// End-to-end tests of `ivmotion verify --plot`: the SVG gnuplot draws is read
-// back (pixels to values through the axis ticks) and compared with values
-// computed here, independently of the tool.
+// End-to-end tests of `ivmotion verify --plot` and `ivmotion gcode --plot`:
+// the SVG gnuplot draws is read back (pixels to values through the axis
+// ticks, its lines, fills and texts) and compared with values computed here,
+// independently of the tool.
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
