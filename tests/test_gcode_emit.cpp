@@ -2,23 +2,31 @@
 // read back with the reader, gives the same tool-tip path and durations,
 // carries R(A, B, C) * Rz(phi(t)) at the law's rows, keeps its angles
 // continuous, recomputes inverse-time feeds, and LinuxCNC's rs274 accepts it.
+//
+// The program as a function of time and the same-path check are in
+// tests/support/gcode_timeline.hpp; `ivmotion gcode --optimize`, which
+// writes such programs, is tested end to end in test_gcode_optimize_e2e.cpp.
 #include "gcode/emit.hpp"
 
 #include "gcode/reader.hpp"
+#include "support/gcode_timeline.hpp"
 #include "support/rs274.hpp"
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
 #include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
 
 using namespace ivm::gcode;
+using ivm::test::timeline::distance;
+using ivm::test::timeline::expect_same_path;
+using ivm::test::timeline::Timeline;
 
 namespace {
 
@@ -81,33 +89,6 @@ std::vector<Piece> read_back(const std::string& text) {
   return read_all(in, "out.ngc", machine());
 }
 
-// The program as a function of time: the piece at t and its fraction.
-struct Timeline {
-  std::vector<Piece> pieces;
-  std::vector<double> start;  // program time of each piece
-  double total = 0;
-  explicit Timeline(std::vector<Piece> p) : pieces(std::move(p)) {
-    for (const Piece& q : pieces) {
-      start.push_back(total);
-      total += q.duration;
-    }
-  }
-  // The position at time t (pieces that last no time are skipped).
-  Point3 position(double t) const {
-    for (std::size_t i = 0; i < pieces.size(); ++i) {
-      const double d = pieces[i].duration;
-      if (d > 0 && t <= start[i] + d) return position_at(pieces[i], std::clamp((t - start[i]) / d, 0.0, 1.0));
-    }
-    return pieces.back().end;
-  }
-  Rotary rotary(double t) const {
-    for (std::size_t i = 0; i < pieces.size(); ++i) {
-      const double d = pieces[i].duration;
-      if (d > 0 && t <= start[i] + d) return rotary_at(pieces[i], std::clamp((t - start[i]) / d, 0.0, 1.0));
-    }
-    return pieces.back().rotary_end;
-  }
-};
 
 // A spin law of program time through rows given as doubles (each one the
 // decimal that reads back as it).
@@ -125,8 +106,6 @@ std::string emit(const std::string& program, const ivm::Law& law) {
   emit_with_spin(path, machine(), law, out);
   return out.str();
 }
-
-double distance(const Point3& a, const Point3& b) { return std::hypot(a.x - b.x, a.y - b.y, a.z - b.z); }
 
 double matrix_gap(const Matrix3& a, const Matrix3& b) {
   double g = 0;
@@ -174,22 +153,6 @@ ivm::Law wavy_law(double until) {
   return rows_every_037_s(until, [](double t) { return 0.9 * std::sin(0.8 * t) + 0.05 * t; });
 }
 
-void expect_same_path(const Timeline& in, const Timeline& out) {
-  EXPECT_NEAR(out.total, in.total, 1e-9 * in.total);
-  for (int k = 0; k <= 20000; ++k) {
-    const double t = in.total * k / 20000;
-    const double gap = distance(in.position(t), out.position(t));
-    ASSERT_LE(gap, 1e-5) << "at t = " << t;
-  }
-  // Every block of the input ends where a block of the output ends.
-  for (std::size_t i = 0; i < in.pieces.size(); ++i) {
-    const double end = in.start[i] + in.pieces[i].duration;
-    double best = 1e300;
-    for (std::size_t j = 0; j < out.pieces.size(); ++j)
-      best = std::min(best, std::fabs(out.start[j] + out.pieces[j].duration - end));
-    EXPECT_LE(best, 1e-9 * in.total) << "line " << in.pieces[i].line;
-  }
-}
 
 TEST(GcodeEmit, ZeroLawGivesTheSamePieces) {
   const std::string path = ivm::test::write_temp("emit_zero.ngc", kProgram);
@@ -356,180 +319,6 @@ TEST(GcodeEmit, AnglesNearGimbalLockAndOnTheOtherBranch) {
   // Unwrapped: C near 719 stays near 719.
   const Rotary wound = genhex_angles(rotation({0, 0, 718}), {0, 0, 719});
   EXPECT_NEAR(wound.c, 718, 1e-9);
-}
-
-// ---- ivmotion gcode --optimize --------------------------------------------------------
-
-// On the seed machine, tilted by B 25 at Z 127: with the spin 0 the legs
-// overrun their upper stroke along Y40 and the arc; a law of the spin keeps
-// them in (docs/gcode.md, "The spin law back into the program").
-const char* kTilted = "G21 G90 G94\nG0 X40 Y0 Z127 A0 B25 C0\nG1 Y40 F3000 (along Y)\nG2 X0 Y40 I-20 J0\nM30\n";
-
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
-
-// The seed machine's rapid feeds (robots/seed_gough_machine.ivm).
-ivm::gcode::Options seed_reader_options() {
-  ivm::gcode::Options o;
-  o.rapid_feed = 3000;
-  o.rapid_rotary_feed = 1800;
-  return o;
-}
-
-TEST(GcodeOptimizeE2E, TheLawMakesAViolatedProgramSafe) {
-  const std::string program = ivm::test::write_temp("tilted.ngc", kTilted);
-  const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
-  const std::string dir = ivm::test::temp_dir();
-  auto r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine));
-  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.out.find("line 3 (G1 Y40 F3000 (along Y)): leg"), std::string::npos) << r.out;
-
-  const std::string table = dir + "/tilted_law.csv", out = dir + "/tilted_out.ngc";
-  r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) +
-                              " --optimize --table " + quoted(table) + " --emit " + quoted(out) +
-                              " --dt 0.5 --threads 2 --json " + quoted(dir + "/tilted.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("every block's law certified"), std::string::npos) << r.out;
-  // The table: the law over the whole program time, rows increasing.
-  std::istringstream csv(ivm::test::read_file(table));
-  std::string line;
-  std::getline(csv, line);
-  EXPECT_EQ(line.rfind("T,gspin,objective_bound,best_lower_bound", 0), 0u) << line;
-  std::vector<double> t;
-  std::string first_row;
-  while (std::getline(csv, line)) {
-    if (first_row.empty()) first_row = line;
-    t.push_back(std::strtod(line.c_str(), nullptr));
-  }
-  // The law starts where the machine is: the program's orientation, spin 0.
-  EXPECT_EQ(first_row.rfind("0,0,", 0), 0u) << first_row;
-  const Timeline in(read_file(program, seed_reader_options()));
-  ASSERT_GE(t.size(), 6u);
-  EXPECT_EQ(t.front(), 0);
-  EXPECT_NEAR(t.back(), in.total, 1e-9 * in.total);
-  for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
-  // The emitted program: the same path, and proven safe by plain gcode.
-  const Timeline emitted(read_file(out, seed_reader_options()));
-  expect_same_path(in, emitted);
-  EXPECT_NE(ivm::test::read_file(out).find("(along Y)"), std::string::npos);
-  r = ivm::test::run_ivmotion("gcode " + quoted(out) + " --machine " + quoted(machine));
-  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("verdict: safe"), std::string::npos) << r.out;
-}
-
-// At Z 128 the rapid's own optimum ends at a spin that the feed along Y
-// cannot start from: chained greedily the run was undecided at line 3. One
-// step back (the feed's law with a free start, then the rapid's law again
-// with its end pinned there) finds the law through both blocks.
-TEST(GcodeOptimizeE2E, OneStepBackWhenABlockCannotStartWhereTheLastEnded) {
-  const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
-  const std::string dir = ivm::test::temp_dir();
-  std::string text = kTilted;
-  text.replace(text.find("Z127"), 4, "Z128");
-  const std::string program = ivm::test::write_temp("higher128.ngc", text);
-  const std::string table = dir + "/higher128_law.csv", out = dir + "/higher128_out.ngc";
-  auto r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) +
-                                   " --optimize --dt 0.5 --table " + quoted(table) + " --emit " + quoted(out));
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  // The table is one law: the spin continuous across the blocks, rows increasing.
-  std::istringstream csv(ivm::test::read_file(table));
-  std::string line;
-  std::getline(csv, line);
-  std::vector<double> t;
-  while (std::getline(csv, line)) t.push_back(std::strtod(line.c_str(), nullptr));
-  for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
-  const Timeline in(read_file(program, seed_reader_options()));
-  const Timeline emitted(read_file(out, seed_reader_options()));
-  expect_same_path(in, emitted);
-  r = ivm::test::run_ivmotion("gcode " + quoted(out) + " --machine " + quoted(machine));
-  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-}
-
-// A step of 2 s in which every spin is excluded at some instant, each at
-// another one: not an instant without any spin (with 0.5 s steps a law is
-// certified). It was reported infeasible (exit 1); the step is halved now,
-// and what the planner cannot join is undecided (exit 2), never infeasible.
-TEST(GcodeOptimizeE2E, ALongStepWhereEachSpinFailsSomewhereIsNotInfeasible) {
-  const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
-  const std::string dir = ivm::test::temp_dir();
-  const std::string program = ivm::test::write_temp(
-      "turning.ngc", "G21 G90 G94\nG0 X30 Y0 Z120 A10 B20 C30\nG1 Y30 A-15 B10 C-40 F1500\nM30\n");
-  const std::string outputs = " --table " + quoted(dir + "/turning.csv") + " --emit " + quoted(dir + "/turning_out.ngc");
-  auto r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) +
-                                   " --optimize --dt 2" + outputs);
-  EXPECT_NE(r.exit_code, 1) << r.out << r.err;
-  EXPECT_EQ(r.out.find("infeasible"), std::string::npos) << r.out;
-  r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) + " --optimize --dt 0.5" +
-                              outputs);
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  r = ivm::test::run_ivmotion("gcode " + quoted(dir + "/turning_out.ngc") + " --machine " + quoted(machine));
-  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-}
-
-TEST(GcodeOptimizeE2E, UndecidedAndBadInputWriteNothing) {
-  const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
-  const std::string dir = ivm::test::temp_dir();
-  const std::string table = dir + "/none_law.csv", out = dir + "/none_out.ngc";
-  const std::string outputs = " --table " + quoted(table) + " --emit " + quoted(out);
-  // Higher still: no spin keeps the legs in along the rapid (undecided at line 2).
-  std::string text = kTilted;
-  text.replace(text.find("Z127"), 4, "Z133");
-  auto r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("higher.ngc", text)) + " --machine " +
-                                   quoted(machine) + " --optimize --dt 0.5" + outputs);
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
-  EXPECT_NE(r.out.find("line 2 (G0 X40 Y0 Z133 A0 B25 C0): undecided"), std::string::npos) << r.out;
-  EXPECT_FALSE(std::filesystem::exists(table));
-  EXPECT_FALSE(std::filesystem::exists(out));
-  // Bad G-code: its line, exit 3.
-  r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("bad.ngc", "G21\nG1 X1 E5 F100\n")) +
-                              " --machine " + quoted(machine) + " --optimize" + outputs);
-  EXPECT_EQ(r.exit_code, 3);
-  EXPECT_NE(r.err.find("bad.ngc:2: error:"), std::string::npos) << r.err;
-  // A --dt that makes too many steps is refused before the run (it would
-  // exhaust the memory), and nothing is written.
-  r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("ok.ngc", kTilted)) + " --machine " +
-                              quoted(machine) + " --optimize --dt 1e-9" + outputs);
-  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
-  EXPECT_EQ(r.err.rfind("ivmotion: error: --dt 1e-09 makes", 0), 0u) << r.err;
-  // Two outputs onto one file, or the program written onto itself.
-  const std::string ok = ivm::test::write_temp("ok.ngc", kTilted);
-  for (const std::string& o : {" --table " + quoted(table) + " --emit " + quoted(table),
-                               outputs + " --json " + quoted(out), " --table " + quoted(table) + " --emit " + quoted(ok)}) {
-    r = ivm::test::run_ivmotion("gcode " + quoted(ok) + " --machine " + quoted(machine) + " --optimize" + o);
-    EXPECT_EQ(r.exit_code, 3) << o << "\n" << r.out << r.err;
-    EXPECT_NE(r.err.find("ivmotion: error: --"), std::string::npos) << r.err;
-    EXPECT_EQ(ivm::test::read_file(ok), kTilted);
-  }
-  // The options of --optimize without it, and an output onto a file the
-  // machine includes.
-  for (const std::string& o : {std::string(" --table ") + quoted(table), std::string(" --dt 1"), std::string(" --max-rate 1")}) {
-    r = ivm::test::run_ivmotion("gcode " + quoted(ok) + " --machine " + quoted(machine) + o);
-    EXPECT_EQ(r.exit_code, 3) << o << "\n" << r.out << r.err;
-    EXPECT_NE(r.err.find("--optimize"), std::string::npos) << r.err;
-  }
-  const std::string common = ivm::test::source_path("robots/seed_gough_common.ivm");
-  const std::string common_text = ivm::test::read_file(common);
-  for (const std::string& o : {" --json " + quoted(common), " --optimize --table " + quoted(common) + " --emit " + quoted(out)}) {
-    r = ivm::test::run_ivmotion("gcode " + quoted(ok) + " --machine " + quoted(machine) + o);
-    EXPECT_EQ(r.exit_code, 3) << o << "\n" << r.out << r.err;
-    EXPECT_NE(r.err.find("a file that the machine file includes"), std::string::npos) << r.err;
-    ASSERT_EQ(ivm::test::read_file(common), common_text) << "the machine's include was overwritten";
-  }
-  // A program in which nothing lasts any time: both outputs, the spin 0 and
-  // the program unchanged.
-  const std::string still = ivm::test::write_temp("still.ngc", "G21\nM30\n");
-  r = ivm::test::run_ivmotion("gcode " + quoted(still) + " --machine " + quoted(machine) + " --optimize" + outputs);
-  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_EQ(ivm::test::read_file(table), "T,gspin,objective_bound,best_lower_bound,admissible\n0,0,,,\n");
-  EXPECT_EQ(ivm::test::read_file(out), "G21\nM30\n");
-  std::filesystem::remove(table);
-  std::filesystem::remove(out);
-  // --optimize without --emit.
-  r = ivm::test::run_ivmotion("gcode " + quoted(ivm::test::write_temp("ok.ngc", kTilted)) + " --machine " +
-                              quoted(machine) + " --optimize --table " + quoted(table));
-  EXPECT_EQ(r.exit_code, 3);
-  EXPECT_NE(r.err.find("--emit"), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(table));
-  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace
