@@ -1,26 +1,31 @@
 // End-to-end tests of `ivmotion verify`, on spec files whose answers are
 // computed here independently of the tool (closed forms in long double or
 // MPFR, dense searches).
+//
+// The SVG reader and the model of the seed platform are in tests/support
+// (gnuplot_svg.hpp, seed_gough_model.hpp).
+#include "support/gnuplot_svg.hpp"
+#include "support/seed_gough_model.hpp"
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
-#include <mpfr.h>
 #include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
 
-#include <array>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
-#include <map>
-#include <regex>
-#include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
+using ivm::test::gough::SeedGough;
 using ivm::test::run_ivmotion;
+using ivm::test::svg::read_svg_panel;
+using ivm::test::svg::SvgPanel;
+using ivm::test::svg::through_ticks;
 using ivm::test::write_temp;
 using nlohmann::json;
 
@@ -66,163 +71,6 @@ struct Leg {
            "let rho_sq = sqr(R*cos(2*pi*T) + dx - ax) + sqr(R*sin(2*pi*T) + dy - ay) + sqr(zc);\n"
            "constraints\n  leg: rho_sq <= " + bound + ";\nend\n";
   }
-};
-
-// What a gnuplot (5.4) SVG of one `--plot` panel holds: the axis ticks
-// (pixel, value), the enclosure boxes and the bound line.
-struct SvgPanel {
-  std::vector<std::pair<double, double>> xticks, yticks;
-  struct Band {
-    std::string fill;
-    double x0, x1, y0, y1;  // pixels; y grows downwards
-  };
-  std::vector<Band> bands;      // the legend's sample box excluded
-  std::set<double> step_x;      // the distinct pixel columns of the bands' corners
-  double bound_y = std::nan("");  // pixel row of the "upper bound" line
-  bool ok = false;
-};
-
-SvgPanel read_svg_panel(const std::string& svg) {
-  SvgPanel p;
-  // A tick mark is a short path followed by its label.
-  static const std::regex tick(
-      R"re(d='M([0-9.]+),([0-9.]+) L([0-9.]+),([0-9.]+) [^']*'/>\s*<g transform="translate\([0-9.]+,[0-9.]+\)"[^>]*text-anchor="(end|middle)">\s*<text><tspan[^>]*>\s*([-0-9.e+]+)</tspan>)re");
-  for (std::sregex_iterator it(svg.begin(), svg.end(), tick), end; it != end; ++it) {
-    const std::smatch& m = *it;
-    if ((*it)[5] == "end" && m[2] == m[4]) p.yticks.emplace_back(std::stod(m[2]), std::stod(m[6]));
-    if ((*it)[5] == "middle" && m[1] == m[3]) p.xticks.emplace_back(std::stod(m[1]), std::stod(m[6]));
-  }
-  const std::size_t enc = svg.find("<title>enclosure</title>"), upper = svg.find("<title>upper bound</title>");
-  if (enc == std::string::npos || upper == std::string::npos || upper < enc) return p;
-  const std::string bands = svg.substr(enc, upper - enc);
-  static const std::regex polygon(R"re(<polygon fill = '([^']*)' fill-opacity = '[^']*' points = '([^']*)')re");
-  bool first = true;
-  for (std::sregex_iterator it(bands.begin(), bands.end(), polygon), end; it != end; ++it) {
-    if (first) {  // the legend's sample
-      first = false;
-      continue;
-    }
-    SvgPanel::Band b{(*it)[1], 1e300, -1e300, 1e300, -1e300};
-    std::istringstream pts((*it)[2]);
-    double x = 0, y = 0;
-    char comma = 0;
-    while (pts >> x >> comma >> y) {
-      b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x), b.y0 = std::min(b.y0, y), b.y1 = std::max(b.y1, y);
-      p.step_x.insert(x);
-    }
-    p.bands.push_back(b);
-  }
-  // The bound line: the second subpath of the group's path (the first is the
-  // legend's sample), horizontal.
-  static const std::regex path(R"re(<path stroke='[^']*'\s+d='([^']*)')re");
-  std::smatch m;
-  const std::string rest = svg.substr(upper);
-  if (!std::regex_search(rest, m, path)) return p;
-  const std::string d = m[1];
-  static const std::regex move(R"re(M([0-9.]+),([0-9.]+))re");
-  std::vector<double> ys;
-  for (std::sregex_iterator it(d.begin(), d.end(), move), end; it != end; ++it) ys.push_back(std::stod((*it)[2]));
-  if (ys.size() < 2) return p;
-  p.bound_y = ys[1];
-  p.ok = p.xticks.size() >= 2 && p.yticks.size() >= 2 && !p.bands.empty();
-  return p;
-}
-
-// Linear map through the first and last tick.
-double through_ticks(const std::vector<std::pair<double, double>>& ticks, double pixel) {
-  const auto& [p0, v0] = ticks.front();
-  const auto& [p1, v1] = ticks.back();
-  return v0 + (pixel - p0) * (v1 - v0) / (p1 - p0);
-}
-
-// An independent long double model of the seed Gough platform
-// (robots/seed_gough_geometry.ivm, gough_kinematics.ivm, gough_jacobian.ivm):
-// the spec files are not read, only their documented geometry.
-class SeedGough {
- public:
-  using V3 = std::array<long double, 3>;
-  static constexpr long double kPi = 3.141592653589793238462643383279503L;
-
-  // Platform centre and z-x-z Euler angles, and the 36 joint errors (by name).
-  SeedGough(const V3& centre, long double psi, long double theta, long double phi, const json& point) : c_(centre) {
-    const auto rz = [](long double a) {
-      return std::array<V3, 3>{V3{std::cos(a), -std::sin(a), 0}, V3{std::sin(a), std::cos(a), 0}, V3{0, 0, 1}};
-    };
-    const auto rx = [](long double a) {
-      return std::array<V3, 3>{V3{1, 0, 0}, V3{0, std::cos(a), -std::sin(a)}, V3{0, std::sin(a), std::cos(a)}};
-    };
-    rot_ = mul(mul(rz(psi), rx(theta)), rz(phi));
-    static const long double base_deg[6] = {-15, 15, 105, 135, 225, 255};
-    static const long double plat_deg[6] = {-10, 10, 110, 130, 230, 250};
-    for (int i = 0; i < 6; ++i) {
-      const std::string k = std::to_string(i + 1);
-      const long double ab = base_deg[i] * kPi / 180, pb = plat_deg[i] * kPi / 180;
-      a_[i] = {0.5L * std::cos(ab) + err(point, "ea" + k + "x"), 0.5L * std::sin(ab) + err(point, "ea" + k + "y"),
-               err(point, "ea" + k + "z")};
-      b_[i] = {0.3L * std::cos(pb) + err(point, "eb" + k + "x"), 0.3L * std::sin(pb) + err(point, "eb" + k + "y"),
-               err(point, "eb" + k + "z")};
-    }
-  }
-
-  // Leg i (0-based): L = C + R B - A, its length.
-  V3 leg(int i) const {
-    const V3 rb = apply(b_[i]);
-    return {c_[0] + rb[0] - a_[i][0], c_[1] + rb[1] - a_[i][1], c_[2] + rb[2] - a_[i][2]};
-  }
-  long double length(int i) const {
-    const V3 l = leg(i);
-    return std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
-  }
-  // det of the inverse Jacobian, rows [u, (R B) x u], u = L / |L|
-  // (Gaussian elimination with partial pivoting).
-  long double det_jinv() const {
-    long double m[6][6];
-    for (int i = 0; i < 6; ++i) {
-      const V3 l = leg(i), rb = apply(b_[i]);
-      const long double n = length(i);
-      const V3 u{l[0] / n, l[1] / n, l[2] / n};
-      const V3 w{rb[1] * u[2] - rb[2] * u[1], rb[2] * u[0] - rb[0] * u[2], rb[0] * u[1] - rb[1] * u[0]};
-      for (int j = 0; j < 3; ++j) m[i][j] = u[j], m[i][j + 3] = w[j];
-    }
-    long double det = 1;
-    for (int col = 0; col < 6; ++col) {
-      int piv = col;
-      for (int r = col + 1; r < 6; ++r)
-        if (std::fabs(m[r][col]) > std::fabs(m[piv][col])) piv = r;
-      if (m[piv][col] == 0) return 0;
-      if (piv != col) {
-        for (int j = 0; j < 6; ++j) std::swap(m[piv][j], m[col][j]);
-        det = -det;
-      }
-      det *= m[col][col];
-      for (int r = col + 1; r < 6; ++r) {
-        const long double f = m[r][col] / m[col][col];
-        for (int j = col; j < 6; ++j) m[r][j] -= f * m[col][j];
-      }
-    }
-    return det;
-  }
-
- private:
-  static long double err(const json& point, const std::string& name) {
-    EXPECT_TRUE(point.contains(name)) << name;
-    return point.contains(name) ? point[name].get<double>() : 0.0L;
-  }
-  static std::array<V3, 3> mul(const std::array<V3, 3>& x, const std::array<V3, 3>& y) {
-    std::array<V3, 3> r{};
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k) r[i][j] += x[i][k] * y[k][j];
-    return r;
-  }
-  V3 apply(const V3& v) const {
-    V3 r{};
-    for (int i = 0; i < 3; ++i) r[i] = rot_[i][0] * v[0] + rot_[i][1] * v[1] + rot_[i][2] * v[2];
-    return r;
-  }
-  V3 c_;
-  std::array<V3, 3> rot_{};
-  std::array<V3, 6> a_{}, b_{};
 };
 
 }  // namespace
