@@ -5,122 +5,26 @@
 // witness is re-checked here, exactly or in MPFR, never with the tool's own
 // arithmetic. No test depends on timing: verdicts, exit codes and bounded
 // options (--max-boxes) only.
+//
+// The helpers (a verify run and its report, JSON ranges, MPFR comparisons,
+// runs under a memory limit) are in tests/support/soundness_checks.hpp.
+#include "support/soundness_checks.hpp"
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <mpfr.h>
 #include <nlohmann/json.hpp>
 
-#include <sys/wait.h>
-
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <regex>
 #include <string>
 #include <vector>
 
+using namespace ivm::test::soundness;
 using ivm::test::run_ivmotion;
 using ivm::test::write_temp;
 using nlohmann::json;
-
-namespace {
-
-// What one `verify --json -` run gave: the exit code, the parsed report (a
-// discarded value when stdout is not JSON, e.g. after a bad-input error) and
-// stderr.
-struct Report {
-  int exit_code = -1;
-  json j;
-  std::string out, err;
-  bool has_json() const { return !j.is_discarded() && j.is_object(); }
-  const json& c(std::size_t i = 0) const { return j["constraints"][i]; }
-};
-
-Report run_verify(const std::string& name, const std::string& spec, const std::string& extra = "") {
-  const std::string path = write_temp(name, spec);
-  const auto r = run_ivmotion("verify '" + path + "' --json - " + extra);
-  Report run;
-  run.exit_code = r.exit_code;
-  run.out = r.out;
-  run.err = r.err;
-  run.j = json::parse(r.out, nullptr, false);
-  return run;
-}
-
-std::string dump(const Report& r) {
-  return "exit " + std::to_string(r.exit_code) + "\nstdout:\n" + r.out.substr(0, 4000) + "\nstderr:\n" +
-         r.err.substr(0, 2000);
-}
-
-// A number of the JSON report, or NaN when it is not one.
-double number(const json& v) { return v.is_number() ? v.get<double>() : std::nan(""); }
-
-// JSON range ends: nlohmann writes infinities as null, and so does the tool on
-// purpose: [null, x] is (-inf, x] and [x, null] is [x, +inf). A missing or
-// null range is the empty set (no value at all).
-double range_lo(const json& r) { return r.is_array() && r.size() == 2 && r[0].is_null() ? -INFINITY : number(r[0]); }
-double range_hi(const json& r) { return r.is_array() && r.size() == 2 && r[1].is_null() ? INFINITY : number(r[1]); }
-bool range_contains(const json& r, double lo, double hi) {
-  return r.is_array() && r.size() == 2 && range_lo(r) <= lo && hi <= range_hi(r);
-}
-
-// MPFR at 256 bits: far more than the doubles of a witness need.
-struct Mp {
-  mpfr_t v;
-  Mp() { mpfr_init2(v, 256); }
-  explicit Mp(double x) : Mp() { mpfr_set_d(v, x, MPFR_RNDN); }  // exact
-  explicit Mp(const char* decimal) : Mp() { mpfr_set_str(v, decimal, 10, MPFR_RNDN); }
-  Mp(const Mp&) = delete;
-  Mp& operator=(const Mp&) = delete;
-  ~Mp() { mpfr_clear(v); }
-};
-
-// sign(x - decimal), with the decimal read as the real it spells (to 256
-// bits, which decides for every double x but one that is within 2^-256 of
-// it: none is, for the decimals used here, unless equal).
-int cmp_decimal(double x, const char* decimal) {
-  Mp a(x), b(decimal);
-  return mpfr_cmp(a.v, b.v);
-}
-
-// Every number of a report is a number: nlohmann writes NaN and infinities as
-// null, so a null anywhere but in a range end (an unbounded enclosure, or the
-// empty set), a unit or an optional text field means the tool produced a NaN
-// or an infinity where a value was expected.
-void expect_no_null_numbers(const json& j, const std::string& where = "") {
-  if (j.is_object()) {
-    for (const auto& [k, v] : j.items()) {
-      if (v.is_null() && k != "unit" && k != "range" && k != "witness_value" && k != "witness_other_value")
-        ADD_FAILURE() << "null (NaN or infinity) at " << where << "/" << k;
-      if (k == "witness" || k == "witness_other" || k == "stats" || k == "violated" || k == "unknown") {
-        // Points, counters and time ranges: every entry a finite number.
-        const std::function<void(const json&, const std::string&)> all_numbers = [&](const json& x,
-                                                                                   const std::string& at) {
-          if (x.is_structured()) {
-            for (const auto& [k2, v2] : x.items()) all_numbers(v2, at + "/" + k2);
-          } else {
-            EXPECT_TRUE(x.is_number() && std::isfinite(x.get<double>())) << at << " = " << x.dump();
-          }
-        };
-        all_numbers(v, where + "/" + k);
-      } else {
-        expect_no_null_numbers(v, where + "/" + k);
-      }
-    }
-  } else if (j.is_array()) {
-    for (std::size_t i = 0; i < j.size(); ++i) expect_no_null_numbers(j[i], where + "/" + std::to_string(i));
-  }
-}
-
-std::string show_ld(long double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.21Lg", x);
-  return buf;
-}
-
-}  // namespace
 
 // ---------------------------------------------------------------------------
 // 1. Lower bounds. A lower bound is broken where the expression is smallest;
@@ -505,8 +409,6 @@ TEST(SoundnessE2E, UndefinedAtTheStartIsViolated) {
 // allocation, a segfault), and exit 4 only with an out-of-memory message.
 // ---------------------------------------------------------------------------
 
-namespace {
-
 // det([[T, 1], [1, T]]) = T^2 - 1 is 0 at T = 1, the lower end of the range:
 // the centred regularity test, once run in round-to-nearest, "proved" it
 // regular there. It is violated (a certified zero at T = 1).
@@ -517,35 +419,6 @@ TEST(SoundnessE2E, SingularMatrixAtTheEndOfTheRangeIsNotRegular) {
   ASSERT_EQ(r.c()["verdict"], "violated") << dump(r);
   EXPECT_EQ(number(r.c()["witness"]["T"]), 1.0) << dump(r);
 }
-
-// The address-space limit of the runs below. An AddressSanitizer build
-// reserves terabytes of shadow address space at start-up, so it cannot run
-// under such a limit at all: there the runs go without it (the checks on how
-// they end still apply).
-constexpr const char* kMemoryLimit = ivm::test::kSanitized ? "" : "ulimit -v 3000000; ";
-
-ivm::test::RunResult run_limited(const std::string& args) {
-  // The limit is set in the inner shell only; exec keeps the exit status (a
-  // signal shows as 128 + its number).
-  const std::string base = ivm::test::temp_dir() + "/limited";
-  const std::string cmd = "sh -c \"" + std::string(kMemoryLimit) + "exec '" + std::string(IVM_BINARY) + "' " + args +
-                          "\" >'" + base + ".out' 2>'" + base + ".err' </dev/null";
-  const int status = std::system(cmd.c_str());
-  ivm::test::RunResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ivm::test::read_file(base + ".out");
-  r.err = ivm::test::read_file(base + ".err");
-  return r;
-}
-
-void expect_clean_end(const ivm::test::RunResult& r, const std::string& what) {
-  EXPECT_TRUE(r.exit_code >= 0 && r.exit_code <= 4) << what << ": exit " << r.exit_code << "\n" << r.err.substr(0, 2000);
-  if (r.exit_code == 4) {
-    EXPECT_NE(r.err.find("out of memory"), std::string::npos) << what << "\n" << r.err;
-  }
-}
-
-}  // namespace
 
 TEST(SoundnessE2E, LargeDagUnderAMemoryLimitEndsCleanly) {
   // 300 uncertain ranges; a chain of 150000 let products (each a new product
