@@ -1,6 +1,10 @@
 // Meaning of compiled specs: constraints, domains, decimal enclosures,
 // hash-consing, vector / matrix semantics, includes (parser/compiler.cpp).
+//
+// The checks on compiled specs (konst, eval_exprs, encloses) are in
+// tests/support/compile_checks.hpp.
 #include "parser/spec.hpp"
+#include "support/compile_checks.hpp"
 #include "support/mpfr_real.hpp"
 #include "support/mpfr_reference.hpp"
 #include "support/test_support.hpp"
@@ -13,6 +17,7 @@
 #include <string>
 
 using namespace ivm;
+using namespace ivm::test::compile;
 
 namespace {
 
@@ -41,46 +46,6 @@ constraints
   regular: x - 2 != 0;                       # must never vanish on the trajectory
 end
 )";
-
-const Interval& konst(const Problem& p, NodeId n) {
-  static const Interval none = Interval::empty();
-  const Interval* v = p.dag.constant(n);
-  EXPECT_NE(v, nullptr) << "node " << n << " is not a constant";
-  return v ? *v : none;
-}
-
-// Values of the constraint expressions on a box.
-std::vector<Interval> eval_exprs(const Problem& p, const Box& box) {
-  Workspace ws(p.dag);
-  forward(p.dag, box, ws);
-  std::vector<Interval> out;
-  for (const Constraint& c : p.constraints) out.push_back(ws.values[c.expr]);
-  return out;
-}
-
-// Whether `x` contains the real a / b (MPFR gives the doubles just below
-// and above it), and is at most `ulps` of those spacings wide.
-::testing::AssertionResult encloses_quotient(const Interval& x, double a, double b, int ulps = 4) {
-  double lo = 0, hi = 0;
-  const bool ok = test::mpfr_bracket(
-      [](mpfr_ptr r, mpfr_srcptr p, mpfr_srcptr q, mpfr_rnd_t rnd) { return mpfr_div(r, p, q, rnd); }, a, b, lo, hi);
-  if (!ok || x.is_empty()) return ::testing::AssertionFailure() << "no value";
-  if (x.lo() > lo || x.hi() < hi)
-    return ::testing::AssertionFailure() << format_interval(x) << " does not contain " << a << "/" << b;
-  if (x.hi() - x.lo() > ulps * (hi - lo))
-    return ::testing::AssertionFailure() << format_interval(x) << " is too wide for " << a << "/" << b;
-  return ::testing::AssertionSuccess();
-}
-
-// Whether `x` contains the real `r` (a 256-bit reference, exact for the
-// small integers and dyadic numbers below) and is at most `width` wide.
-::testing::AssertionResult encloses(const Interval& x, const test::Real& r, double width = 1e-12) {
-  if (!test::contained(x, r))
-    return ::testing::AssertionFailure() << format_interval(x) << " does not contain " << r.nearest();
-  if (!(x.hi() - x.lo() <= width))
-    return ::testing::AssertionFailure() << format_interval(x) << " is wider than " << width;
-  return ::testing::AssertionSuccess();
-}
 
 }  // namespace
 
