@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <regex>
 #include <set>
@@ -284,9 +285,15 @@ Plotted plot(const std::string& name, const std::string& spec, const std::string
   return p;
 }
 
-// The gnuplot script verify --plot writes, kept by a gnuplot wrapper put
-// first on the PATH (it copies its script, then runs the real gnuplot).
-std::string plot_script(const std::string& name, const std::string& spec) {
+// A gnuplot wrapper put first on the PATH: it keeps a copy of the directory
+// of the script it is given (the script, plot.gp, and the plot's data
+// files), then runs the real gnuplot. Returns the environment setting that
+// puts it first, and the directory of the copy ("" when there is no gnuplot).
+struct KeptGnuplot {
+  std::string environment;  // PATH=...
+  std::string kept;         // where the copy goes
+};
+KeptGnuplot keeping_gnuplot(const std::string& name) {
   std::FILE* which = ::popen("command -v gnuplot", "r");
   char buf[4096] = {};
   const bool found = which && std::fgets(buf, sizeof buf, which);
@@ -295,19 +302,27 @@ std::string plot_script(const std::string& name, const std::string& spec) {
   while (!gnuplot.empty() && (gnuplot.back() == '\n' || gnuplot.back() == '\r')) gnuplot.pop_back();
   if (gnuplot.empty()) {
     ADD_FAILURE() << "no gnuplot on the PATH";
-    return "";
+    return {};
   }
   const std::string dir = ivm::test::temp_dir() + "/wrap_" + name;
-  const std::string kept = dir + "/kept.gp";
+  const std::string kept = dir + "/kept";
   std::filesystem::create_directories(dir);
   const std::string wrapper =
-      write_temp("wrap_" + name + "/gnuplot", "#!/bin/sh\ncp \"$1\" '" + kept + "'\nexec '" + gnuplot + "' \"$@\"\n");
+      write_temp("wrap_" + name + "/gnuplot", "#!/bin/sh\nrm -rf '" + kept + "'\ncp -r \"$(dirname \"$1\")\" '" + kept +
+                                                  "'\nexec '" + gnuplot + "' \"$@\"\n");
   std::filesystem::permissions(wrapper, std::filesystem::perms::owner_all);
+  return {"PATH='" + dir + "':\"$PATH\"", kept};
+}
+
+// The gnuplot script verify --plot writes, kept by the wrapper.
+std::string plot_script(const std::string& name, const std::string& spec) {
+  const KeptGnuplot wrap = keeping_gnuplot(name);
+  if (wrap.kept.empty()) return "";
   const std::string path = write_temp(name + ".ivm", spec);
   const std::string svg = ivm::test::temp_dir() + "/" + name + ".svg";
-  const auto r = run_ivmotion("verify '" + path + "' --plot '" + svg + "'", "PATH='" + dir + "':\"$PATH\"");
+  const auto r = run_ivmotion("verify '" + path + "' --plot '" + svg + "'", wrap.environment);
   EXPECT_TRUE(r.exit_code >= 0 && r.exit_code <= 2) << r.err;
-  return ivm::test::read_file(kept);
+  return ivm::test::read_file(wrap.kept + "/plot.gp");
 }
 
 const Panel* find_panel(const Plotted& p, const std::string& name) {
