@@ -205,7 +205,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
   if (r.outcome == opt::OptimizeReport::Outcome::Law && !command.table_path.empty())
     failed.attempt([&] { write_output(command.table_path, write_law_csv(opt::law_with_bounds(r))); });
   if (r.outcome == opt::OptimizeReport::Outcome::Law && !command.plot_path.empty())
-    failed.attempt([&] { write_optimize_plot(problem, r, command.plot_path); });
+    failed.attempt([&] { write_optimize_plot(problem, r, command.plot_path, command.options.threads); });
   write_report(command.json_path, j.dump(2) + "\n", text, failed);
   if (const int f = failed.report()) return f;
   return code;

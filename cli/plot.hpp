@@ -30,11 +30,14 @@ void check_plot_path(const std::string& path);
 // cannot be written, std::runtime_error when gnuplot fails.
 void write_plot(const Problem& problem, const VerifyReport& report, const std::string& path);
 
-// `optimize --plot`: the seed paper's Figure 3 (the objective along T for
-// the optimised law and for several fixed values of the free variable, with
-// the law's certified bound per step), then per free variable the law inside
-// its admissible band. Same rules for files and failures as write_plot.
-void write_optimize_plot(const Problem& problem, const opt::OptimizeReport& report, const std::string& path);
+// `optimize --plot`: the seed paper's Figure 3 (the objective's worst case
+// over the uncertain values along T, certified per time slice, for the
+// optimised law and for several fixed values of the free variable, with the
+// law's certified bound per step), then per free variable the law inside its
+// admissible band. The worst cases are computed on `threads` threads (0: all
+// cores). Same rules for files and failures as write_plot.
+void write_optimize_plot(const Problem& problem, const opt::OptimizeReport& report, const std::string& path,
+                         unsigned threads);
 
 // `gcode --plot`: the tool path in two views (XY, XZ), each block coloured
 // by its verdict, rapids (G0) dashed and thin, feeds (G1, G2, G3) solid; the
