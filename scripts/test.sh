@@ -7,17 +7,20 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh --tests
 jobs=$(nproc)
+# One test more than cores: many tests wait on the processes they start
+# (ivmotion, rs274, python), and a third test fills that time.
+test_jobs=$((jobs + 1))
 
 echo "== Release build and tests"
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DIVM_BUILD_TESTS=ON
 cmake --build build -j "$jobs"
-ctest --test-dir build --output-on-failure -j "$jobs"
+ctest --test-dir build --output-on-failure -j "$test_jobs"
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIVM_BUILD_TESTS=ON -DIVM_SANITIZE=ON
 cmake --build build-asan -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-asan --output-on-failure -j "$jobs" -E consumer_find_package
+  ctest --test-dir build-asan --output-on-failure -j "$test_jobs" -E consumer_find_package
 
 if [ -f tests/fuzz/run_fuzz.sh ] && command -v clang++ >/dev/null; then
   echo "== libFuzzer on the parser (bounded time)"

@@ -25,7 +25,7 @@ add_library(ivm_test_support STATIC support/test_support.cpp support/mpfr_refere
             support/differential_evaluator.cpp support/differential_spec.cpp support/differential_generator.cpp
             support/differential_judge.cpp support/optimize_spec.cpp support/optimize_oracle.cpp
             support/law_oracle.cpp support/gcode_timeline.cpp support/gnuplot_svg.cpp support/seed_gough_model.cpp
-            support/soundness_checks.cpp support/compile_checks.cpp)
+            support/soundness_checks.cpp support/compile_checks.cpp support/plot_svg.cpp)
 target_include_directories(ivm_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ivm_test_support PRIVATE ${IVM_TEST_OPTIONS})
 # One precompiled header for every test program (REUSE_FROM below): the

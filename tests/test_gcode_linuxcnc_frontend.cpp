@@ -207,7 +207,11 @@ TEST(LinuxcncFrontend, LinuxcncsSamplesMatchRs274) {
   for (const auto& e : fs::recursive_directory_iterator(samples))
     if (e.is_regular_file() && e.path().extension() == ".ngc") names.push_back(e.path().string());
   std::sort(names.begin(), names.end());
-  for (const std::string& sample : names) {
+  // Under the sanitizers a quarter of them (the same code reads each; the
+  // Release run reads them all).
+  const std::size_t every = ivm::test::kSanitized ? 4 : 1;
+  for (std::size_t k = 0; k < names.size(); k += every) {
+    const std::string& sample = names[k];
     SCOPED_TRACE(sample);
     std::vector<Piece> pieces;
     try {
@@ -222,5 +226,5 @@ TEST(LinuxcncFrontend, LinuxcncsSamplesMatchRs274) {
     ++read;
   }
   std::printf("[linuxcnc front end] %zu samples read and compared, %zu refused\n", read, refused);
-  EXPECT_GE(read, 100u);  // the others are subroutine files, HAL pins, probing, G33 / G76, splines
+  EXPECT_GE(read, static_cast<std::size_t>(ivm::test::sampled(100)));  // the others are subroutine files, HAL pins, probing, G33 / G76, splines
 }

@@ -78,8 +78,9 @@ TEST(RatePlan, AJumpIsMetHalfWayWithinTheRate) {
     ASSERT_EQ(plan->rows.size(), 11u);
     for (std::size_t k = 0; k + 1 < plan->rows.size(); ++k)
       EXPECT_LE(std::fabs(plan->rows[k + 1][0] - plan->rows[k][0]), 0.1 * rate + 1e-12) << k;
-    if (rate == 0)
+    if (rate == 0) {
       for (const auto& r : plan->rows) EXPECT_NEAR(r[0], 0.5, 1e-3);
+    }
   }
 }
 
@@ -148,7 +149,9 @@ TEST(RatePlan, NeverAboveTheBestLawThroughTheGrid) {
       EXPECT_GE(x, lo);
       EXPECT_LE(x, hi);
       EXPECT_LE(interpolated(c, 2 * k, x), plan->bottleneck * (1 + 1e-6) + 1e-9) << trial << " row " << k;
-      if (k < n) EXPECT_LE(std::fabs(plan->rows[k + 1][0] - x), rate / static_cast<double>(n) + 1e-12) << trial;
+      if (k < n) {
+        EXPECT_LE(std::fabs(plan->rows[k + 1][0] - x), rate / static_cast<double>(n) + 1e-12) << trial;
+      }
     }
   }
 }
