@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite: install what is missing, build Release with tests and
 # run them; build the tests again with AddressSanitizer and
-# UndefinedBehaviorSanitizer and run them; run the parser's fuzzer for a
-# bounded time.
+# UndefinedBehaviorSanitizer and run them. The parser's libFuzzer target is
+# not part of it (its clang build and run took 75 s of the 15 minutes CI
+# has): `bash scripts/fuzz.sh [SECONDS]` runs it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh --tests
@@ -22,8 +23,4 @@ cmake --build build-asan -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j "$test_jobs" -E consumer_find_package
 
-if [ -f tests/fuzz/run_fuzz.sh ] && command -v clang++ >/dev/null; then
-  echo "== libFuzzer on the parser (bounded time)"
-  bash tests/fuzz/run_fuzz.sh build-fuzz 30
-fi
 echo "== all tests passed"

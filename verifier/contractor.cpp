@@ -24,6 +24,23 @@ bool shrunk(const Box& before, const Box& after, double ratio) {
   return false;
 }
 
+// What a contraction of `box` to `reduced` (or to nothing: !left_over)
+// says: proven, shrunk by more than the ratio, or unchanged; with the values
+// of the removed points.
+Contraction outcome(const Box& box, Box reduced, bool left_over, const Interval& expr, const Interval& target,
+                    double shrink_ratio) {
+  Contraction out;
+  const bool narrower = left_over && shrunk(box, reduced, shrink_ratio);
+  if (!left_over || narrower) out.removed = intersect(expr, outside(target));
+  if (!left_over) {
+    out.result = Contraction::Result::Proven;
+  } else if (narrower) {
+    out.result = Contraction::Result::Shrunk;
+    out.box = std::move(reduced);
+  }
+  return out;
+}
+
 }  // namespace
 
 Contraction contract_negation(const Problem& p, const ConstraintModel& m, const Box& box, const Enclosure& en,
@@ -35,15 +52,7 @@ Contraction contract_negation(const Problem& p, const ConstraintModel& m, const 
   if (!std::isfinite(target.lo()) && !std::isfinite(target.hi())) return out;
   Box reduced = box;
   const bool left_over = contract(p.dag, c.expr, target, reduced, ws, m.expr_cone);
-  const bool narrower = left_over && shrunk(box, reduced, shrink_ratio);
-  if (!left_over || narrower) out.removed = intersect(en.expr, outside(target));
-  if (!left_over) {
-    out.result = Contraction::Result::Proven;
-  } else if (narrower) {
-    out.result = Contraction::Result::Shrunk;
-    out.box = std::move(reduced);
-  }
-  return out;
+  return outcome(box, std::move(reduced), left_over, en.expr, target, shrink_ratio);
 }
 
 Contraction contract_mean_value(const Problem& p, const ConstraintModel& m, const Box& box, const Enclosure& en,
@@ -81,15 +90,7 @@ Contraction contract_mean_value(const Problem& p, const ConstraintModel& m, cons
       if (x.is_empty()) left_over = false;
     }
   }
-  const bool narrower = left_over && shrunk(box, reduced, shrink_ratio);
-  if (!left_over || narrower) out.removed = intersect(en.expr, outside(target));
-  if (!left_over) {
-    out.result = Contraction::Result::Proven;
-  } else if (narrower) {
-    out.result = Contraction::Result::Shrunk;
-    out.box = std::move(reduced);
-  }
-  return out;
+  return outcome(box, std::move(reduced), left_over, en.expr, target, shrink_ratio);
 }
 
 }  // namespace ivm::steps

@@ -48,60 +48,60 @@ class Decider {
       // value either: the box stays undecided as it is.
       if (model_.maybe_undefined_constant && satisfied(en)) return kind(Decision::Kind::Undecided);
 
-      // 4. HC4 on the negated constraint: what it removes is proven to hold.
-      const Contraction k = contract_negation(p, model_, box, en, ctx_.policy.shrink_ratio, ws_);
-      d_.removed = hull(d_.removed, k.removed);
-      if (k.result == Contraction::Result::Proven) {
-        d_.current = Interval::empty();
-        return kind(Decision::Kind::Proven);
-      }
-      if (k.result == Contraction::Result::Shrunk) {
-        box = k.box;
-        continue;  // decide again on what is left
-      }
-      // On the first cell, the mean-value step where HC4 removed nothing
-      // worth deciding again.
-      const Contraction mv = !ctx_.first_cell ? Contraction{}
-                                              : contract_mean_value(p, model_, box, en, g, ctx_.policy.shrink_ratio, ws_);
-      d_.removed = hull(d_.removed, mv.removed);
-      if (mv.result == Contraction::Result::Proven) {
-        d_.current = Interval::empty();
-        return kind(Decision::Kind::Proven);
-      }
-      if (mv.result == Contraction::Result::Shrunk) {
-        box = mv.box;
-        continue;
+      // 4. HC4 on the negated constraint: what it removes is proven to hold
+      // (then decide again on what is left). On the first cell, where it
+      // removes nothing worth deciding again, the mean-value step.
+      const Contraction::Result hc4 = take(contract_negation(p, model_, box, en, ctx_.policy.shrink_ratio, ws_), box);
+      if (hc4 == Contraction::Result::Proven) return proven();
+      if (hc4 == Contraction::Result::Shrunk) continue;
+      if (ctx_.first_cell) {
+        const Contraction::Result mv =
+            take(contract_mean_value(p, model_, box, en, g, ctx_.policy.shrink_ratio, ws_), box);
+        if (mv == Contraction::Result::Proven) return proven();
+        if (mv == Contraction::Result::Shrunk) continue;
       }
       // 5. On the first cell: shave the time range, then decide again on
       // what is left.
-      if (ctx_.first_cell && ctx_.shave_tests > 0 && !shaved_) {
-        shaved_ = true;
-        if (shave_time(box)) {
-          d_.current = Interval::empty();
-          return kind(Decision::Kind::Proven);
-        }
-        if (shaving_witness_) return violated(std::move(*shaving_witness_), false, false);
-        if (box[p.time_var].width() < ctx_.policy.shrink_ratio * time_before_shaving_) continue;
+      if (auto decided = shave_first_cell(box)) return std::move(*decided);
+      if (shaved_ && box[p.time_var].width() < ctx_.policy.shrink_ratio * time_before_shaving_ && !reshaped_) {
+        reshaped_ = true;
+        continue;
       }
       // 6. Bisect, or try harder at a leaf.
       return split_or_leaf(g);
     }
     // Decided again as often as allowed: the cell's time range may still
     // be shaved before it is split.
-    if (ctx_.first_cell && ctx_.shave_tests > 0 && !shaved_) {
-      shaved_ = true;
-      if (shave_time(box)) {
-        d_.current = Interval::empty();
-        return kind(Decision::Kind::Proven);
-      }
-      if (shaving_witness_) return violated(std::move(*shaving_witness_), false, false);
-    }
+    if (auto decided = shave_first_cell(box)) return std::move(*decided);
     std::vector<Interval> g;
     d_.current = natural_with_gradient(p, model_, box, ws_, g).expr;
     return split_or_leaf(g);
   }
 
  private:
+  // Records what a contraction removed and, when it shrank the box, makes
+  // the box what is left; returns how it ended.
+  Contraction::Result take(Contraction&& k, Box& box) {
+    d_.removed = hull(d_.removed, k.removed);
+    if (k.result == Contraction::Result::Shrunk) box = std::move(k.box);
+    return k.result;
+  }
+
+  Decision proven() {
+    d_.current = Interval::empty();
+    return kind(Decision::Kind::Proven);
+  }
+
+  // The first cell's time shaving, once: the decision when it proves the
+  // box or meets a witness, nothing otherwise (the box is what is left).
+  std::optional<Decision> shave_first_cell(Box& box) {
+    if (!ctx_.first_cell || ctx_.shave_tests <= 0 || shaved_) return std::nullopt;
+    shaved_ = true;
+    if (shave_time(box)) return proven();
+    if (shaving_witness_) return violated(std::move(*shaving_witness_), false, false);
+    return std::nullopt;
+  }
+
   bool satisfied(const Enclosure& e) const { return judge(constraint_, e.expr, e.lo, e.hi) == Judgement::Satisfied; }
 
   // Sharpens en.expr with the derivative-based bounders (the box's best
@@ -246,6 +246,7 @@ class Decider {
   WitnessFinder finder_;
   Decision d_;
   bool shaved_ = false;
+  bool reshaped_ = false;  // decided again once after the shaving
   double time_before_shaving_ = 0;
   std::optional<Found> shaving_witness_;  // the first counterexample the shaving met
 };
