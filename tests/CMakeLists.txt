@@ -42,6 +42,9 @@ target_precompile_headers(ivm_test_support PRIVATE
   <gtest/gtest.h> <nlohmann/json.hpp> <mpfr.h>
   <algorithm> <cmath> <cstdio> <cstdlib> <filesystem> <fstream> <functional> <map> <random> <regex> <set>
   <sstream> <string> <vector>)
+if(IVM_SANITIZE)
+  target_compile_definitions(ivm_test_support PUBLIC IVM_SANITIZED_BUILD=1)
+endif()
 target_compile_definitions(ivm_test_support PUBLIC
   IVM_SOURCE_DIR="${IVM_SOURCE_DIR}"
   IVM_TEST_DATA="${IVM_TEST_DATA}"

@@ -9,8 +9,12 @@ namespace ivm::test {
 // Built with AddressSanitizer (the CI's second build): property tests draw
 // a quarter of their random cases there (the instrumented code runs several
 // times slower; the Release build runs them all), and quality checks that
-// only measure how good an answer is are left to the Release build.
-#if defined(__SANITIZE_ADDRESS__)  // GCC
+// only measure how good an answer is are left to the Release build. The
+// tests' own code is compiled without instrumentation there
+// (tests/CMakeLists.txt), so the build says so itself: IVM_SANITIZED_BUILD.
+#if defined(IVM_SANITIZED_BUILD)
+inline constexpr bool kSanitized = true;
+#elif defined(__SANITIZE_ADDRESS__)  // GCC
 inline constexpr bool kSanitized = true;
 #elif defined(__has_feature)       // clang
 #if __has_feature(address_sanitizer)
