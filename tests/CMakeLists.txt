@@ -14,13 +14,11 @@ set(IVM_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # are built at -O1, and at -O0 under the sanitizers (a third of the compile
 # time of -O2 there), and the headers they share are precompiled once.
 if(IVM_SANITIZE)
-  # The tests' own code is not instrumented (-fno-sanitize=all after the
-  # directory's -fsanitize): what the sanitizers watch is the library and the
-  # command the tests run, which are. Instrumenting GoogleTest, nlohmann/json
-  # and std::regex in every test program took more than half the sanitizer
-  # build's time. GCC's libstdc++ does not annotate containers, so mixing
-  # instrumented and plain code reports nothing false.
-  set(IVM_TEST_OPTIONS ${IVM_WARNINGS} -O0 -fno-sanitize=all)
+  # The tests are instrumented like the library: leaving them plain (it
+  # would halve the sanitizer build) breaks Eigen, whose inline allocation
+  # differs under AddressSanitizer, so a matrix allocated in a test and
+  # freed in the library is a heap-buffer-overflow.
+  set(IVM_TEST_OPTIONS ${IVM_WARNINGS} -O0)
 else()
   set(IVM_TEST_OPTIONS ${IVM_WARNINGS} -O1)
 endif()

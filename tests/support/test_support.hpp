@@ -10,8 +10,8 @@ namespace ivm::test {
 // a quarter of their random cases there (the instrumented code runs several
 // times slower; the Release build runs them all), and quality checks that
 // only measure how good an answer is are left to the Release build. The
-// tests' own code is compiled without instrumentation there
-// (tests/CMakeLists.txt), so the build says so itself: IVM_SANITIZED_BUILD.
+// build says so itself (IVM_SANITIZED_BUILD, tests/CMakeLists.txt), and the
+// compilers' own macros are the fallback.
 #if defined(IVM_SANITIZED_BUILD)
 inline constexpr bool kSanitized = true;
 #elif defined(__SANITIZE_ADDRESS__)  // GCC
