@@ -93,6 +93,7 @@ add_library(ivmotion_lib
   optimizer/steps.cpp
   optimizer/candidates.cpp
   optimizer/planner.cpp
+  optimizer/scenarios.cpp
   optimizer/rate_plan.cpp
   optimizer/certify.cpp
   optimizer/lower_bound.cpp

@@ -198,7 +198,7 @@ int run_optimize(Problem& problem, const OptimizeCommand& command) {
       break;
   }
   j["stats"] = {{"boxes", r.boxes},       {"seconds", r.seconds},     {"steps", r.steps.size()},
-                {"halved", r.steps_halved}, {"replans", r.replans}};
+                {"halved", r.steps_halved}, {"replans", r.replans}, {"refine_rounds", r.refine_rounds}};
   text += fmt::format("{} boxes, {:.3g} s\n", r.boxes, r.seconds);
 
   OutputFailures failed;

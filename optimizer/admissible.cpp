@@ -4,6 +4,9 @@
 #include "verifier/bounders.hpp"
 #include "verifier/search.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace ivm::opt {
 
 std::vector<std::size_t> free_variables(const Problem& p) {
@@ -124,12 +127,12 @@ class FreeBoxDecider {
     for (const Constraint& c : p.constraints) plans_.push_back(steps::make_plan(p, c, options.max_boxes, run_.policy));
   }
 
-  search::Step<FreeCell> decide(FreeCell cell) {
-    const Box& box = cell.box;
+  // How a box of free values stands against every constraint: Holds,
+  // Excludes (`by` names the constraint, `at` the instant) or Open. A wide
+  // box (small depth) gets a small search budget.
+  Standing classify(const Box& box, int depth, std::string& by, double& at) {
     bool all_hold = true;
-    std::string excluded_by;
-    double excluded_at = 0;
-    const std::size_t budget = std::min<std::size_t>(options_.max_boxes, std::size_t{16} << std::min(cell.depth, 30));
+    const std::size_t budget = std::min<std::size_t>(options_.max_boxes, std::size_t{16} << std::min(depth, 30));
     // Searches only on boxes of free values narrow enough to be worth them.
     bool narrow = true;
     for (std::size_t v : free_vars_) narrow &= box[v].width() <= p_.vars[v].outer.width() * options_.search_share;
@@ -137,26 +140,33 @@ class FreeBoxDecider {
       // Once one constraint is open the box is split (or left undecided)
       // whatever the others say: they get only the cheap tests, which may
       // still exclude it.
-      const Standing s = stand(run_, plan, box, budget, narrow && all_hold, free_vars_, out_.boxes, ws_, excluded_at);
+      const Standing s = stand(run_, plan, box, budget, narrow && all_hold, free_vars_, out_.boxes, ws_, at);
       if (s == Standing::Excludes) {
-        excluded_by = plan.model.c->name;
-        break;
+        by = plan.model.c->name;
+        return Standing::Excludes;
       }
       if (s == Standing::Open) all_hold = false;
     }
-    if (!excluded_by.empty()) {
-      out_.excluded.push_back(free_part(box));
-      out_.excluded_by.push_back(excluded_by);
-      out_.excluded_at.push_back(excluded_at);
-      return search::Step<FreeCell>::settled();
-    }
-    if (all_hold) {
-      out_.admissible.push_back(free_part(box));
-      return search::Step<FreeCell>::settled();
+    return all_hold ? Standing::Holds : Standing::Open;
+  }
+
+  search::Step<FreeCell> decide(FreeCell cell) {
+    const Box& box = cell.box;
+    std::string excluded_by;
+    double excluded_at = 0;
+    switch (classify(box, cell.depth, excluded_by, excluded_at)) {
+      case Standing::Excludes:
+        exclude(box, excluded_by, excluded_at);
+        return search::Step<FreeCell>::settled();
+      case Standing::Holds:
+        out_.admissible.push_back(free_part(box));
+        return search::Step<FreeCell>::settled();
+      case Standing::Open:
+        break;
     }
     const int var = widest_free(box);
     if (var < 0) {
-      out_.undecided.push_back(free_part(box));
+      undecided_.push_back(box);
       return search::Step<FreeCell>::settled();
     }
     const Interval b = box[var];
@@ -166,7 +176,86 @@ class FreeBoxDecider {
     return search::Step<FreeCell>::split(std::move(left), std::move(right));
   }
 
+  // The border contracted (AdmissibleOptions::border_share), then the
+  // undecided boxes recorded.
+  void contract_borders() {
+    // With one free variable the border is two ends per admissible interval;
+    // with more it is a surface of resolution-wide boxes, too many to cut.
+    const bool contract = free_vars_.size() == 1 && options_.border_share > 0;
+    for (Box& u : undecided_) {
+      if (!contract) {
+        out_.undecided.push_back(free_part(u));
+        continue;
+      }
+      for (std::size_t v : free_vars_) {
+        if (touches(u, v, true)) walk(u, v, true);
+        if (touches(u, v, false)) walk(u, v, false);
+      }
+      if (!u.empty()) out_.undecided.push_back(free_part(u));
+    }
+  }
+
  private:
+  void exclude(const Box& box, const std::string& by, double at) {
+    out_.excluded.push_back(free_part(box));
+    out_.excluded_by.push_back(by);
+    out_.excluded_at.push_back(at);
+  }
+
+  // Does an admissible box end where u starts along v (`from_below`), or
+  // start where u ends, and hold u's other free ranges?
+  bool touches(const Box& u, std::size_t v, bool from_below) const {
+    if (u.empty()) return false;
+    const std::size_t jv = column(v);
+    for (const Box& a : out_.admissible) {
+      if (from_below ? a[jv].hi() != u[v].lo() : a[jv].lo() != u[v].hi()) continue;
+      bool holds_rest = true;
+      for (std::size_t j = 0; j < free_vars_.size(); ++j)
+        if (j != jv) holds_rest &= a[j].lo() <= u[free_vars_[j]].lo() && u[free_vars_[j]].hi() <= a[j].hi();
+      if (holds_rest) return true;
+    }
+    return false;
+  }
+
+  // Bisection of u along v from its admissible side: the slice next to the
+  // set is tried, half of what is left; an admissible one joins the set and
+  // u shrinks by it, one excluded ends the walk (the set ends where u
+  // starts), one open is halved. u is emptied when it all joins or is excluded.
+  void walk(Box& u, std::size_t v, bool from_below) {
+    const double finest = p_.vars[v].outer.width() * options_.border_share;
+    double lo = u[v].lo(), hi = u[v].hi();  // still undecided
+    double reach = from_below ? hi : lo;    // the far end of the slice tried
+    for (;;) {
+      const double near = from_below ? lo : hi;
+      const double cut = near + (reach - near) / 2;
+      if (!(std::fabs(reach - near) > finest) || !(std::min(near, reach) < cut && cut < std::max(near, reach))) break;
+      Box slice = u;
+      slice[v] = from_below ? Interval(lo, cut) : Interval(cut, hi);
+      std::string by;
+      double at = 0;
+      const Standing s = classify(slice, 30, by, at);
+      if (s == Standing::Holds) {
+        out_.admissible.push_back(free_part(slice));
+        (from_below ? lo : hi) = cut;
+      } else if (s == Standing::Excludes) {
+        exclude(slice, by, at);
+        (from_below ? lo : hi) = cut;
+        break;
+      } else {
+        reach = cut;
+      }
+    }
+    if (!(lo < hi)) {
+      u.clear();
+      return;
+    }
+    u[v] = Interval(lo, hi);
+  }
+
+  std::size_t column(std::size_t v) const {
+    return static_cast<std::size_t>(std::find(free_vars_.begin(), free_vars_.end(), v) - free_vars_.begin());
+  }
+
   Box free_part(const Box& b) const {
     Box f;
     for (std::size_t v : free_vars_) f.push_back(b[v]);
@@ -198,6 +287,7 @@ class FreeBoxDecider {
   steps::RunState run_;
   std::vector<steps::ConstraintPlan> plans_;
   Workspace ws_;
+  std::vector<Box> undecided_;  // at the resolution, in the full variable space
 };
 
 }  // namespace
@@ -213,6 +303,7 @@ StepSet admissible_set(const Problem& p, const Interval& step, const AdmissibleO
   FreeBoxDecider decider(p, options, free_vars, out);
   search::Limits limits;  // ends at the resolution
   search::explore(open, decider, limits);
+  decider.contract_borders();
   return out;
 }
 

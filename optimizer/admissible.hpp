@@ -27,6 +27,15 @@ struct AdmissibleOptions {
   // Searches run only on boxes of free values at most this share of each
   // free domain (wider ones are decided by enclosures, or split).
   double search_share = 1.0 / 32;
+  // The border of the set is then contracted: an undecided box that touches
+  // an admissible one along a free variable is cut by bisection from that
+  // side, each admissible slice joining the set, down to this share of the
+  // domain. A law that runs along a leg's stroke limit would otherwise stay
+  // up to a resolution (1/256 of the domain: 0.025 rad of a spin) away from
+  // it, and peak higher for it. With one free variable only (with more, the
+  // border is a surface of boxes at the resolution, too many to cut); 0:
+  // not contracted.
+  double border_share = 1.0 / 4096;
 };
 
 struct StepSet {

@@ -306,13 +306,17 @@ LowerBounds lower_bounds(const Run& run, const std::vector<StepResult>& steps, c
   return out;
 }
 
+bool decided_to_alpha(double peak, double lower, double alpha) {
+  return (Interval(peak) - Interval(lower)).hi() <= alpha;
+}
+
 PeakDecision decide_peak(const std::vector<StepResult>& steps, double alpha) {
   PeakDecision d;
   for (const StepResult& s : steps) {
     d.peak_law = std::max(d.peak_law, s.objective_upper);
     d.best_peak_lower = std::max(d.best_peak_lower, s.best_lower);
   }
-  d.decided = (Interval(d.peak_law) - Interval(d.best_peak_lower)).hi() <= alpha;
+  d.decided = decided_to_alpha(d.peak_law, d.best_peak_lower, alpha);
   return d;
 }
 

@@ -99,5 +99,7 @@ struct PeakDecision {
   bool decided = false;
 };
 PeakDecision decide_peak(const std::vector<StepResult>& steps, double alpha);
+// Is peak - lower <= alpha (rounded up)?
+bool decided_to_alpha(double peak, double lower, double alpha);
 
 }  // namespace ivm::opt

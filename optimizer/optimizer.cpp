@@ -9,14 +9,57 @@
 #include "optimizer/fixed_value.hpp"
 #include "optimizer/lower_bound.hpp"
 #include "optimizer/run.hpp"
+#include "optimizer/scenarios.hpp"
 #include "optimizer/steps.hpp"
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <thread>
 #include <utility>
 
 namespace ivm::opt {
+
+namespace {
+
+// Halvings of the steps not decided to alpha, at most.
+constexpr int kRefineRounds = 4;
+constexpr std::size_t kRefineGrowth = 2;
+
+// Phases 2 to 5 on the steps as they are: candidates, the certified law,
+// the lower bounds. The steps receive their bounds, the report the law,
+// alpha and the work done.
+PhaseEnd plan_round(const Run& run, std::vector<StepResult>& steps, const CandidateOptions& co,
+                    const OptimizeOptions& options, OptimizeReport& report) {
+  // The plan's estimates take the worst case over a few uncertain values
+  // per step, not the nominal value alone.
+  const Scenarios scenarios = worst_scenarios(run, steps);
+  Run planning = run;
+  planning.scenarios = &scenarios;
+
+  // 2. Candidate values at each row, pinned rows alone.
+  const CandidatesPhase cand = candidate_rows(planning, steps, co);
+  if (!cand.end.goes_on()) return cand.end;
+
+  // 3, 4. Plan, certify the interpolated law, plan again without the
+  // segments that could not be proven; the law's peak to alpha.
+  CertifiedLaw law =
+      certify_law(planning, steps, cand.rows, {options.max_rate, options.alpha, options.start, options.end});
+  report.boxes += law.boxes;
+  report.replans += law.replans;
+  for (std::size_t k = 0; k < steps.size(); ++k) steps[k].objective_upper = law.upper[k];
+  if (!law.end.goes_on()) return law.end;
+
+  // 5. What no law can do better than.
+  const LowerBounds lower = lower_bounds(run, steps, law.peak_at, law.alpha, law.law);
+  for (std::size_t k = 0; k < steps.size(); ++k) steps[k].best_lower = lower.best_lower[k];
+  if (!lower.end.goes_on()) return lower.end;
+  report.alpha = law.alpha;
+  report.law = std::move(law.law.law);
+  return PhaseEnd::go_on();
+}
+
+}  // namespace
 
 OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) {
   using Clock = std::chrono::steady_clock;
@@ -59,34 +102,69 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   report.steps_halved = stepped.halved;
   if (!stepped.end.goes_on()) return finish(stepped.end);
   steps = std::move(stepped.steps);
+  const std::size_t first_steps = steps.size();
 
-  // 2. Candidate values at each row, pinned rows alone.
   CandidateOptions co;
   co.per_box = options.candidates;
   co.max_rate = options.max_rate;
   co.first = pinned_row(options.start, report.free_vars.size(), "start");
   co.last = pinned_row(options.end, report.free_vars.size(), "end");
-  const CandidatesPhase cand = candidate_rows(run, steps, co);
-  if (!cand.end.goes_on()) return finish(cand.end);
-
-  // 3, 4. Plan, certify the interpolated law, plan again without the
-  // segments that could not be proven; the law's peak to alpha.
-  CertifiedLaw law = certify_law(run, steps, cand.rows, {options.max_rate, options.alpha, options.start, options.end});
-  report.boxes += law.boxes;
-  report.replans = law.replans;
-  for (std::size_t k = 0; k < steps.size(); ++k) steps[k].objective_upper = law.upper[k];
-  if (!law.end.goes_on()) return finish(law.end);
-
-  // 5. What no law can do better than, and the decision to alpha.
-  const LowerBounds lower = lower_bounds(run, steps, law.peak_at, law.alpha, law.law);
-  for (std::size_t k = 0; k < steps.size(); ++k) steps[k].best_lower = lower.best_lower[k];
-  if (!lower.end.goes_on()) return finish(lower.end);
-  report.alpha = law.alpha;
-  report.law = std::move(law.law.law);
-  const PeakDecision decision = decide_peak(steps, report.alpha);
-  report.peak_law = decision.peak_law;
-  report.best_peak_lower = decision.best_peak_lower;
-  report.decided = decision.decided;
+  // The best round so far (its steps and law): a later round that ends
+  // otherwise (interrupted, a law it cannot certify) or peaks higher leaves
+  // it standing.
+  struct Round {
+    std::vector<StepResult> steps;
+    Law law;
+    double alpha = 0;
+    PeakDecision decision;
+  };
+  std::optional<Round> kept;
+  auto keep_best = [&](Round r) {
+    const double floor = kept ? kept->decision.best_peak_lower : -Interval::inf();
+    r.decision.best_peak_lower = std::max(r.decision.best_peak_lower, floor);
+    r.decision.decided = decided_to_alpha(r.decision.peak_law, r.decision.best_peak_lower, r.alpha);
+    if (!kept || r.decision.peak_law < kept->decision.peak_law) kept = std::move(r);
+    else {
+      kept->decision.best_peak_lower = r.decision.best_peak_lower;
+      kept->decision.decided = decided_to_alpha(kept->decision.peak_law, r.decision.best_peak_lower, kept->alpha);
+    }
+  };
+  for (int round = 0;; ++round) {
+    const PhaseEnd end = plan_round(run, steps, co, options, report);
+    if (!end.goes_on()) {
+      if (!kept) return finish(end);
+      break;
+    }
+    keep_best({steps, report.law, report.alpha, decide_peak(steps, report.alpha)});
+    // Not decided to alpha: the steps that hold the peak (their bound in the
+    // upper half of the gap between the peak and what is proven, and more
+    // than alpha above the latter) are halved, and the law planned again.
+    // Shorter steps let the law follow the pointwise best more closely, and
+    // a constraint's border that moves within a step costs less. At most
+    // kRefineRounds rounds, and never more than kRefineGrowth times the
+    // first round's steps. Not under a rate limit: what is proven there is
+    // for laws of any rate, which shorter steps do not bring the law to.
+    if (kept->decision.decided || round == kRefineRounds || options.max_rate > 0) break;
+    const PeakDecision& d = kept->decision;
+    const double above = std::max(d.best_peak_lower + kept->alpha,
+                                  d.peak_law - std::max(kept->alpha, (d.peak_law - d.best_peak_lower) / 2));
+    const std::size_t room = first_steps * kRefineGrowth > steps.size() ? first_steps * kRefineGrowth - steps.size() : 0;
+    const std::vector<std::size_t> named = steps_to_refine(steps, above, min_dt, room);
+    if (named.empty()) break;
+    StepsPhase halved = halve_steps(run, steps, named, min_dt, options.admissible);
+    report.boxes += halved.boxes;
+    report.steps_halved += halved.halved;
+    if (!halved.end.goes_on()) break;
+    ++report.refine_rounds;
+    steps = std::move(halved.steps);
+  }
+  steps = std::move(kept->steps);
+  report.law = std::move(kept->law);
+  report.alpha = kept->alpha;
+  report.peak_law = kept->decision.peak_law;
+  report.best_peak_lower = kept->decision.best_peak_lower;
+  report.decided = kept->decision.decided;
+  if (run.stopped()) return finish(PhaseEnd::interrupted());
 
   // 6. The best fixed value, for the gain.
   const FixedValue fixed = best_fixed_value(run, steps, options.alpha);

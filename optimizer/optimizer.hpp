@@ -86,6 +86,8 @@ struct OptimizeReport {
   std::size_t boxes = 0;
   std::size_t steps_halved = 0;
   std::size_t replans = 0;
+  // Rounds that halved the steps not decided to alpha and planned again.
+  std::size_t refine_rounds = 0;
   double seconds = 0;
 };
 

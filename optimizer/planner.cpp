@@ -1,5 +1,6 @@
 #include "optimizer/planner.hpp"
 
+#include "optimizer/scenarios.hpp"
 #include "verifier/bounders.hpp"
 #include "verifier/scheduler.hpp"
 
@@ -8,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <utility>
 
 namespace ivm::opt {
@@ -19,12 +21,27 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 double point_cost(const Run& run, double t, const FreeValues& x, Workspace& ws) {
   const Problem& p = run.problem;
   if (!p.objective) return 0;  // every admissible law is as good
-  std::vector<double> point = steps::midpoint(p.domain());
-  point[p.time_var] = t;
-  for (std::size_t j = 0; j < run.free_vars.size(); ++j) point[run.free_vars[j]] = x[j];
-  forward_point(p.dag, point, ws, run.objective.model.cone);
-  const double v = ws.point[run.objective.constraint.expr];
-  return std::isnan(v) ? kInf : v;
+  thread_local std::vector<double> point;
+  auto value_at = [&](std::span<const double> scenario) {
+    point.assign(scenario.begin(), scenario.end());
+    point[p.time_var] = t;
+    for (std::size_t j = 0; j < run.free_vars.size(); ++j) point[run.free_vars[j]] = x[j];
+    forward_point(p.dag, point, ws, run.objective.model.cone);
+    return ws.point[run.objective.constraint.expr];
+  };
+  double worst = -kInf;
+  if (run.scenarios)
+    for (const std::span<const Scenarios::Point> list : run.scenarios->at(t))
+      for (const Scenarios::Point& s : list) {
+        const double v = value_at(s);
+        if (std::isnan(v)) return kInf;
+        worst = std::max(worst, v);
+      }
+  if (worst == -kInf) {
+    const double v = value_at(steps::midpoint(p.domain()));
+    worst = std::isnan(v) ? kInf : v;
+  }
+  return worst;
 }
 
 double edge_cost(const Run& run, const Interval& step, const FreeValues& a, const FreeValues& b, Workspace& ws) {
@@ -126,20 +143,17 @@ std::vector<FreeValues> refine_rows(const Run& run, const std::vector<StepResult
                                     std::vector<FreeValues> rows) {
   const Problem& p = run.problem;
   const std::vector<std::size_t>& free_vars = run.free_vars;
-  const ObjectiveModel& om = run.objective;
   if (!p.objective || steps.empty()) return rows;
   constexpr int kSamples = 8;
   // The largest and the mean sampled value along segment k.
   auto cost = [&](std::size_t k, Workspace& ws) {
     double worst = -kInf, sum = 0;
-    std::vector<double> x = steps::midpoint(p.domain());
+    FreeValues x(free_vars.size());
     const Interval& t = steps[k].time;
     for (int s = 0; s <= kSamples; ++s) {
       const double f = static_cast<double>(s) / kSamples;
-      x[p.time_var] = t.lo() + (t.hi() - t.lo()) * f;
-      for (std::size_t j = 0; j < free_vars.size(); ++j) x[free_vars[j]] = rows[k][j] + (rows[k + 1][j] - rows[k][j]) * f;
-      forward_point(p.dag, x, ws, om.model.cone);
-      const double v = std::isnan(ws.point[om.constraint.expr]) ? kInf : ws.point[om.constraint.expr];
+      for (std::size_t j = 0; j < free_vars.size(); ++j) x[j] = rows[k][j] + (rows[k + 1][j] - rows[k][j]) * f;
+      const double v = point_cost(run, t.lo() + (t.hi() - t.lo()) * f, x, ws);
       worst = std::max(worst, v);
       sum += v;
     }

@@ -31,6 +31,8 @@
 
 namespace ivm::opt {
 
+class Scenarios;
+
 // The objective's bound on each piece (a segment of the law, a step at a
 // fixed value): first to this share of the estimated peak (within this many
 // boxes), then, on the pieces that may hold the peak, to alpha / 2 (within
@@ -78,6 +80,9 @@ struct Run {
   unsigned threads = 1;
   search::RunControl* control = nullptr;
   Progress* progress = nullptr;
+  // The uncertain values the planner's estimates take their worst case
+  // over (optimizer/scenarios.hpp); null: their middles.
+  const Scenarios* scenarios = nullptr;
 
   bool stopped() const { return control && control->should_stop(); }
   void phase(const char* name, std::size_t n) const {

@@ -86,13 +86,14 @@ StepFate step_fate(const Problem& p, const Interval& step, StepSet set, double m
   return fate;
 }
 
-StepsPhase admissible_steps(const Run& run, const Interval& time, double dt, double min_dt,
-                            const AdmissibleOptions& options) {
+namespace {
+
+// The admissible sets of the pending steps, on the threads; a step without
+// one is halved (its halves pending) until it reaches the smallest width.
+StepsPhase settle(const Run& run, std::vector<StepResult> steps, std::vector<char> pending, double min_dt,
+                  const AdmissibleOptions& options) {
   StepsPhase out;
   const Problem& problem = run.problem;
-  std::vector<StepResult>& steps = out.steps;
-  for (const Interval& s : uniform_steps(time, dt)) steps.push_back({s, {}, Interval::inf(), -Interval::inf(), false});
-  std::vector<char> pending(steps.size(), 1);
   // The steps left without admissible values at the smallest width: the
   // first one proven infeasible, and the first one undecided.
   std::optional<PhaseEnd> infeasible, undecided;
@@ -133,15 +134,13 @@ StepsPhase admissible_steps(const Run& run, const Interval& time, double dt, dou
           next.push_back(steps[k]);
           next_pending.push_back(0);
           break;
-        case StepFate::Kind::Halved: {
+        case StepFate::Kind::Halved:
           ++out.halved;
-          const Interval st = steps[k].time;
-          for (const Interval& half : {Interval(st.lo(), st.mid()), Interval(st.mid(), st.hi())}) {
-            next.push_back({half, {}, Interval::inf(), -Interval::inf(), true});
+          for (StepResult& half : halves(steps[k])) {
+            next.push_back(std::move(half));
             next_pending.push_back(1);
           }
           break;
-        }
         case StepFate::Kind::Infeasible:
           if (!infeasible) infeasible = std::move(fate.end);
           break;
@@ -155,6 +154,63 @@ StepsPhase admissible_steps(const Run& run, const Interval& time, double dt, dou
   }
   if (infeasible) out.end = std::move(*infeasible);
   else if (undecided) out.end = std::move(*undecided);
+  out.steps = std::move(steps);
+  return out;
+}
+
+}  // namespace
+
+std::vector<StepResult> halves(const StepResult& step) {
+  const Interval t = step.time;
+  return {{Interval(t.lo(), t.mid()), {}, Interval::inf(), -Interval::inf(), true},
+          {Interval(t.mid(), t.hi()), {}, Interval::inf(), -Interval::inf(), true}};
+}
+
+StepsPhase admissible_steps(const Run& run, const Interval& time, double dt, double min_dt,
+                            const AdmissibleOptions& options) {
+  std::vector<StepResult> steps;
+  for (const Interval& s : uniform_steps(time, dt)) steps.push_back({s, {}, Interval::inf(), -Interval::inf(), false});
+  std::vector<char> pending(steps.size(), 1);
+  return settle(run, std::move(steps), std::move(pending), min_dt, options);
+}
+
+std::vector<std::size_t> steps_to_refine(const std::vector<StepResult>& steps, double above, double min_dt,
+                                         std::size_t at_most) {
+  std::vector<std::size_t> out;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const Interval t = steps[k].time;
+    if (steps[k].objective_upper > above && (t.hi() - t.lo()) / 2 >= min_dt && t.lo() < t.mid() && t.mid() < t.hi())
+      out.push_back(k);
+  }
+  if (out.size() > at_most) {
+    // The highest bounds, then in time order again.
+    std::stable_sort(out.begin(), out.end(),
+                     [&](std::size_t a, std::size_t b) { return steps[a].objective_upper > steps[b].objective_upper; });
+    out.resize(at_most);
+    std::sort(out.begin(), out.end());
+  }
+  return out;
+}
+
+StepsPhase halve_steps(const Run& run, const std::vector<StepResult>& steps, const std::vector<std::size_t>& which,
+                       double min_dt, const AdmissibleOptions& options) {
+  std::vector<StepResult> next;
+  std::vector<char> pending;
+  std::size_t w = 0;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    if (w < which.size() && which[w] == k) {
+      ++w;
+      for (StepResult& half : halves(steps[k])) {
+        next.push_back(std::move(half));
+        pending.push_back(1);
+      }
+    } else {
+      next.push_back(steps[k]);
+      pending.push_back(0);
+    }
+  }
+  StepsPhase out = settle(run, std::move(next), std::move(pending), min_dt, options);
+  out.halved += which.size();
   return out;
 }
 

@@ -63,4 +63,20 @@ struct StepsPhase {
 StepsPhase admissible_steps(const Run& run, const Interval& time, double dt, double min_dt,
                             const AdmissibleOptions& options);
 
+// The two halves of a step, without sets or bounds yet.
+std::vector<StepResult> halves(const StepResult& step);
+
+// The steps a round of refinement halves (optimize, when the law is not
+// decided to alpha): those whose certified bound lies above `above` (where
+// the law's peak is) and whose halves are no narrower than min_dt, at most
+// `at_most` of them (the highest bounds), in time order.
+std::vector<std::size_t> steps_to_refine(const std::vector<StepResult>& steps, double above, double min_dt,
+                                         std::size_t at_most);
+
+// The steps with those of `which` (sorted) halved, the halves' admissible
+// sets computed as in admissible_steps (a half without one is halved again,
+// down to min_dt); `halved` counts every halving.
+StepsPhase halve_steps(const Run& run, const std::vector<StepResult>& steps, const std::vector<std::size_t>& which,
+                       double min_dt, const AdmissibleOptions& options);
+
 }  // namespace ivm::opt
