@@ -158,6 +158,14 @@ std::optional<Reach> reach(const std::vector<StepResult>& steps, const SampledCo
 // A law through the reachable sets, from the last row back: each value
 // the nearest to the one after it that reaches it (the least motion), the
 // last row's value the best one at its instant.
+// The value of `set` nearest to x among those within `half` of it; when a
+// rounding has left none there, the nearest of the whole set (the set was
+// reached from x, so it is at most a rounding away).
+double nearest_within(const IntervalSet& set, double x, double half) {
+  const IntervalSet near = clip(set, x - half, x + half);
+  return nearest(near.empty() ? set : near, x);
+}
+
 std::vector<FreeValues> trace_back(const std::vector<StepResult>& steps, const SampledCosts& c,
                                    const RatePlanOptions& o, const Reach& r) {
   const std::size_t n = steps.size();
@@ -180,11 +188,8 @@ std::vector<FreeValues> trace_back(const std::vector<StepResult>& steps, const S
         if (d < gap) gap = d, bi = i;
       }
     const auto [lo, hi] = range_of(steps[k].admissible[bi]);
-    const double mid = nearest(clip(r.middle[k][bi], x - half, x + half).empty() ? r.middle[k][bi]
-                                                                                  : clip(r.middle[k][bi], x - half, x + half),
-                               x);
-    const IntervalSet from = clip(clip(r.start[k], lo, hi), mid - half, mid + half);
-    x = nearest(from.empty() ? clip(r.start[k], lo, hi) : from, mid);
+    const double mid = nearest_within(r.middle[k][bi], x, half);
+    x = nearest_within(clip(r.start[k], lo, hi), mid, half);
     rows[k] = {x};
   }
   return rows;

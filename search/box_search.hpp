@@ -113,6 +113,9 @@ class BestFirst {
 struct Limits {
   std::size_t max_cells = std::numeric_limits<std::size_t>::max();
   RunControl* control = nullptr;  // null: no time limit, no interrupt, no progress
+  // The cells decided so far: explore counts them here (from 0 for a fresh
+  // Limits), so that a decider lowering max_cells can read how far it is.
+  std::size_t cells = 0;
 };
 
 enum class End {
@@ -132,35 +135,24 @@ struct Outcome {
 // open stay in `open` for the caller.
 template <class Buffer, class Decider>
 Outcome explore(Buffer& open, Decider& decider, Limits& limits) {
-  Outcome out;
+  auto ended = [&](End end) { return Outcome{end, limits.cells}; };
   while (!open.empty()) {
     if constexpr (requires { decider.goal_reached(open.next()); }) {
-      if (decider.goal_reached(open.next())) {
-        out.end = End::Finished;
-        return out;
-      }
+      if (decider.goal_reached(open.next())) return ended(End::Finished);
     }
-    if (out.cells >= limits.max_cells) {
-      out.end = End::OverBudget;
-      return out;
-    }
-    if (limits.control && limits.control->should_stop()) {
-      out.end = End::Stopped;
-      return out;
-    }
-    ++out.cells;
+    if (limits.cells >= limits.max_cells) return ended(End::OverBudget);
+    if (limits.control && limits.control->should_stop()) return ended(End::Stopped);
+    ++limits.cells;
     if (limits.control) limits.control->count_cell();
     auto step = decider.decide(open.pop());
     using Kind = typename decltype(step)::Kind;
     if (step.kind == Kind::Split) {
       open.push_split(std::move(step.first), std::move(step.second));
     } else if (step.kind == Kind::Finish) {
-      out.end = End::Finished;
-      return out;
+      return ended(End::Finished);
     }
   }
-  out.end = End::Exhausted;
-  return out;
+  return ended(End::Exhausted);
 }
 
 }  // namespace ivm::search

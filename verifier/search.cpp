@@ -28,17 +28,17 @@ class CellDecider {
  public:
   CellDecider(Search& s, search::Limits& limits, std::size_t task) : s_(s), limits_(limits), task_(task) {}
   search::Step<Cell> decide(Cell cell) {
-    ++decided_;
+    const std::size_t decided = limits_.cells;  // this one included
     const double w = cell.weight;
     Cell left, right;
     const bool split = s_.apply(steps::decide(s_.ctx_, std::move(cell), s_.ws_), left, right);
     if (s_.result_.witness && !mapping_) {
       mapping_ = true;
-      limits_.max_cells = std::min(limits_.max_cells, decided_ + s_.plan_.mapping_budget);
+      limits_.max_cells = std::min(limits_.max_cells, decided + s_.plan_.mapping_budget);
     }
     if (!split) volume_ += w;
     if (task_ != Search::kNoTask) {
-      const double spent = static_cast<double>(decided_) / static_cast<double>(std::max<std::size_t>(1, limits_.max_cells));
+      const double spent = static_cast<double>(decided) / static_cast<double>(std::max<std::size_t>(1, limits_.max_cells));
       s_.run_.control.task_progress(task_, std::max(volume_, spent));
     }
     if (split) return search::Step<Cell>::split(std::move(left), std::move(right));  // the earlier half first
@@ -51,7 +51,6 @@ class CellDecider {
   search::Limits& limits_;
   const std::size_t task_;
   bool mapping_ = false;
-  std::size_t decided_ = 0;
   double volume_ = 0;  // share of the root decided
 };
 

@@ -85,14 +85,17 @@ TEST(BoxSearch, TheBudgetLeavesTheRestOpen) {
 
 namespace {
 
-// Lowers the budget when it first settles a cell at `at`.
+// Lowers the budget when it first settles a cell at `at`, to one cell
+// more than explore has counted (this one included); counts the cells
+// itself too, to check explore's count.
 struct Lowering : Halver {
   Limits* limits = nullptr;
   int at = 0;
   std::size_t seen = 0;
   Step<Range> decide(Range r) {
     ++seen;
-    if (r.lo == at && r.hi - r.lo == 1) limits->max_cells = seen + 1;
+    EXPECT_EQ(limits->cells, seen);
+    if (r.lo == at && r.hi - r.lo == 1) limits->max_cells = limits->cells + 1;
     return Halver::decide(r);
   }
 };

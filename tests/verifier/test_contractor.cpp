@@ -59,30 +59,6 @@ TEST(Contractor, LeavesABoxWherePointsMayBeUndefined) {
   EXPECT_TRUE(k.removed.is_empty());
 }
 
-TEST(Contractor, KeepsEveryViolatingPointOfRandomBoxes) {
-  const std::string text =
-      "uncertain u in [-1, 1];\nconstraints\n  a: sin(3*T) * cos(u) + u <= 0.7;\n"
-      "  b: exp(T - u) / (2 + u) >= 0.6;\n  c: 0.1 <= T*u - T^2 <= 0.3;\n";
-  test::Random rnd(11);
-  for (const char* name : {"a", "b", "c"}) {
-    Spec s(text, name);
-    SCOPED_TRACE(name);
-    for (int trial = 0; trial < 300; ++trial) {
-      const Box b = sub_box(s.p().domain(), rnd);
-      const steps::Contraction k = contract_on(s, b);
-      for (int i = 0; i < 20; ++i) {
-        Box x(b.size());
-        for (std::size_t v = 0; v < b.size(); ++v) x[v] = Interval(rnd.uniform(b[v].lo(), b[v].hi()));
-        if (s.evaluate_point(x).judgement != Judgement::Violated) continue;
-        ASSERT_NE(k.result, steps::Contraction::Result::Proven) << show(b) << " loses " << show(x);
-        if (k.result == steps::Contraction::Result::Shrunk) {
-          for (std::size_t v = 0; v < b.size(); ++v) ASSERT_TRUE(subset(x[v], k.box[v])) << show(x);
-        }
-      }
-    }
-  }
-}
-
 namespace {
 
 steps::Contraction mean_value_on(Spec& s, const Box& b) {
@@ -91,7 +67,49 @@ steps::Contraction mean_value_on(Spec& s, const Box& b) {
   return steps::contract_mean_value(s.p(), s.m(), b, en, g, steps::SearchPolicy{}.shrink_ratio, s.ws());
 }
 
+// How often a contraction shrank and proved the random boxes.
+struct Tally {
+  int shrunk = 0, proven = 0;
+};
+
+// The property of a contraction, on 300 random sub-boxes of each named
+// constraint of `text`: every violating point of 20 random ones is kept (a
+// box with one is never proven, and a shrunk box holds it).
+Tally keeps_every_violating_point(const std::string& text, std::initializer_list<const char*> names, unsigned seed,
+                                  steps::Contraction (*contract)(Spec&, const Box&)) {
+  test::Random rnd(seed);
+  Tally tally;
+  for (const char* name : names) {
+    Spec s(text, name);
+    SCOPED_TRACE(name);
+    for (int trial = 0; trial < 300; ++trial) {
+      const Box b = sub_box(s.p().domain(), rnd);
+      const steps::Contraction k = contract(s, b);
+      tally.shrunk += k.result == steps::Contraction::Result::Shrunk;
+      tally.proven += k.result == steps::Contraction::Result::Proven;
+      for (int i = 0; i < 20; ++i) {
+        Box x(b.size());
+        for (std::size_t v = 0; v < b.size(); ++v) x[v] = Interval(rnd.uniform(b[v].lo(), b[v].hi()));
+        if (s.evaluate_point(x).judgement != Judgement::Violated) continue;
+        EXPECT_NE(k.result, steps::Contraction::Result::Proven) << show(b) << " loses " << show(x);
+        if (k.result == steps::Contraction::Result::Shrunk) {
+          for (std::size_t v = 0; v < b.size(); ++v) EXPECT_TRUE(subset(x[v], k.box[v])) << show(x);
+        }
+      }
+    }
+  }
+  return tally;
+}
+
+const char* kRandomText =
+    "uncertain u in [-1, 1];\nconstraints\n  a: sin(3*T) * cos(u) + u <= 0.7;\n"
+    "  b: exp(T - u) / (2 + u) >= 0.6;\n  c: 0.1 <= T*u - T^2 <= 0.3;\n  d: T*(1 - T) + 0.1*u*T <= 0.24;\n";
+
 }  // namespace
+
+TEST(Contractor, KeepsEveryViolatingPointOfRandomBoxes) {
+  keeps_every_violating_point(kRandomText, {"a", "b", "c"}, 11, contract_on);
+}
 
 // T - u + u > 0.9 only for T > 0.9: HC4 sees two independent u and removes
 // nothing, the mean-value step sees that u cancels (its partial derivative
@@ -112,31 +130,8 @@ TEST(Contractor, TheMeanValueStepContractsWhereHC4CannotSeeTheDependency) {
 }
 
 TEST(Contractor, TheMeanValueStepKeepsEveryViolatingPointOfRandomBoxes) {
-  const std::string text =
-      "uncertain u in [-1, 1];\nconstraints\n  a: sin(3*T) * cos(u) + u <= 0.7;\n"
-      "  b: exp(T - u) / (2 + u) >= 0.6;\n  c: 0.1 <= T*u - T^2 <= 0.3;\n  d: T*(1 - T) + 0.1*u*T <= 0.24;\n";
-  test::Random rnd(12);
-  int shrunk = 0, proven = 0;
-  for (const char* name : {"a", "b", "c", "d"}) {
-    Spec s(text, name);
-    SCOPED_TRACE(name);
-    for (int trial = 0; trial < 300; ++trial) {
-      const Box b = sub_box(s.p().domain(), rnd);
-      const steps::Contraction k = mean_value_on(s, b);
-      shrunk += k.result == steps::Contraction::Result::Shrunk;
-      proven += k.result == steps::Contraction::Result::Proven;
-      for (int i = 0; i < 20; ++i) {
-        Box x(b.size());
-        for (std::size_t v = 0; v < b.size(); ++v) x[v] = Interval(rnd.uniform(b[v].lo(), b[v].hi()));
-        if (s.evaluate_point(x).judgement != Judgement::Violated) continue;
-        ASSERT_NE(k.result, steps::Contraction::Result::Proven) << show(b) << " loses " << show(x);
-        if (k.result == steps::Contraction::Result::Shrunk) {
-          for (std::size_t v = 0; v < b.size(); ++v) ASSERT_TRUE(subset(x[v], k.box[v])) << show(x);
-        }
-      }
-    }
-  }
+  const Tally t = keeps_every_violating_point(kRandomText, {"a", "b", "c", "d"}, 12, mean_value_on);
   // The property is not vacuous: the step contracts and proves boxes.
-  EXPECT_GT(shrunk, 20);
-  EXPECT_GT(proven, 5);
+  EXPECT_GT(t.shrunk, 20);
+  EXPECT_GT(t.proven, 5);
 }

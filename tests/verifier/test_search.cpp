@@ -17,6 +17,17 @@ struct Searcher {
   steps::SliceResult search(const Box& root, std::size_t budget) {
     return steps::Search(run, plan, spec.ws()).run(root, budget);
   }
+  // The first cell's probe over the whole domain.
+  struct Probed {
+    steps::SliceResult result;
+    bool settled = false;
+    Interval left;  // the time range it leaves to the slices
+  };
+  Probed probe() {
+    Probed out;
+    out.result = steps::Search(run, plan, spec.ws()).probe(spec.p().domain(), out.settled, out.left);
+    return out;
+  }
   VerifyOptions options;
   steps::RunState run;
   steps::ConstraintPlan plan;
@@ -93,32 +104,25 @@ TEST(Search, MappingAfterTheFirstWitnessHasItsOwnBudget) {
 
 TEST(Search, ProbeSettlesOnlyWhatItsFirstBoxDecides) {
   Spec easy("constraints\n  c: T <= 2;\n", "c");
-  Searcher a(easy);
-  bool settled = false;
-  Interval left;
-  steps::Search(a.run, a.plan, easy.ws()).probe(easy.p().domain(), settled, left);
-  EXPECT_TRUE(settled);
+  EXPECT_TRUE(Searcher(easy).probe().settled);
   // Broken where sin(40 T) > 0.999, near the peaks 40 T = pi/2 + 2 pi k
   // (first near T = 0.0393, last near 0.9817): the probe's box is split, and
   // what it leaves of the time range holds every peak.
   Spec hard("constraints\n  c: sin(40*T) <= 0.999;\n", "c");
-  Searcher b(hard);
-  const steps::SliceResult r = steps::Search(b.run, b.plan, hard.ws()).probe(hard.p().domain(), settled, left);
-  EXPECT_FALSE(settled);
-  EXPECT_EQ(r.boxes, 1u);
-  EXPECT_LE(left.lo(), (std::acos(-1.0) / 2 - std::acos(0.999)) / 40);
-  EXPECT_GE(left.hi(), (std::acos(-1.0) / 2 + 12 * std::acos(-1.0) + std::acos(0.999)) / 40);
+  const Searcher::Probed b = Searcher(hard).probe();
+  EXPECT_FALSE(b.settled);
+  EXPECT_EQ(b.result.boxes, 1u);
+  EXPECT_LE(b.left.lo(), (std::acos(-1.0) / 2 - std::acos(0.999)) / 40);
+  EXPECT_GE(b.left.hi(), (std::acos(-1.0) / 2 + 12 * std::acos(-1.0) + std::acos(0.999)) / 40);
 }
 
 // A bound just above the true maximum (0.25 at T = 0.5, and 0.25 + 1e-9 at
 // the corner u = 1e-9): the shaved probe proves it in its one box.
 TEST(Search, TheShavedProbeProvesABoundJustAboveTheMaximum) {
   Spec s("uncertain u in [-1e-9, 1e-9];\nconstraints\n  c: T*(1 - T) + u <= 0.25 + 2e-9;\n", "c");
-  Searcher k(s);
-  bool settled = false;
-  Interval left;
-  const steps::SliceResult r = steps::Search(k.run, k.plan, s.ws()).probe(s.p().domain(), settled, left);
-  EXPECT_TRUE(settled);
+  const Searcher::Probed k = Searcher(s).probe();
+  const steps::SliceResult& r = k.result;
+  EXPECT_TRUE(k.settled);
   EXPECT_EQ(r.boxes, 1u);
   EXPECT_TRUE(r.unknown.empty());
   EXPECT_FALSE(r.witness);
@@ -133,14 +137,11 @@ TEST(Search, TheShavedProbeProvesABoundJustAboveTheMaximum) {
 // sqrt(5e-10) = 0.3 +- 2.23e-5.
 TEST(Search, TheShavedProbeLeavesEveryViolatingInstant) {
   Spec s("uncertain u in [-1e-9, 1e-9];\nconstraints\n  c: -(T - 0.3)^2 + u <= 5e-10;\n", "c");
-  Searcher k(s);
-  bool settled = true;
-  Interval left;
-  const steps::SliceResult r = steps::Search(k.run, k.plan, s.ws()).probe(s.p().domain(), settled, left);
-  EXPECT_FALSE(settled && !r.witness);
-  EXPECT_LE(left.lo(), 0.3 - 2.23e-5);
-  EXPECT_GE(left.hi(), 0.3 + 2.23e-5);
-  EXPECT_LT(left.width(), 0.01);  // and little more
+  const Searcher::Probed k = Searcher(s).probe();
+  EXPECT_FALSE(k.settled && !k.result.witness);
+  EXPECT_LE(k.left.lo(), 0.3 - 2.23e-5);
+  EXPECT_GE(k.left.hi(), 0.3 + 2.23e-5);
+  EXPECT_LT(k.left.width(), 0.01);  // and little more
 }
 
 TEST(Search, FirstViolationStopsTheRun) {
