@@ -153,7 +153,8 @@ CertifiedLaw certify_law(const Run& run, const std::vector<StepResult>& steps,
     }
     std::vector<FreeValues> rows(steps.size() + 1);
     for (std::size_t r = 0; r <= steps.size(); ++r) rows[r] = cand[r][(*chosen)[r]];
-    rows = refine_rows(run, steps, {options.max_rate, !options.start.empty(), !options.end.empty()}, std::move(rows));
+    if (options.refine)
+      rows = refine_rows(run, steps, {options.max_rate, !options.start.empty(), !options.end.empty()}, std::move(rows));
     // The law the table will spell: its decimals are what is certified.
     BoundLaw law = spelled_law(problem, run.free_vars, times, rows, options.start, options.end);
     double estimate_peak = 0;

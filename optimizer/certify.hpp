@@ -92,6 +92,7 @@ struct CertifyOptions {
   double max_rate = 0;
   double alpha = 0;                      // --alpha; 0: 1e-3 of the law's peak
   std::vector<std::string> start, end;   // pinned rows' texts, or empty
+  bool refine = true;                    // move the planned rows (refine_rows); false: the candidates as given
 };
 
 // The phase: plan (planner.hpp), refine, spell, check; ban the segments not

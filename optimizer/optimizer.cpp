@@ -173,6 +173,25 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   report.best_fixed = fixed.value;
   report.peak_fixed = fixed.peak;
   report.fixed_lower = fixed.lower;
+
+  // 7. Never worse than the best fixed value: the plan chose on estimates,
+  // which can rank a moving law below the constant one where the certified
+  // peaks say otherwise (a rate limit of 0.01 with +-0.2 mm on the joint
+  // centres did). The constant law at that value, certified like any law,
+  // then replaces the plan's.
+  if (fixed.value && fixed.peak < report.peak_law && options.start.empty() && options.end.empty()) {
+    const std::vector<std::vector<FreeValues>> constant(steps.size() + 1, {*fixed.value});
+    CertifiedLaw c = certify_law(run, steps, constant, {options.max_rate, options.alpha, {}, {}, false});
+    report.boxes += c.boxes;
+    if (run.stopped()) return finish(PhaseEnd::interrupted());
+    const double peak = c.end.goes_on() ? *std::max_element(c.upper.begin(), c.upper.end()) : Interval::inf();
+    if (peak < report.peak_law) {
+      for (std::size_t k = 0; k < steps.size(); ++k) steps[k].objective_upper = c.upper[k];
+      report.law = std::move(c.law.law);
+      report.peak_law = peak;
+      report.decided = decided_to_alpha(peak, report.best_peak_lower, report.alpha);
+    }
+  }
   return finish(PhaseEnd::go_on());
 }
 

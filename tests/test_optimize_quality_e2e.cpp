@@ -82,6 +82,24 @@ TEST(OptimizeRateE2E, TheLawIsNearTheBestOfItsRateAndNeverWorseThanAConstant) {
   }
 }
 
+// The plan ranks laws on estimates; where they mislead, the certified law
+// must still be no worse than the best fixed value. Here the estimate sees
+// nothing of 10 p u^2 (its gradient in u is 0 at the middle u = 0, so no
+// corner is tried): it prefers a law that follows 0.5 sin(2 pi T) within the
+// rate 0.01 (estimated peak 0.4975), whose true peak is 0.4975 + 10 x
+// 0.0025 = 0.52; the fixed value 0 peaks at 0.5.
+TEST(OptimizeRateE2E, NeverWorseThanTheBestFixedValueWhereTheEstimatesMislead) {
+  const std::string spec = write_temp(
+      "mislead.ivm",
+      "time T in [0, 1];\nuncertain u in [-1, 1];\nfree phi in [-2, 2];\nconstraints\n  c: phi <= 1.5;\n"
+      "objective\n  minimize abs(phi - 0.5*sin(2*pi*T)) + 10*phi*u^2;\nend\n");
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + temp_dir() + "/mislead.csv' --max-rate 0.01 --json -");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json j = json::parse(r.out);
+  EXPECT_LE(j["peak_objective"].get<double>(), j["peak_objective_fixed"].get<double>()) << r.out;
+  EXPECT_LE(j["peak_objective"].get<double>(), 0.5 * 1.003);
+}
+
 // Part 2: near the pointwise limit.
 
 namespace {
