@@ -13,6 +13,7 @@ option(IVM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(IVM_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(IVM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IVM_FUZZ "Build the libFuzzer target (needs clang)" OFF)
+option(IVM_PCH "Precompile the library's common headers" ON)
 
 # Rigour: directed rounding must not be optimised away, and nothing may
 # assume associativity or the absence of NaN/Inf.
@@ -126,6 +127,19 @@ target_compile_options(ivmotion_lib PUBLIC ${IVM_RIGOUR_FLAGS} PRIVATE ${IVM_WAR
 target_link_libraries(ivmotion_lib
   PUBLIC Boost::boost Eigen3::Eigen
   PRIVATE fmt::fmt-header-only nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+# The headers nearly every file of the library includes (the interval type with
+# Boost.Interval under it, the DAG, the problem), compiled once per build: a small
+# file spent most of its compile time on them (0.7 of 1 s), and the library is
+# compiled twice in CI (Release and the sanitizers).
+if(IVM_PCH)
+  target_precompile_headers(ivmotion_lib PRIVATE core/problem.hpp <algorithm> <cmath> <memory> <string> <vector>)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 reports its known false -Wstringop-overflow and -Warray-bounds inside
+    # <string> (std::string concatenation inlined at -O3) once <string> comes from a
+    # precompiled header, where it no longer counts as a system header.
+    target_compile_options(ivmotion_lib PRIVATE -Wno-stringop-overflow -Wno-array-bounds)
+  endif()
+endif()
 # NLopt's header only: the library is loaded on first use (verifier/refiner.hpp).
 target_include_directories(ivmotion_lib PRIVATE $<TARGET_PROPERTY:NLopt::nlopt,INTERFACE_INCLUDE_DIRECTORIES>)
 

@@ -180,7 +180,14 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   // centres did). The constant law at that value, certified like any law,
   // then replaces the plan's.
   if (fixed.value && fixed.peak < report.peak_law && options.start.empty() && options.end.empty()) {
-    const std::vector<std::vector<FreeValues>> constant(steps.size() + 1, {*fixed.value});
+    // Inside the free domains as written: the value may sit on an outer
+    // bound, a rounding beyond -pi, where the table must not go.
+    FreeValues value = *fixed.value;
+    for (std::size_t j = 0; j < value.size(); ++j) {
+      const Interval& in = problem.vars[report.free_vars[j]].inner;
+      if (!in.is_empty()) value[j] = std::clamp(value[j], in.lo(), in.hi());
+    }
+    const std::vector<std::vector<FreeValues>> constant(steps.size() + 1, {value});
     CertifiedLaw c = certify_law(run, steps, constant, {options.max_rate, options.alpha, {}, {}, false});
     report.boxes += c.boxes;
     if (run.stopped()) return finish(PhaseEnd::interrupted());
