@@ -55,14 +55,6 @@ struct GcodeCommand {
 // SpecError for a bad machine file, BadOption for a bad option or output.
 int run_gcode(const GcodeCommand& command);
 
-// The machine's numbers for the reader (rapid rates, tool table, work
-// offsets) and its absolute path, as run_gcode reads them.
-struct MachineFile {
-  std::string path;  // absolute
-  gcode::Options reader_options;
-  std::vector<std::string> sources;  // the files the machine includes (no output onto them)
-};
-MachineFile load_machine_file(const std::string& path);
 // The reader's options of a command: the machine's, then its tool table and
 // parameter files and its subroutine path. Throws GcodeError for a bad file.
 gcode::Options program_options(const GcodeCommand& command, gcode::Options machine);

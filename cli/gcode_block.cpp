@@ -135,25 +135,6 @@ std::vector<std::string> grouped(const std::string& label, const FindingText& te
   return lines;
 }
 
-// The block's values in its shape's template: its numbers as exact doubles
-// (degenerate domains), its duration's enclosure, T over [0, d]: a proof
-// covers [0, d.hi], a witness lies in [0, d.lo], where every duration the
-// enclosure allows still runs.
-void set_block(ShapeModel& m, const Block& b) {
-  const std::vector<double> values = gcode::block_parameters(b.piece);
-  auto set = [](Variable& v, Interval outer, Interval inner) {
-    v.outer = outer;
-    v.inner = inner;
-    v.lo_bound = v.hi_bound = Interval::empty();
-  };
-  for (std::size_t i = 0; i < values.size(); ++i) set(m.problem.vars[m.params[i]], values[i], values[i]);
-  // A duration that is no double is one real in its enclosure: a witness
-  // keeps the whole enclosure (an empty inner domain), so what it certifies
-  // holds for the true duration.
-  set(m.problem.vars[m.duration], b.d, b.d.is_degenerate() ? b.d : Interval::empty());
-  set(m.problem.vars[m.problem.time_var], Interval(0.0, b.d.hi()), Interval(0.0, b.d.lo()));
-}
-
 // The text with runs of blanks made one, except inside comments.
 std::string collapsed(const std::string& text) {
   std::string out;
@@ -197,7 +178,7 @@ std::string block_label(const Piece& p) {
 }
 
 BlockOutcome verify_block(ShapeModel& m, const Block& b, const VerifyOptions& options) {
-  set_block(m, b);
+  bind_block(m, b.piece, b.d);
   const Problem& p = m.problem;
   const VerifyReport report = verify(p, options);
   BlockOutcome out;

@@ -20,8 +20,9 @@ using gcode::Shape;
 // The tool table the machine may give: machine_tool_table_1 .. this.
 constexpr int kToolTableSize = 99;
 
-ShapeModel compile_shape(Shape shape, const std::string& machine_path, const std::vector<std::string>& only) {
-  ShapeModel m{compile_spec(gcode::block_template(shape, machine_path), machine_path + " (block template)"), {}, 0};
+ShapeModel compile_shape(Shape shape, const std::string& machine_path, const std::vector<std::string>& only,
+                         gcode::Spin spin) {
+  ShapeModel m{compile_spec(gcode::block_template(shape, machine_path, spin), machine_path + " (block template)"), {}, 0};
   auto index = [&](const std::string& name) {
     const int i = m.problem.find_var("gcode_" + name);
     if (i < 0) throw std::logic_error("block template without parameter gcode_" + name);
@@ -88,13 +89,13 @@ void refuse_spec_as_machine(const std::string& path, const std::string& text) {
   }
 }
 
-Machine load_machine(const std::string& path, const std::vector<std::string>& only) {
+Machine load_machine(const std::string& path, const std::vector<std::string>& only, gcode::Spin spin) {
   refuse_spec_as_machine(path, read_input_file(path));  // a missing file is "PATH: error: ..." on its own
   Machine m;
   m.path = fs::absolute(path).lexically_normal().string();
   if (m.path.find_first_of("\"\n") != std::string::npos)
     throw BadOption("machine file '" + path + "': a path with a double quote cannot be included in a block spec");
-  for (std::size_t s = 0; s < gcode::kShapes; ++s) m.shapes[s] = compile_shape(static_cast<Shape>(s), m.path, only);
+  for (std::size_t s = 0; s < gcode::kShapes; ++s) m.shapes[s] = compile_shape(static_cast<Shape>(s), m.path, only, spin);
   const Problem& p = m.shapes[0].problem;
   auto rate = [&](const char* name) {
     const auto x = machine_number(p, name, path, true);
@@ -112,6 +113,25 @@ Machine load_machine(const std::string& path, const std::vector<std::string>& on
   m.reader_options.g28_home = work_offset(p, "g28", path);
   m.reader_options.g30_home = work_offset(p, "g30", path);
   return m;
+}
+
+void bind_block(ShapeModel& m, const gcode::Piece& piece, const Interval& d) {
+  const std::vector<double> values = gcode::block_parameters(piece);
+  // The template's placeholder bounds go with their exact spellings: the
+  // optimiser ends its law at the time's (T in [0, 1] would end it at 1).
+  auto set = [](Variable& v, Interval outer, Interval inner) {
+    v.outer = outer;
+    v.inner = inner;
+    v.lo_bound = v.hi_bound = Interval::empty();
+    v.lo_exact.clear();
+    v.hi_exact.clear();
+  };
+  for (std::size_t i = 0; i < values.size(); ++i) set(m.problem.vars[m.params[i]], values[i], values[i]);
+  // A duration that is no double is one real in its enclosure: a witness
+  // keeps the whole enclosure (an empty inner domain), so what it certifies
+  // holds for the true duration.
+  set(m.problem.vars[m.duration], d, d.is_degenerate() ? d : Interval::empty());
+  set(m.problem.vars[m.problem.time_var], Interval(0.0, d.hi()), Interval(0.0, d.lo()));
 }
 
 // The files a machine's block specs read besides their template: the
@@ -136,11 +156,6 @@ gcode::Options program_options(const GcodeCommand& command, gcode::Options o) {
     o.subroutine_path.push_back(d);
   }
   return o;
-}
-
-MachineFile load_machine_file(const std::string& path) {
-  Machine m = load_machine(path, {});
-  return {m.path, m.reader_options, machine_includes(m)};
 }
 
 }  // namespace ivm::cli

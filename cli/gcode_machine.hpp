@@ -26,9 +26,17 @@ struct Machine {
   gcode::Options reader_options;
 };
 
-// Compiles the machine's templates (the constraints of `only`, or all).
-// Throws SpecError for a bad machine file, BadOption for a bad option.
-Machine load_machine(const std::string& path, const std::vector<std::string>& only);
+// Compiles the machine's templates (the constraints of `only`, or all), the
+// spin gspin a constant 0 (`gcode`) or free (`gcode --optimize`). Throws
+// SpecError for a bad machine file, BadOption for a bad option.
+Machine load_machine(const std::string& path, const std::vector<std::string>& only,
+                     gcode::Spin spin = gcode::Spin::zero);
+
+// Binds a block to its shape's template: its numbers as exact doubles
+// (degenerate domains), its duration's enclosure `d` (gcode::block_duration),
+// T over [0, d]: a proof covers [0, d.hi], a witness lies in [0, d.lo],
+// where every duration the enclosure allows still runs.
+void bind_block(ShapeModel& m, const gcode::Piece& piece, const Interval& d);
 
 // The files a machine's block specs read besides their template: the
 // machine file and what it includes.

@@ -4,7 +4,9 @@
 // spin law back into the program").
 //
 // Each block that lasts some time is one optimisation (ivm::opt::optimize)
-// of its block spec with `gspin` free (gcode/block_spec.hpp, Spin::free):
+// of its block spec with `gspin` free (gcode/block_spec.hpp, Spin::free),
+// as the machine's template of its shape bound to the block (compiled once
+// per shape, as `gcode` verifies: cli/gcode_machine.hpp):
 // the machine composes R = Rz(C) Ry(B) Rx(A) Rz(gspin). The law's first row
 // is pinned where the previous block's law ended (--start), so that the
 // laws join into one continuous law of program time; the first block's
@@ -13,13 +15,14 @@
 // threads work inside each optimisation.
 #include "cli/gcode.hpp"
 
+#include "cli/gcode_machine.hpp"
 #include "cli/output.hpp"
 #include "cli/verify.hpp"
 #include "gcode/block_spec.hpp"
 #include "gcode/emit.hpp"
 #include "optimizer/optimizer.hpp"
 #include "parser/law.hpp"
-#include "parser/spec.hpp"
+#include "parser/spec.hpp"  // read_input_file
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -28,7 +31,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <memory>
 #include <mutex>
 #include <string_view>
 #include <optional>
@@ -72,11 +74,10 @@ void append_block_law(Law& program, const Law& block, double t0, bool closing) {
   }
 }
 
-// A block with its spec (gspin free) and its law.
+// A block and its law.
 struct Solved {
   const gcode::Piece* piece = nullptr;
   double t0 = 0, t1 = 0;
-  std::shared_ptr<Problem> problem;
   std::optional<std::string> start;  // the pinned first value (the previous law's end)
   opt::OptimizeReport report;
 };
@@ -96,9 +97,11 @@ int run_gcode_optimize(const GcodeCommand& command) {
   check_output_path(command.emit_path);
   check_output_path(command.json_path);
   refuse_empty_program(command.program_path);
-  const MachineFile machine = load_machine_file(command.machine_path);
+  // The templates with gspin free, one per block shape, bound to each block
+  // in turn (as `gcode` verifies): no spec text compiled per block.
+  Machine machine = load_machine(command.machine_path, {}, gcode::Spin::free);
   check_distinct_outputs({{"--table", command.table_path}, {"--emit", command.emit_path}, {"--json", command.json_path}},
-                         command_inputs(command, machine.sources));
+                         command_inputs(command, machine_includes(machine)));
   std::vector<gcode::Piece> pieces;
   gcode::Options reader_options;
   try {
@@ -150,14 +153,17 @@ int run_gcode_optimize(const GcodeCommand& command) {
   base.progress = [&](const char* phase, double f) {
     show_progress(std::string_view(phase) == "admissible sets" ? 0.7 * f : 0.7 + 0.3 * f);
   };
-  // One optimisation of a block's spec, its law's ends pinned or free.
+  // One optimisation of a block on its shape's template, its law's ends
+  // pinned or free.
   auto run = [&](const Solved& b, const std::optional<std::string>& start, const std::optional<std::string>& end) {
+    ShapeModel& m = machine.shapes[static_cast<std::size_t>(gcode::shape_of(*b.piece))];
+    bind_block(m, *b.piece, gcode::block_duration(*b.piece));
     opt::OptimizeOptions o = base;
-    const Interval time = b.problem->vars[b.problem->time_var].outer;
+    const Interval time = m.problem.vars[m.problem.time_var].outer;
     o.dt = (time.hi() - time.lo()) / std::max(1.0, std::ceil((time.hi() - time.lo()) / dt));
     if (start) o.start = {*start};
     if (end) o.end = {*end};
-    return opt::optimize(*b.problem, o);
+    return opt::optimize(m.problem, o);
   };
   std::vector<Solved> solved;  // the blocks with a certified law, in order
   nlohmann::json failed_block;  // the block the run stopped at, if any
@@ -173,10 +179,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
       const std::lock_guard<std::mutex> lock(progress_mutex);
       block_steps = std::max(1.0, std::ceil(p.duration / dt));
     }
-    Solved b{&p, t0, clock, std::make_shared<Problem>(compile_spec(
-                                 gcode::block_spec(p, machine.path, gcode::Spin::free),
-                                 fmt::format("{}:{} (block spec)", command.program_path, p.line))),
-             std::nullopt, {}};
+    Solved b{&p, t0, clock, std::nullopt, {}};
     // The first block starts where the machine is: at the program's own
     // orientation, spin 0 (the emitted program's first move starts from
     // there); the others where the previous law ended.

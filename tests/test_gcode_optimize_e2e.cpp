@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace ivm::gcode;
@@ -84,32 +85,43 @@ TEST(GcodeOptimizeE2E, TheLawMakesAViolatedProgramSafe) {
   EXPECT_NE(r.out.find("verdict: safe"), std::string::npos) << r.out;
 }
 
-// At Z 128 the rapid's own optimum ends at a spin that the feed along Y
-// cannot start from: chained greedily the run was undecided at line 3. One
-// step back (the feed's law with a free start, then the rapid's law again
-// with its end pinned there) finds the law through both blocks.
+// A block whose law cannot start where the last one ended: one step back
+// (its law with a free start, then the previous block's law again with its
+// end pinned there) finds the law through both blocks. At Z 128 B 25 with
+// --dt 0.5 the rapid's own optimum ended where the feed along Y could not
+// start when each block was compiled from its spec text (chained greedily
+// the run was undecided at line 3); on the templates, whose numbers are the
+// block's exact doubles, the rapid's law now ends where the feed starts. At
+// Z 130 B 24 with --dt 1 the feed needs the step back.
 TEST(GcodeOptimizeE2E, OneStepBackWhenABlockCannotStartWhereTheLastEnded) {
   const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
   const std::string dir = ivm::test::temp_dir();
-  std::string text = kTilted;
-  text.replace(text.find("Z127"), 4, "Z128");
-  const std::string program = ivm::test::write_temp("higher128.ngc", text);
-  const std::string table = dir + "/higher128_law.csv", out = dir + "/higher128_out.ngc";
-  auto r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) +
-                                   " --optimize --dt 0.5 --table " + quoted(table) + " --emit " + quoted(out));
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  // The table is one law: the spin continuous across the blocks, rows increasing.
-  std::istringstream csv(ivm::test::read_file(table));
-  std::string line;
-  std::getline(csv, line);
-  std::vector<double> t;
-  while (std::getline(csv, line)) t.push_back(std::strtod(line.c_str(), nullptr));
-  for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
-  const Timeline in(read_file(program, seed_reader_options()));
-  const Timeline emitted(read_file(out, seed_reader_options()));
-  expect_same_path(in, emitted);
-  r = ivm::test::run_ivmotion("gcode " + quoted(out) + " --machine " + quoted(machine));
-  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::vector<std::pair<std::string, std::string>> cases = {{"Z128 A0 B25", "0.5"}, {"Z130 A0 B24", "1"}};
+  for (const auto& [pose, dt] : cases) {
+    SCOPED_TRACE(pose);
+    std::string text = kTilted;
+    text.replace(text.find("Z127 A0 B25"), 11, pose);
+    const std::string name = "higher" + pose.substr(1, 3);
+    const std::string program = ivm::test::write_temp(name + ".ngc", text);
+    const std::string table = dir + "/" + name + "_law.csv", out = dir + "/" + name + "_out.ngc";
+    auto r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine));
+    EXPECT_EQ(r.exit_code, 1) << r.out << r.err;  // the spin 0 overruns a leg
+    r = ivm::test::run_ivmotion("gcode " + quoted(program) + " --machine " + quoted(machine) + " --optimize --dt " + dt +
+                                " --table " + quoted(table) + " --emit " + quoted(out));
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    // The table is one law: the spin continuous across the blocks, rows increasing.
+    std::istringstream csv(ivm::test::read_file(table));
+    std::string line;
+    std::getline(csv, line);
+    std::vector<double> t;
+    while (std::getline(csv, line)) t.push_back(std::strtod(line.c_str(), nullptr));
+    for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
+    const Timeline in(read_file(program, seed_reader_options()));
+    const Timeline emitted(read_file(out, seed_reader_options()));
+    expect_same_path(in, emitted);
+    r = ivm::test::run_ivmotion("gcode " + quoted(out) + " --machine " + quoted(machine));
+    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  }
 }
 
 // A step of 2 s in which every spin is excluded at some instant, each at
