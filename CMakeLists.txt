@@ -153,6 +153,7 @@ add_executable(ivmotion_cli
   cli/gcode_machine.cpp
   cli/gcode_block.cpp
   cli/gcode_optimize.cpp
+  cli/gcode_stretches.cpp
 )
 set_target_properties(ivmotion_cli PROPERTIES OUTPUT_NAME ivmotion)
 target_compile_options(ivmotion_cli PRIVATE ${IVM_WARNINGS})

@@ -3,19 +3,13 @@
 // after block, written as a table and as a new program (docs/gcode.md, "The
 // spin law back into the program").
 //
-// Each block that lasts some time is one optimisation (ivm::opt::optimize)
-// of its block spec with `gspin` free (gcode/block_spec.hpp, Spin::free),
-// as the machine's template of its shape bound to the block (compiled once
-// per shape, as `gcode` verifies: cli/gcode_machine.hpp):
-// the machine composes R = Rz(C) Ry(B) Rx(A) Rz(gspin). The law's first row
-// is pinned where the previous block's law ended (--start), so that the
-// laws join into one continuous law of program time; the first block's
-// start is free. A block that lasts no time keeps the spin it is reached
-// with. The blocks are sequential (each needs the previous one's end); the
-// threads work inside each optimisation.
+// The law itself is solved stretch by stretch (cli/gcode_stretches.hpp);
+// this file reads the program, sets the options and writes the outputs. A
+// block that lasts no time keeps the spin it is reached with.
 #include "cli/gcode.hpp"
 
 #include "cli/gcode_machine.hpp"
+#include "cli/gcode_stretches.hpp"
 #include "cli/output.hpp"
 #include "cli/verify.hpp"
 #include "gcode/block_spec.hpp"
@@ -28,13 +22,15 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
-#include <string_view>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
+#include <thread>
 
 namespace ivm::cli {
 
@@ -74,14 +70,6 @@ void append_block_law(Law& program, const Law& block, double t0, bool closing) {
   }
 }
 
-// A block and its law.
-struct Solved {
-  const gcode::Piece* piece = nullptr;
-  double t0 = 0, t1 = 0;
-  std::optional<std::string> start;  // the pinned first value (the previous law's end)
-  opt::OptimizeReport report;
-};
-
 }  // namespace
 
 int run_gcode_optimize(const GcodeCommand& command) {
@@ -99,7 +87,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
   refuse_empty_program(command.program_path);
   // The templates with gspin free, one per block shape, bound to each block
   // in turn (as `gcode` verifies): no spec text compiled per block.
-  Machine machine = load_machine(command.machine_path, {}, gcode::Spin::free);
+  const Machine machine = load_machine(command.machine_path, {}, gcode::Spin::free);
   check_distinct_outputs({{"--table", command.table_path}, {"--emit", command.emit_path}, {"--json", command.json_path}},
                          command_inputs(command, machine_includes(machine)));
   std::vector<gcode::Piece> pieces;
@@ -129,131 +117,99 @@ int run_gcode_optimize(const GcodeCommand& command) {
     throw BadOption(fmt::format("--dt {} makes {} steps over the program's {} s (at most 100000)", num(dt),
                                 num(steps), num(program_time)));
 
-  opt::OptimizeOptions base;
-  base.alpha = command.alpha;
-  base.max_rate = command.max_rate;
-  base.threads = command.threads;
-  base.interrupt = WatchInterrupts::flag();
+  SpinLawOptions options;
+  options.base.alpha = command.alpha;
+  options.base.max_rate = command.max_rate;
+  options.base.interrupt = WatchInterrupts::flag();
+  options.dt = dt;
+  options.threads = command.threads ? command.threads : std::max(1u, std::thread::hardware_concurrency());
   const WatchInterrupts watch;
 
-  const auto started = std::chrono::steady_clock::now();
-  // Progress over the program: the steps of the blocks done, and within a
-  // block the share of its optimisation's phases (the admissible sets are
-  // most of the work; the law's certification and bounds the rest).
-  std::optional<ProgressLine> progress_line(std::in_place, "gcode --optimize");
-  std::mutex progress_mutex;
-  double steps_done = 0, block_steps = 0;
-  std::size_t blocks_done = 0;
-  auto show_progress = [&](double within_block) {
-    const std::lock_guard<std::mutex> lock(progress_mutex);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    if (progress_line) progress_line->show((steps_done + block_steps * within_block) / std::max(1.0, steps), s,
-                       fmt::format("{} of {} blocks", blocks_done, pieces.size()));
-  };
-  base.progress = [&](const char* phase, double f) {
-    show_progress(std::string_view(phase) == "admissible sets" ? 0.7 * f : 0.7 + 0.3 * f);
-  };
-  // One optimisation of a block on its shape's template, its law's ends
-  // pinned or free.
-  auto run = [&](const Solved& b, const std::optional<std::string>& start, const std::optional<std::string>& end) {
-    ShapeModel& m = machine.shapes[static_cast<std::size_t>(gcode::shape_of(*b.piece))];
-    bind_block(m, *b.piece, gcode::block_duration(*b.piece));
-    opt::OptimizeOptions o = base;
-    const Interval time = m.problem.vars[m.problem.time_var].outer;
-    o.dt = (time.hi() - time.lo()) / std::max(1.0, std::ceil((time.hi() - time.lo()) / dt));
-    if (start) o.start = {*start};
-    if (end) o.end = {*end};
-    return opt::optimize(m.problem, o);
-  };
-  std::vector<Solved> solved;  // the blocks with a certified law, in order
-  nlohmann::json failed_block;  // the block the run stopped at, if any
+  // The blocks that last some time, on the program's clock.
+  std::vector<SpinBlock> timed;
   double clock = 0;
-  int code = kSafe;
-  std::string failure;
   for (const gcode::Piece& p : pieces) {
     const double t0 = clock;
     clock += p.duration;
-    ++blocks_done;
     if (!(p.duration > 0)) continue;  // no time: the spin it is reached with
-    {
-      const std::lock_guard<std::mutex> lock(progress_mutex);
-      block_steps = std::max(1.0, std::ceil(p.duration / dt));
-    }
-    Solved b{&p, t0, clock, std::nullopt, {}};
-    // The first block starts where the machine is: at the program's own
-    // orientation, spin 0 (the emitted program's first move starts from
-    // there); the others where the previous law ended.
-    b.start = solved.empty() ? std::string("0") : solved.back().report.law.values.back()[0].text;
-    b.report = run(b, b.start, std::nullopt);
-    if (b.report.outcome != opt::OptimizeReport::Outcome::Law && !solved.empty()) {
-      // The previous law ends where this block cannot start. One step back:
-      // this block's law with a free start, then the previous block's law
-      // again, its end pinned to that start.
-      opt::OptimizeReport free = run(b, std::nullopt, std::nullopt);
-      if (free.outcome == opt::OptimizeReport::Outcome::Law) {
-        Solved& prev = solved.back();
-        opt::OptimizeReport back = run(prev, prev.start, free.law.values.front()[0].text);
-        if (back.outcome == opt::OptimizeReport::Outcome::Law) {
-          prev.report = std::move(back);
-          b.start = free.law.values.front()[0].text;
-          b.report = std::move(free);
-        }
-      } else {
-        b.report = std::move(free);  // no law at all, whatever the start
-      }
-    }
-    const opt::OptimizeReport& r = b.report;
-    if (r.outcome != opt::OptimizeReport::Outcome::Law) {
-      const bool infeasible = r.outcome == opt::OptimizeReport::Outcome::Infeasible;
-      code = infeasible ? kViolated : kUnknown;
-      std::string why = r.reason;
-      if (infeasible) {
-        why = "every value of gspin is excluded by";
-        for (const std::string& c : r.excluded_by) why += " " + c;
-      }
-      // The block's own time, said in the program's.
-      const std::string where = r.where.is_empty()        ? std::string()
-                                : r.where.is_degenerate() ? fmt::format(" at T = {} s", num(t0 + r.where.lo()))
-                                                          : fmt::format(" for T in [{}, {}] s", num(t0 + r.where.lo()),
-                                                                        num(t0 + r.where.hi()));
-      failure = fmt::format("{}: {}{}: {}", label(p), infeasible ? "infeasible" : "undecided", where, why);
-      failed_block = {{"line", p.line}, {"source", p.source}, {"time", {t0, clock}},
-                      {"outcome", infeasible ? "infeasible" : "undecided"}, {"reason", why}};
-      break;
-    }
-    solved.push_back(std::move(b));
-    {
-      const std::lock_guard<std::mutex> lock(progress_mutex);
-      steps_done += block_steps;
-      block_steps = 0;
-    }
-    show_progress(0);
+    SpinBlock b;
+    b.piece = &p;
+    b.t0 = t0;
+    b.t1 = clock;
+    b.d = gcode::block_duration(p);
+    // The steps over the block's time range as bound (T in [0, d.hi]).
+    b.steps = static_cast<std::size_t>(std::max(1.0, std::ceil(b.d.hi() / dt)));
+    timed.push_back(std::move(b));
   }
+
+  const auto started = std::chrono::steady_clock::now();
+  std::optional<ProgressLine> progress_line(std::in_place, "gcode --optimize");
+  std::mutex progress_mutex;
+  options.progress = [&](double share) {
+    const std::lock_guard<std::mutex> lock(progress_mutex);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (progress_line) progress_line->show(share, s, fmt::format("{} blocks", pieces.size()));
+  };
+  const SpinLaw solved = solve_spin_law(timed, machine.shapes, options);
   {
     const std::lock_guard<std::mutex> lock(progress_mutex);
     progress_line.reset();  // the line ends before the report
+  }
+  const std::size_t n_solved = std::min(solved.failed, timed.size());
+  int code = kSafe;
+  std::string failure;
+  nlohmann::json failed_block;  // the block the run stopped at, if any
+  if (solved.failed != SpinLaw::kNone) {
+    const SpinBlock& b = timed[solved.failed];
+    const opt::OptimizeReport& r = b.report;
+    const bool infeasible = r.outcome == opt::OptimizeReport::Outcome::Infeasible;
+    code = infeasible ? kViolated : kUnknown;
+    std::string why = r.reason;
+    if (infeasible) {
+      why = "every value of gspin is excluded by";
+      for (const std::string& c : r.excluded_by) why += " " + c;
+    }
+    // The block's own time, said in the program's.
+    const std::string where = r.where.is_empty()        ? std::string()
+                              : r.where.is_degenerate() ? fmt::format(" at T = {} s", num(b.t0 + r.where.lo()))
+                                                        : fmt::format(" for T in [{}, {}] s", num(b.t0 + r.where.lo()),
+                                                                      num(b.t0 + r.where.hi()));
+    failure = fmt::format("{}: {}{}: {}", label(*b.piece), infeasible ? "infeasible" : "undecided", where, why);
+    failed_block = {{"line", b.piece->line}, {"source", b.piece->source}, {"time", {b.t0, b.t1}},
+                    {"outcome", infeasible ? "infeasible" : "undecided"}, {"reason", why}};
   }
   // The table: each block's rows but its closing one, which is the next
   // block's first row; the last block's closing row ends it.
   Law law;
   double peak = -INFINITY;
   nlohmann::json blocks = nlohmann::json::array();
-  for (std::size_t k = 0; k < solved.size(); ++k) {
-    const Solved& b = solved[k];
-    const bool last = k + 1 == solved.size();
-    append_block_law(law, opt::law_with_bounds(b.report), b.t0, last);
+  for (std::size_t k = 0; k < n_solved; ++k) {
+    const SpinBlock& b = timed[k];
+    // Each law starts where the previous one ends, or the table would join
+    // two laws that were not certified together.
+    if (k > 0 && b.start != timed[k - 1].end())
+      throw std::logic_error(fmt::format("gcode --optimize: the law of line {} starts at gspin = {}, not where the "
+                                         "previous one ends ({})", b.piece->line, b.start, timed[k - 1].end()));
+    if (b.report.law.values.front()[0].text != b.start)
+      throw std::logic_error(fmt::format("gcode --optimize: the law of line {} does not start at its start",
+                                         b.piece->line));
+    append_block_law(law, opt::law_with_bounds(b.report), b.t0, k + 1 == n_solved);
     peak = std::max(peak, b.report.peak_law);
     nlohmann::json jb = {{"line", b.piece->line}, {"source", b.piece->source}, {"time", {b.t0, b.t1}},
-                         {"outcome", "law"}, {"rows", b.report.law.rows()}};
+                         {"outcome", "law"}, {"rows", b.report.law.rows()}, {"stretch", b.stretch},
+                         {"spin", {b.start, b.end()}}};
     jb["peak_objective"] = std::isfinite(b.report.peak_law) ? nlohmann::json(b.report.peak_law) : nlohmann::json(nullptr);
     blocks.push_back(std::move(jb));
   }
   if (!failed_block.is_null()) blocks.push_back(std::move(failed_block));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
-  std::string text = fmt::format("{} on {}: {} blocks, program time {} s; optimise gspin block by block\n",
-                                 command.program_path, command.machine_path, pieces.size(), num(program_time));
-  nlohmann::json j = {{"program", command.program_path}, {"machine", command.machine_path}, {"blocks", blocks}};
+  std::string text = fmt::format(
+      "{} on {}: {} blocks, program time {} s; optimise gspin block by block, in {} stretch{} (docs/gcode.md)\n",
+      command.program_path, command.machine_path, pieces.size(), num(program_time), solved.stretches,
+      solved.stretches == 1 ? "" : "es");
+  nlohmann::json j = {{"program", command.program_path}, {"machine", command.machine_path},
+                      {"stretches", solved.stretches}, {"blocks", blocks}};
   OutputFailures failed;
   if (code == kSafe && law.rows() > 0) {
     const std::string csv = write_law_csv(law);
@@ -267,7 +223,7 @@ int run_gcode_optimize(const GcodeCommand& command) {
     }
     failed.attempt([&] { write_output(command.table_path, csv); });
     failed.attempt([&] { write_output(command.emit_path, program.str()); });
-    text += fmt::format("law: {} rows over {} blocks, every block's law certified ({})\n", law.rows(), solved.size(),
+    text += fmt::format("law: {} rows over {} blocks, every block's law certified ({})\n", law.rows(), n_solved,
                         command.table_path);
     if (std::isfinite(peak)) text += fmt::format("peak of the machine's objective: <= {}\n", format_upper(peak, 10));
     text += fmt::format("emitted: {} ({} motion blocks written for {}); verify it with: ivmotion gcode {} --machine {}\n",

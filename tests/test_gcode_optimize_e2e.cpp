@@ -92,7 +92,7 @@ TEST(GcodeOptimizeE2E, TheLawMakesAViolatedProgramSafe) {
 // start when each block was compiled from its spec text (chained greedily
 // the run was undecided at line 3); on the templates, whose numbers are the
 // block's exact doubles, the rapid's law now ends where the feed starts. At
-// Z 130 B 24 with --dt 1 the feed needs the step back.
+// Z 130 B 24 with --dt 1 (6 steps: one stretch) the feed needs the step back.
 TEST(GcodeOptimizeE2E, OneStepBackWhenABlockCannotStartWhereTheLastEnded) {
   const std::string machine = ivm::test::source_path("robots/seed_gough_machine.ivm");
   const std::string dir = ivm::test::temp_dir();
