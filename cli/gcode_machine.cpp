@@ -2,6 +2,7 @@
 
 #include "cli/output.hpp"
 #include "cli/verify.hpp"
+#include "core/law.hpp"
 #include "gcode/linuxcnc_files.hpp"
 #include "parser/spec.hpp"
 
@@ -132,6 +133,13 @@ void bind_block(ShapeModel& m, const gcode::Piece& piece, const Interval& d) {
   // holds for the true duration.
   set(m.problem.vars[m.duration], d, d.is_degenerate() ? d : Interval::empty());
   set(m.problem.vars[m.problem.time_var], Interval(0.0, d.hi()), Interval(0.0, d.lo()));
+}
+
+Problem folded_block(const ShapeModel& m) {
+  std::vector<std::pair<std::size_t, Interval>> constants;
+  for (const std::size_t v : m.params) constants.emplace_back(v, m.problem.vars[v].outer);
+  constants.emplace_back(m.duration, m.problem.vars[m.duration].outer);
+  return with_constants(m.problem, constants);
 }
 
 // The files a machine's block specs read besides their template: the

@@ -38,6 +38,14 @@ Machine load_machine(const std::string& path, const std::vector<std::string>& on
 // where every duration the enclosure allows still runs.
 void bind_block(ShapeModel& m, const gcode::Piece& piece, const Interval& d);
 
+// The bound template with the block's numbers and duration written in as
+// constants (with_constants, core/law.hpp): what the block's own spec
+// compiles to, for work that evaluates it many times (`gcode --optimize`:
+// evaluating the numbers as variables cost about 10 % per optimisation).
+// `gcode` verifies on the bound template itself: its few evaluations per
+// block would not repay the rebuild.
+Problem folded_block(const ShapeModel& m);
+
 // The files a machine's block specs read besides their template: the
 // machine file and what it includes.
 std::vector<std::string> machine_includes(const Machine& m);

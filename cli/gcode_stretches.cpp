@@ -174,7 +174,7 @@ class Solver {
     if (end) o.end = {*end};
     const double steps = static_cast<double>(b.steps);
     o.progress = [this, &w, steps](const char* phase, double f) { progress_.at(w.id, steps, phase, f); };
-    opt::OptimizeReport r = opt::optimize(m.problem, o);
+    opt::OptimizeReport r = opt::optimize(folded_block(m), o);
     progress_.done(w.id, i, steps);
     return r;
   }

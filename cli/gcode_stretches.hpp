@@ -4,16 +4,17 @@
 //
 // Each block that lasts some time is one optimisation (ivm::opt::optimize)
 // of its shape's template (compiled once per shape with `gspin` free, bound
-// to the block: cli/gcode_machine.hpp), its law pinned at its start where
-// the previous block's law ended, so that the laws join into one continuous
-// law of program time. The blocks are cut into stretches of at least
-// kStretchSteps steps and two blocks. A stretch's first block (its head) is
-// optimised with a free start: where its law starts is the value at the
-// boundary, the previous stretch's last block is pinned to end there, and
-// the stretches run in parallel. A join that cannot be made makes the two
-// stretches one. Every law is the optimiser's, certified segment by segment;
-// the stretches and every optimisation's pinned ends depend on the program
-// and the options only, so the law is the same for any thread count.
+// to the block and its numbers folded in: cli/gcode_machine.hpp), its law
+// pinned at its start where the previous block's law ended, so that the laws
+// join into one continuous law of program time. The blocks are cut into
+// stretches of at least kStretchSteps steps and two blocks. A stretch's
+// first block (its head) is optimised with a free start: where its law
+// starts is the value at the boundary, the previous stretch's last block is
+// pinned to end there, and the stretches run in parallel. A join that cannot
+// be made makes the two stretches one. Every law is the optimiser's,
+// certified segment by segment; the stretches and every optimisation's
+// pinned ends depend on the program and the options only, so the law is the
+// same for any thread count.
 #pragma once
 
 #include "cli/gcode_machine.hpp"

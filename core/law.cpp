@@ -268,4 +268,12 @@ Problem law_problem(const Problem& problem, const BoundLaw& bound) {
   });
 }
 
+Problem with_constants(const Problem& problem, const std::vector<std::pair<std::size_t, Interval>>& constants) {
+  return rebuilt(problem, [&](DagBuilder& b, NodeId) {
+    std::vector<NodeId> replace(problem.dag.num_vars(), kNoNode);
+    for (const auto& [v, x] : constants) replace[v] = b.constant(x);
+    return replace;
+  });
+}
+
 }  // namespace ivm

@@ -17,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace ivm {
@@ -98,5 +99,14 @@ LawSegment law_segment(const Problem& problem, const BoundLaw& law, std::size_t 
 // expression that grows with the table (for plots and reports; the verifier
 // runs on segments).
 Problem law_problem(const Problem& problem, const BoundLaw& law);
+
+// `problem` with each variable `v` of `constants` replaced by the constant
+// `x` (built as law_segment rebuilds: what the builder folds on constants
+// is folded), as if the spec had written those numbers: the variables stay
+// (the replaced ones occur nowhere), the constraints and the objective are
+// the same expressions. For a template whose parameters are one block's
+// numbers (gcode --optimize): its evaluations then cost what the block's
+// own spec's would.
+Problem with_constants(const Problem& problem, const std::vector<std::pair<std::size_t, Interval>>& constants);
 
 }  // namespace ivm

@@ -2,7 +2,8 @@
 // their place, the binding to a spec, and the segment expressions, which must
 // be the law itself on each segment and around its knots (checked in exact
 // rational arithmetic with MPFR at points of every segment, the knots'
-// neighbourhoods included).
+// neighbourhoods included); and a variable replaced by a constant
+// (with_constants), folded as the compiler folds it.
 #include "core/law.hpp"
 #include "parser/law.hpp"
 #include "parser/spec.hpp"
@@ -190,6 +191,37 @@ TEST(LawSegments, ASegmentOutsideTheTimeRangeIsEmpty) {
   EXPECT_TRUE(law_segment(p, laws, 0).empty);
   EXPECT_FALSE(law_segment(p, laws, 1).empty);
   EXPECT_EQ(law_segment(p, laws, 1).problem.vars[0].outer, Interval(0.0, 0.5));
+}
+
+// A template's parameter replaced by one value (gcode --optimize binds a
+// block's numbers so): the expressions are those of the spec with the value
+// written as a constant, folded as the compiler folds it, whatever domain
+// the parameter's variable still has.
+TEST(LawConstants, AVariableReplacedByAConstantIsFoldedAway) {
+  const char* spec =
+      "time T in [0, 1];\nuncertain\n  p in [0, 1];\nfree phi in [-4, 4];\n"
+      "constraints\n  c: sin(p)*T + phi <= 10;\n";
+  const Problem p = compile_spec(spec, "s.ivm");
+  const std::size_t pv = static_cast<std::size_t>(p.find_var("p"));
+  const Problem folded = with_constants(p, {{pv, Interval(0.5)}});
+  auto operations = [](const Dag& dag) {  // the nodes evaluated anew at every box
+    std::size_t n = 0;
+    for (NodeId id = 0; id < dag.size(); ++id) n += dag.is_constant(id) ? 0 : 1;
+    return n;
+  };
+  EXPECT_LT(operations(folded.dag), operations(p.dag));  // sin(0.5) is a constant
+  EXPECT_TRUE(p.dag.depends_on(p.constraints[0].expr, pv));
+  EXPECT_FALSE(folded.dag.depends_on(folded.constraints[0].expr, pv));
+  ASSERT_EQ(folded.vars.size(), p.vars.size());
+  Box box = p.domain();
+  box[p.time_var] = Interval(0.25);
+  box[static_cast<std::size_t>(p.find_var("phi"))] = Interval(1.0);
+  Workspace ws(folded.dag);
+  forward(folded.dag, box, ws);  // p still over [0, 1] in the box: it occurs nowhere
+  const Interval c = ws.values[folded.constraints[0].expr];
+  const double truth = std::sin(0.5) * 0.25 + 1;
+  EXPECT_TRUE(c.lo() <= truth && truth <= c.hi()) << c.lo() << " " << c.hi();
+  EXPECT_LT(c.hi() - c.lo(), 1e-14);
 }
 
 // ---- the Law value type and its CSV codec ------------------------------------
