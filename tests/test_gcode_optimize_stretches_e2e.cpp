@@ -180,21 +180,26 @@ TEST(GcodeOptimizeStretchesE2E, TheStretchesJoinIntoOneCertifiedLaw) {
   EXPECT_NE(r.out.find("verdict: safe"), std::string::npos) << r.out;
 }
 
-// At Z 129 the feed along Y (the first stretch's last block) has no law
-// from where the rapid's ends to where the arc's own law starts (the second
-// stretch's head): the join is given up, the arc is optimised again from
-// where the feed's law ends, and the program is one stretch with one law.
-// (This relies on the optimiser's choice of the arc's start: should it
-// change, another height gives the case again.)
+// With --max-rate 0.001 rad/s the law barely moves within a block, and a
+// stretch's last block cannot reach where the next stretch's head starts
+// with a free start (its own optimum, hundredths of a radian away): the
+// joins are given up, one after the other, and the program is one stretch
+// chained from 0, each block from where the last one ends. The program is
+// safe with the spin 0; with --max-rate 0.01 its three stretches join.
 TEST(GcodeOptimizeStretchesE2E, AJoinThatCannotBeMadeMakesTwoStretchesOne) {
-  const std::string program = write_temp(
-      "unjoined.ngc", "G21 G90 G94\nG0 X40 Y0 Z129 A0 B25 C0\nG1 Y40 F3000 (along Y)\nG2 X0 Y40 I-20 J0\nM30\n");
-  const Optimized o = optimize(program, "unjoined", "--dt 0.5 --threads 2");
+  const std::string program = write_temp("unjoined.ngc",
+                                         "G21 G90 G93\nG1 X0 Y0 Z120 A0 B25 C0 F15\nG1 X40 F30\nG1 Y40 F30\n"
+                                         "G2 X0 Y40 I-20 J0 F30\nG1 X0 Y0 F15\nG1 Z100 B0 F30\nM30\n");
+  const Optimized freer = optimize(program, "joined_rate", "--dt 0.5 --max-rate 0.01 --threads 2");
+  ASSERT_EQ(freer.exit_code, 0) << freer.out;
+  EXPECT_EQ(freer.report["stretches"], 3) << freer.out;  // 32 steps: the cut makes three
+  expect_one_continuous_law(freer);
+  const Optimized o = optimize(program, "unjoined", "--dt 0.5 --max-rate 0.001 --threads 2");
   ASSERT_EQ(o.exit_code, 0) << o.out;
   EXPECT_EQ(o.report["stretches"], 1) << o.out;
   expect_one_continuous_law(o);
   for (const json& b : o.report["blocks"]) EXPECT_EQ(b["stretch"], 0);
-  const Optimized serial = optimize(program, "unjoined_t1", "--dt 0.5 --threads 1");
+  const Optimized serial = optimize(program, "unjoined_t1", "--dt 0.5 --max-rate 0.001 --threads 1");
   ASSERT_EQ(serial.exit_code, 0) << serial.out;
   EXPECT_EQ(read_file(serial.table), read_file(o.table));
   const auto r = run_ivmotion("gcode " + in_quotes(o.emitted) + " --machine " + in_quotes(machine()));
