@@ -120,6 +120,10 @@ int run_gcode_optimize(const GcodeCommand& command) {
   SpinLawOptions options;
   options.base.alpha = command.alpha;
   options.base.max_rate = command.max_rate;
+  // No refinement rounds per block: a block is short, its law joins the
+  // next one's, and the rounds tripled the time of blocks not decided to
+  // alpha (fiveaxis.ngc --dt 4: 1.28 s without, 2.18 s with).
+  options.base.refine_rounds = 0;
   options.base.interrupt = WatchInterrupts::flag();
   options.dt = dt;
   options.threads = command.threads ? command.threads : std::max(1u, std::thread::hardware_concurrency());

@@ -152,6 +152,10 @@ int main(int argc, char** argv) {
       ->check(kFinitePositive);
   optimize->add_option("--max-rate", oc.options.max_rate, "largest |d free / d T| of the law (default: none)")
       ->check(kFinitePositive);
+  optimize->add_option("--refine-rounds", oc.options.refine_rounds,
+                       "rounds that halve the steps holding the peak when the law is not within alpha of the "
+                       "proven bound (default 4; 0: none)")
+      ->check(CLI::Range(0, 16));
   optimize->add_option("--threads", oc.options.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1u, 4096u));
   optimize->add_option("--fix", oc.fixes, "fix a free (or uncertain) variable: NAME=VALUE; once per NAME");

@@ -22,8 +22,6 @@ namespace ivm::opt {
 
 namespace {
 
-// Halvings of the steps not decided to alpha, at most.
-constexpr int kRefineRounds = 4;
 constexpr std::size_t kRefineGrowth = 2;
 
 // Phases 2 to 5 on the steps as they are: candidates, the certified law,
@@ -141,10 +139,10 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
     // than alpha above the latter) are halved, and the law planned again.
     // Shorter steps let the law follow the pointwise best more closely, and
     // a constraint's border that moves within a step costs less. At most
-    // kRefineRounds rounds, and never more than kRefineGrowth times the
+    // options.refine_rounds rounds, and never more than kRefineGrowth times the
     // first round's steps. Not under a rate limit: what is proven there is
     // for laws of any rate, which shorter steps do not bring the law to.
-    if (kept->decision.decided || round == kRefineRounds || options.max_rate > 0) break;
+    if (kept->decision.decided || round >= options.refine_rounds || options.max_rate > 0) break;
     const PeakDecision& d = kept->decision;
     const double above = std::max(d.best_peak_lower + kept->alpha,
                                   d.peak_law - std::max(kept->alpha, (d.peak_law - d.best_peak_lower) / 2));

@@ -35,6 +35,9 @@ struct OptimizeOptions {
   double max_rate = 0;  // largest |d free / d T| of the law; 0: none
   unsigned threads = 0;  // 0: all cores
   int candidates = 8;    // values per admissible interval and row
+  // Rounds that halve the steps holding the peak when the law is not
+  // decided to alpha, and plan again (--refine-rounds); 0: none.
+  int refine_rounds = 4;
   // The law's first row, one value per free variable, as a decimal text
   // (e.g. where the law of a previous piece ends); empty: chosen freely.
   // A value outside the admissible set of the first step leaves the run
