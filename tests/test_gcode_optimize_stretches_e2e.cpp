@@ -126,7 +126,11 @@ TEST(GcodeOptimizeStretchesE2E, TheLawIsTheSameForAnyThreadCount) {
   const Optimized one = optimize(program, "stretches_t1", "--dt 0.5 --threads 1");
   ASSERT_EQ(one.exit_code, 0) << one.out;
   EXPECT_EQ(one.report["stretches"], 3) << one.out;  // or the threads have nothing to share
-  for (const char* threads : {"2", "3"}) {
+  // Under the sanitizers (11 times slower) one other count: the Release
+  // build compares all three.
+  const std::vector<const char*> counts =
+      ivm::test::kSanitized ? std::vector<const char*>{"2"} : std::vector<const char*>{"2", "3"};
+  for (const char* threads : counts) {
     SCOPED_TRACE(threads);
     const Optimized more =
         optimize(program, std::string("stretches_t") + threads, std::string("--dt 0.5 --threads ") + threads);
@@ -190,18 +194,25 @@ TEST(GcodeOptimizeStretchesE2E, AJoinThatCannotBeMadeMakesTwoStretchesOne) {
   const std::string program = write_temp("unjoined.ngc",
                                          "G21 G90 G93\nG1 X0 Y0 Z120 A0 B25 C0 F15\nG1 X40 F30\nG1 Y40 F30\n"
                                          "G2 X0 Y40 I-20 J0 F30\nG1 X0 Y0 F15\nG1 Z100 B0 F30\nM30\n");
-  const Optimized freer = optimize(program, "joined_rate", "--dt 0.5 --max-rate 0.01 --threads 2");
-  ASSERT_EQ(freer.exit_code, 0) << freer.out;
-  EXPECT_EQ(freer.report["stretches"], 3) << freer.out;  // 32 steps: the cut makes three
-  expect_one_continuous_law(freer);
+  // Under the sanitizers (11 times slower) the joined run and the one-thread
+  // comparison are left to the Release build: the given-up joins are what
+  // only this test reaches.
+  if (!ivm::test::kSanitized) {
+    const Optimized freer = optimize(program, "joined_rate", "--dt 0.5 --max-rate 0.01 --threads 2");
+    ASSERT_EQ(freer.exit_code, 0) << freer.out;
+    EXPECT_EQ(freer.report["stretches"], 3) << freer.out;  // 32 steps: the cut makes three
+    expect_one_continuous_law(freer);
+  }
   const Optimized o = optimize(program, "unjoined", "--dt 0.5 --max-rate 0.001 --threads 2");
   ASSERT_EQ(o.exit_code, 0) << o.out;
   EXPECT_EQ(o.report["stretches"], 1) << o.out;
   expect_one_continuous_law(o);
   for (const json& b : o.report["blocks"]) EXPECT_EQ(b["stretch"], 0);
-  const Optimized serial = optimize(program, "unjoined_t1", "--dt 0.5 --max-rate 0.001 --threads 1");
-  ASSERT_EQ(serial.exit_code, 0) << serial.out;
-  EXPECT_EQ(read_file(serial.table), read_file(o.table));
+  if (!ivm::test::kSanitized) {
+    const Optimized serial = optimize(program, "unjoined_t1", "--dt 0.5 --max-rate 0.001 --threads 1");
+    ASSERT_EQ(serial.exit_code, 0) << serial.out;
+    EXPECT_EQ(read_file(serial.table), read_file(o.table));
+  }
   const auto r = run_ivmotion("gcode " + in_quotes(o.emitted) + " --machine " + in_quotes(machine()));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }

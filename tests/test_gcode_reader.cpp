@@ -6,6 +6,7 @@
 // rs274), durations, errors and the evaluation helper.
 #include "gcode/reader.hpp"
 #include "support/rs274_oracle.hpp"
+#include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -485,7 +486,10 @@ class GeneratedProgram : public std::streambuf {
 };
 
 TEST(GcodeReader, StreamsAMillionBlocks) {
-  GeneratedProgram program(1000000);
+  // A tenth under the sanitizers (13 s there for the million): the same
+  // streaming code, the million in the Release build.
+  const long blocks = ivm::test::kSanitized ? 100000 : 1000000;
+  GeneratedProgram program(blocks);
   std::istream in(&program);
   Reader reader(in, "generated.ngc", machine_options(false));
   long count = 0;
@@ -494,8 +498,8 @@ TEST(GcodeReader, StreamsAMillionBlocks) {
     ++count;
     last_line = p->line;
   }
-  EXPECT_EQ(count, 1000000);
-  EXPECT_EQ(last_line, 1000001u);
+  EXPECT_EQ(count, blocks);
+  EXPECT_EQ(last_line, static_cast<std::size_t>(blocks) + 1);
 }
 
 TEST(GcodeReader, BlockFieldsAndPassThrough) {

@@ -407,8 +407,10 @@ TEST(OptimizeE2E, TheMillingExampleGainsOnTheBestFixedPhiAndPlots) {
   const std::string spec = ivm::test::source_path("trajectories/milling_nategh_free.ivm");
   const std::string table = temp_dir() + "/milling.csv";
   const std::string plot = temp_dir() + "/milling.svg";
-  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table + "' --dt 0.1 --threads 2 --plot '" + plot +
-                              "' --json -");
+  // No refinement rounds: 10 steps are not decided to alpha, and the
+  // rounds (tested in test_optimize_quality_e2e) would triple the run.
+  const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table +
+                              "' --dt 0.1 --refine-rounds 0 --threads 2 --plot '" + plot + "' --json -");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const json j = json::parse(r.out);
   ASSERT_EQ(j["outcome"], "law");
