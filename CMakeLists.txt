@@ -172,6 +172,15 @@ add_executable(ivmotion_cli
 )
 set_target_properties(ivmotion_cli PROPERTIES OUTPUT_NAME ivmotion)
 target_compile_options(ivmotion_cli PRIVATE ${IVM_WARNINGS})
+# The command's files share the library's headers, fmt and json: precompiled once
+# (each file took 7 to 11 s in Release, 12 to 22 s under the sanitizers).
+if(IVM_PCH)
+  target_precompile_headers(ivmotion_cli PRIVATE core/problem.hpp <fmt/core.h> <nlohmann/json.hpp>
+                            <algorithm> <cmath> <memory> <string> <vector>)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(ivmotion_cli PRIVATE -Wno-stringop-overflow -Wno-array-bounds)  # as for the library
+  endif()
+endif()
 target_compile_definitions(ivmotion_cli PRIVATE IVM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(ivmotion_cli PRIVATE ivmotion_lib ivmotion_report CLI11::CLI11 fmt::fmt-header-only
                       nlohmann_json::nlohmann_json)

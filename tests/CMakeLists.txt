@@ -94,9 +94,10 @@ add_test(NAME test_optimizer_parts COMMAND test_optimizer_parts WORKING_DIRECTOR
 # checkout, where it has no timings of its own yet): with two cores, one of
 # them starting last would leave the other core idle at the end.
 set(IVM_LONG_TESTS
-  test_gcode_linuxcnc_frontend test_verify_differential test_gcode_emit test_soundness3_e2e test_projections
-  test_gcode_reader test_optimize_e2e test_interval_mpfr test_fuzz_gcode test_gcode_planner test_parser
-  test_soundness_e2e test_fuzz_law test_fuzz_optimize test_gcode_optimize_e2e test_gcode_optimize_stretches_e2e)
+  test_optimize_e2e test_gcode_linuxcnc_frontend test_verify_differential test_soundness3_e2e
+  test_gcode_optimize_stretches_e2e test_projections test_gcode_reader test_optimize_quality_e2e test_gcode_emit
+  test_interval_mpfr test_fuzz_gcode test_gcode_planner test_parser test_soundness_e2e test_fuzz_law
+  test_fuzz_optimize test_gcode_optimize_e2e)
 set(IVM_TEST_COST 100)
 foreach(t ${IVM_LONG_TESTS})
   if(TEST ${t})

@@ -407,10 +407,12 @@ TEST(OptimizeE2E, TheMillingExampleGainsOnTheBestFixedPhiAndPlots) {
   const std::string spec = ivm::test::source_path("trajectories/milling_nategh_free.ivm");
   const std::string table = temp_dir() + "/milling.csv";
   const std::string plot = temp_dir() + "/milling.svg";
-  // No refinement rounds: 10 steps are not decided to alpha, and the
-  // rounds (tested in test_optimize_quality_e2e) would triple the run.
+  // No refinement rounds and alpha 2 N: 10 steps are not decided to the
+  // default alpha (0.2 N), and the rounds (tested in
+  // test_optimize_quality_e2e) and the decision's larger searches would
+  // triple the run (38 s under the sanitizers) for nothing this test checks.
   const auto r = run_ivmotion("optimize '" + spec + "' --table '" + table +
-                              "' --dt 0.1 --refine-rounds 0 --threads 2 --plot '" + plot + "' --json -");
+                              "' --dt 0.1 --refine-rounds 0 --alpha 2 --threads 2 --plot '" + plot + "' --json -");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const json j = json::parse(r.out);
   ASSERT_EQ(j["outcome"], "law");
