@@ -118,14 +118,13 @@ OptimizeReport optimize(const Problem& problem, const OptimizeOptions& options) 
   };
   std::optional<Round> kept;
   auto keep_best = [&](Round r) {
-    const double floor = kept ? kept->decision.best_peak_lower : -Interval::inf();
-    r.decision.best_peak_lower = std::max(r.decision.best_peak_lower, floor);
-    r.decision.decided = decided_to_alpha(r.decision.peak_law, r.decision.best_peak_lower, r.alpha);
+    // What any round proved holds for every law, whichever law is kept.
+    const double proven =
+        std::max(r.decision.best_peak_lower, kept ? kept->decision.best_peak_lower : -Interval::inf());
     if (!kept || r.decision.peak_law < kept->decision.peak_law) kept = std::move(r);
-    else {
-      kept->decision.best_peak_lower = r.decision.best_peak_lower;
-      kept->decision.decided = decided_to_alpha(kept->decision.peak_law, r.decision.best_peak_lower, kept->alpha);
-    }
+    PeakDecision& d = kept->decision;
+    d.best_peak_lower = proven;
+    d.decided = decided_to_alpha(d.peak_law, proven, kept->alpha);
   };
   for (int round = 0;; ++round) {
     const PhaseEnd end = plan_round(run, steps, co, options, report);
